@@ -1,0 +1,152 @@
+//! The declarative description of a driveline, as read from and written to RON.
+//!
+//! Every component has a name; connections refer to bodies by name, never by index.
+//! Field names carry their unit. Unknown fields are rejected, so a typo in a file is an
+//! error, not a silently ignored parameter.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole driveline: bodies, the elements that join them, ground, ports and gears.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Topology {
+    /// Short identifier (the preset name for bundled presets).
+    pub name: String,
+    /// What this driveline is and where its numbers come from.
+    #[serde(default)]
+    pub description: String,
+    /// Rigid rotating bodies. Their order is the order of the degrees of freedom.
+    pub bodies: Vec<Body>,
+    /// Torsional springs (with optional relative dampers) between two bodies.
+    #[serde(default)]
+    pub elements: Vec<Element>,
+    /// Springs and/or dampers from a body to ground (the mean-speed reference), e.g. tyres.
+    #[serde(default)]
+    pub grounds: Vec<Ground>,
+    /// Absolute dampers: viscous damping of one body against ground.
+    #[serde(default)]
+    pub dampers: Vec<Damper>,
+    /// Named excitation ports: which body each torque source (cylinder) drives.
+    #[serde(default)]
+    pub excitations: Vec<Port>,
+    /// Named outputs: the bodies whose speed is observed (the wheels).
+    #[serde(default)]
+    pub outputs: Vec<Port>,
+    /// The gearbox: which element carries the selected gear's ratio.
+    #[serde(default)]
+    pub gearbox: Option<Gearbox>,
+    /// The final drive: which elements carry the axle ratio.
+    #[serde(default)]
+    pub final_drive: Option<FinalDrive>,
+}
+
+/// A rigid rotating body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    /// Unique name (the thesis's `J1`, `J2`, …).
+    pub name: String,
+    /// Mass moment of inertia [kg m²]; must be positive.
+    pub inertia_kg_m2: f64,
+    /// What the body is and where the value comes from.
+    #[serde(default)]
+    pub note: String,
+}
+
+/// A torsional spring between two bodies, with an optional relative damper in parallel and
+/// an optional fixed speed ratio.
+///
+/// With ratio `r = ω_from/ω_to` the spring sits on the output side: its energy is
+/// `½ k (θ_from/r − θ_to)²` (MODEL.md §5.3), which keeps M, C and K symmetric.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Element {
+    /// Unique name (the thesis's `k1`, `k2`, …).
+    pub name: String,
+    /// Input-side body.
+    pub from: String,
+    /// Output-side body.
+    pub to: String,
+    /// Torsional stiffness [N m/rad], referred to the output side; must be ≥ 0.
+    pub stiffness_nm_per_rad: f64,
+    /// Relative viscous damping in parallel [N m s/rad]; must be ≥ 0.
+    #[serde(default)]
+    pub damping_nm_s_per_rad: f64,
+    /// Fixed speed ratio `ω_from/ω_to` (> 0). Absent means 1; a gearbox or final drive
+    /// naming this element sets it instead.
+    #[serde(default)]
+    pub ratio: Option<f64>,
+    /// What the element is and where the values come from.
+    #[serde(default)]
+    pub note: String,
+}
+
+/// A spring and/or damper from one body to ground.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ground {
+    /// Unique name (the thesis's tyre springs `k14`, `k15`, …).
+    pub name: String,
+    /// The body tied to ground.
+    pub body: String,
+    /// Stiffness to ground [N m/rad]; must be ≥ 0.
+    #[serde(default)]
+    pub stiffness_nm_per_rad: f64,
+    /// Damping to ground [N m s/rad]; must be ≥ 0.
+    #[serde(default)]
+    pub damping_nm_s_per_rad: f64,
+    /// What it is and where the values come from.
+    #[serde(default)]
+    pub note: String,
+}
+
+/// An absolute viscous damper on one body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Damper {
+    /// Unique name (the thesis's `c2`, `c3`, …).
+    pub name: String,
+    /// The damped body.
+    pub body: String,
+    /// Damping coefficient [N m s/rad]; must be ≥ 0.
+    pub damping_nm_s_per_rad: f64,
+    /// Where the value comes from.
+    #[serde(default)]
+    pub note: String,
+}
+
+/// A named place where a torque enters or a speed is observed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Port {
+    /// Port name (`cylinder_1`, `rear_left`, …).
+    pub name: String,
+    /// The body it acts on or observes.
+    pub body: String,
+}
+
+/// A gearbox: the element that carries the gear ratio, and the ratio of each gear.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gearbox {
+    /// Name of the element whose ratio is the selected gear's.
+    pub element: String,
+    /// Ratios `ω_in/ω_out` of gears 1, 2, …; each > 0.
+    pub ratios: Vec<f64>,
+    /// Where the ratios come from ("assumed" where they are not published).
+    #[serde(default)]
+    pub source: String,
+}
+
+/// A final drive: one ratio carried by one or more elements (one per driven axle).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FinalDrive {
+    /// Names of the elements that carry the axle ratio.
+    pub elements: Vec<String>,
+    /// Ratio `ω_in/ω_out` (> 0).
+    pub ratio: f64,
+    /// Where the ratio comes from.
+    #[serde(default)]
+    pub source: String,
+}

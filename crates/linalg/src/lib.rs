@@ -1,0 +1,306 @@
+//! # linalg — the dense linear-algebra core of `wheelspeed`
+//!
+//! A thin, documented layer over [faer] with exactly the operations the torsional
+//! model needs, so that the physics crates never touch a factorization directly:
+//!
+//! * [`SymmetricDefiniteEigen`] — the undamped modal problem `K φ = ω² M φ` with `K`
+//!   symmetric positive semi-definite and `M` symmetric positive definite. faer 0.24
+//!   has no high-level symmetric-definite generalized solver, so it is reduced to a
+//!   standard symmetric one: `M^{-1/2} K M^{-1/2}` when `M` is diagonal (lumped
+//!   inertias, the usual case), `L^{-1} K L^{-ᵀ}` with the Cholesky factor `M = L Lᵀ`
+//!   otherwise. Eigenvalues come sorted in nondecreasing order and the vectors are
+//!   `M`-orthonormal: `Φᵀ M Φ = I`, `Φᵀ K Φ = diag(λ)`.
+//! * [`general_eigen`] — eigenvalues and vectors of a real non-symmetric matrix
+//!   (the first-order form of a damped system).
+//! * [`ComplexLu`] — a partial-pivoting LU of a complex matrix, reused for many
+//!   right-hand sides (the dynamic stiffness `K − ω²M + iωC`).
+//!
+//! Everything runs single-threaded (`faer` is built without its `rayon` feature):
+//! callers parallelise over operating points, never inside one small solve.
+//!
+//! ```
+//! use linalg::{Mat, SymmetricDefiniteEigen};
+//! // Two unit inertias joined by a unit spring, the first one also grounded by a unit spring:
+//! // K = [[2, -1], [-1, 1]], M = I, so λ = (3 ∓ √5)/2.
+//! let k = Mat::from_fn(2, 2, |i, j| [[2.0, -1.0], [-1.0, 1.0]][i][j]);
+//! let m = Mat::<f64>::identity(2, 2);
+//! let eig = SymmetricDefiniteEigen::new(k.as_ref(), m.as_ref()).unwrap();
+//! let expected = [(3.0 - 5f64.sqrt()) / 2.0, (3.0 + 5f64.sqrt()) / 2.0];
+//! for (got, want) in eig.values().iter().zip(expected) {
+//!     assert!((got - want).abs() < 1e-14);
+//! }
+//! ```
+
+use faer::Side;
+pub use faer::{Mat, MatMut, MatRef, c64};
+
+/// Errors of the linear-algebra core. Shape mismatches are programmer errors and panic.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// The mass matrix has a non-positive pivot: some degree of freedom has no inertia.
+    #[error("the mass matrix is not positive definite (pivot {index} is {value:e})")]
+    MassNotPositiveDefinite {
+        /// Zero-based index of the offending degree of freedom (diagonal case) or pivot.
+        index: usize,
+        /// The diagonal entry or pivot found there.
+        value: f64,
+    },
+    /// A matrix entry is NaN or infinite.
+    #[error("matrix `{matrix}` has a non-finite entry at ({row}, {col})")]
+    NonFinite {
+        /// Which matrix ("K", "M", "A", …).
+        matrix: &'static str,
+        /// Row of the entry.
+        row: usize,
+        /// Column of the entry.
+        col: usize,
+    },
+    /// The eigenvalue iteration did not converge.
+    #[error("the eigenvalue iteration did not converge")]
+    NoConvergence,
+    /// A complex system is singular to working precision.
+    #[error("the complex system matrix is singular to working precision")]
+    Singular,
+}
+
+/// Result alias of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+fn check_finite(a: MatRef<'_, f64>, matrix: &'static str) -> Result<()> {
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            if !a[(i, j)].is_finite() {
+                return Err(Error::NonFinite { matrix, row: i, col: j });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn is_diagonal(a: MatRef<'_, f64>) -> bool {
+    (0..a.ncols()).all(|j| (0..a.nrows()).all(|i| i == j || a[(i, j)] == 0.0))
+}
+
+/// Solution of the symmetric-definite generalized eigenproblem `K φ = λ M φ`.
+///
+/// Invariants: `values()` is sorted in nondecreasing order; column `i` of `vectors()`
+/// belongs to `values()[i]`; the vectors are `M`-orthonormal.
+#[derive(Debug, Clone)]
+pub struct SymmetricDefiniteEigen {
+    values: Vec<f64>,
+    vectors: Mat<f64>,
+}
+
+impl SymmetricDefiniteEigen {
+    /// Solves `K φ = λ M φ`. Only the lower triangles of `k` and `m` are read.
+    ///
+    /// # Panics
+    /// If `k` and `m` are not square matrices of the same size.
+    #[track_caller]
+    pub fn new(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Result<Self> {
+        let n = k.nrows();
+        assert!(k.ncols() == n && m.nrows() == n && m.ncols() == n, "K and M must be square and of the same size");
+        check_finite(k, "K")?;
+        check_finite(m, "M")?;
+        if is_diagonal(m) {
+            let mut scale = Vec::with_capacity(n);
+            for i in 0..n {
+                let mi = m[(i, i)];
+                if mi <= 0.0 {
+                    return Err(Error::MassNotPositiveDefinite { index: i, value: mi });
+                }
+                scale.push(1.0 / mi.sqrt());
+            }
+            let a = Mat::from_fn(n, n, |i, j| {
+                let (r, c) = if i >= j { (i, j) } else { (j, i) };
+                k[(r, c)] * scale[i] * scale[j]
+            });
+            let eig = a.self_adjoint_eigen(Side::Lower).map_err(|_| Error::NoConvergence)?;
+            let values = eig.S().column_vector().iter().copied().collect();
+            let u = eig.U();
+            let vectors = Mat::from_fn(n, n, |i, j| scale[i] * u[(i, j)]);
+            Ok(Self { values, vectors })
+        } else {
+            let llt = m.llt(Side::Lower).map_err(|e| match e {
+                faer::linalg::solvers::LltError::NonPositivePivot { index } => {
+                    Error::MassNotPositiveDefinite { index, value: f64::NAN }
+                }
+            })?;
+            let l = llt.L();
+            // A = L⁻¹ K L⁻ᵀ, formed as L⁻¹ (L⁻¹ K)ᵀ using symmetry of K.
+            let mut ksym = Mat::from_fn(n, n, |i, j| if i >= j { k[(i, j)] } else { k[(j, i)] });
+            faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, ksym.as_mut(), faer::Par::Seq);
+            let mut a = ksym.transpose().to_owned();
+            faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, a.as_mut(), faer::Par::Seq);
+            let eig = a.self_adjoint_eigen(Side::Lower).map_err(|_| Error::NoConvergence)?;
+            let values = eig.S().column_vector().iter().copied().collect();
+            // φ = L⁻ᵀ y
+            let mut vectors = eig.U().to_owned();
+            faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+                l.transpose(),
+                vectors.as_mut(),
+                faer::Par::Seq,
+            );
+            Ok(Self { values, vectors })
+        }
+    }
+
+    /// Eigenvalues `λ = ω²`, nondecreasing.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// `M`-orthonormal eigenvectors, one column per eigenvalue.
+    pub fn vectors(&self) -> MatRef<'_, f64> {
+        self.vectors.as_ref()
+    }
+
+    /// Consumes the solution, returning `(values, vectors)`.
+    pub fn into_parts(self) -> (Vec<f64>, Mat<f64>) {
+        (self.values, self.vectors)
+    }
+}
+
+/// Eigenvalues and right eigenvectors of a real, generally non-symmetric matrix.
+///
+/// Returns the eigenvalues (complex, in the order faer produces them: callers sort)
+/// and the matching eigenvectors as the columns of a complex matrix.
+pub fn general_eigen(a: MatRef<'_, f64>) -> Result<(Vec<c64>, Mat<c64>)> {
+    assert!(a.nrows() == a.ncols(), "matrix must be square");
+    check_finite(a, "A")?;
+    let eig = a.eigen().map_err(|_| Error::NoConvergence)?;
+    let values = eig.S().column_vector().iter().copied().collect();
+    Ok((values, eig.U().to_owned()))
+}
+
+/// A partial-pivoting LU factorization of a square complex matrix, reusable for many
+/// right-hand sides.
+#[derive(Debug)]
+pub struct ComplexLu {
+    lu: faer::linalg::solvers::PartialPivLu<c64>,
+}
+
+impl ComplexLu {
+    /// Factors `a`. Fails with [`Error::Singular`] when a pivot is zero or the
+    /// reciprocal condition estimate from the pivots is below machine precision.
+    pub fn new(a: MatRef<'_, c64>) -> Result<Self> {
+        assert!(a.nrows() == a.ncols(), "matrix must be square");
+        let lu = a.partial_piv_lu();
+        let u = lu.U();
+        let mut max = 0.0f64;
+        let mut min = f64::INFINITY;
+        for i in 0..u.nrows() {
+            let d = u[(i, i)].norm();
+            max = max.max(d);
+            min = min.min(d);
+        }
+        if min.is_nan() || min <= max * f64::EPSILON {
+            return Err(Error::Singular);
+        }
+        Ok(Self { lu })
+    }
+
+    /// Solves `A x = b` for every column of `rhs`, returning `x`.
+    pub fn solve(&self, rhs: MatRef<'_, c64>) -> Mat<c64> {
+        use faer::linalg::solvers::Solve;
+        self.lu.solve(rhs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// K φ = λ M φ residuals and M-orthonormality, scaled by ε·n·‖·‖ (faer's own test habit).
+    fn check_solution(k: MatRef<'_, f64>, m: MatRef<'_, f64>, eig: &SymmetricDefiniteEigen) {
+        let n = k.nrows();
+        let phi = eig.vectors();
+        let tol = 1e2 * f64::EPSILON * n as f64;
+        let knorm = k.norm_max();
+        let mnorm = m.norm_max();
+        let kp = k * phi;
+        let mp = m * phi;
+        for j in 0..n {
+            for i in 0..n {
+                let r = kp[(i, j)] - eig.values()[j] * mp[(i, j)];
+                assert!(r.abs() <= tol * (knorm + eig.values()[j].abs() * mnorm) * 10.0);
+            }
+        }
+        let g = phi.transpose() * &mp;
+        for j in 0..n {
+            for i in 0..n {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((g[(i, j)] - want).abs() <= tol * 10.0, "PhiT M Phi != I");
+            }
+        }
+        assert!(eig.values().windows(2).all(|w| w[0] <= w[1]));
+    }
+
+    fn sample_k() -> Mat<f64> {
+        Mat::from_fn(3, 3, |i, j| [[3.0, -1.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 1.0]][i][j])
+    }
+
+    #[test]
+    fn diagonal_and_cholesky_routes_agree() {
+        let k = sample_k();
+        let md = Mat::from_fn(3, 3, |i, j| if i == j { [2.0, 0.5, 1.5][i] } else { 0.0 });
+        let mut mf = md.clone();
+        mf[(1, 0)] = 0.1;
+        mf[(0, 1)] = 0.1;
+        let a = SymmetricDefiniteEigen::new(k.as_ref(), md.as_ref()).unwrap();
+        check_solution(k.as_ref(), md.as_ref(), &a);
+        let b = SymmetricDefiniteEigen::new(k.as_ref(), mf.as_ref()).unwrap();
+        check_solution(k.as_ref(), mf.as_ref(), &b);
+        // Same problem with the off-diagonal removed again must reproduce the diagonal route.
+        let mut md2 = mf.clone();
+        md2[(1, 0)] = 1e-300;
+        md2[(0, 1)] = 1e-300;
+        let c = SymmetricDefiniteEigen::new(k.as_ref(), md2.as_ref()).unwrap();
+        for (x, y) in a.values().iter().zip(c.values()) {
+            assert!((x - y).abs() <= 1e-12 * x.abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn rejects_massless_dof_and_nan() {
+        let k = sample_k();
+        let m = Mat::from_fn(3, 3, |i, j| if i == j { [1.0, 0.0, 1.0][i] } else { 0.0 });
+        assert!(matches!(
+            SymmetricDefiniteEigen::new(k.as_ref(), m.as_ref()),
+            Err(Error::MassNotPositiveDefinite { index: 1, .. })
+        ));
+        let mut kn = sample_k();
+        kn[(2, 1)] = f64::NAN;
+        let m = Mat::<f64>::identity(3, 3);
+        assert!(matches!(
+            SymmetricDefiniteEigen::new(kn.as_ref(), m.as_ref()),
+            Err(Error::NonFinite { matrix: "K", row: 2, col: 1 })
+        ));
+    }
+
+    #[test]
+    fn complex_lu_solves_and_detects_singularity() {
+        let a = Mat::from_fn(2, 2, |i, j| {
+            [[c64::new(2.0, 1.0), c64::new(-1.0, 0.0)], [c64::new(-1.0, 0.0), c64::new(1.0, 0.5)]][i][j]
+        });
+        let b = Mat::from_fn(2, 1, |i, _| [c64::new(1.0, 0.0), c64::new(0.0, 1.0)][i]);
+        let lu = ComplexLu::new(a.as_ref()).unwrap();
+        let x = lu.solve(b.as_ref());
+        let r = &a * &x - &b;
+        assert!(r.norm_max() < 1e-14);
+        let s = Mat::from_fn(2, 2, |_, _| c64::new(1.0, 1.0));
+        assert!(matches!(ComplexLu::new(s.as_ref()), Err(Error::Singular)));
+    }
+
+    #[test]
+    fn general_eigen_of_a_rotation_generator() {
+        // [[0, 1], [-4, 0]] has eigenvalues ±2i.
+        let a = Mat::from_fn(2, 2, |i, j| [[0.0, 1.0], [-4.0, 0.0]][i][j]);
+        let (vals, _) = general_eigen(a.as_ref()).unwrap();
+        let mut ims: Vec<f64> = vals.iter().map(|v| v.im).collect();
+        ims.sort_by(f64::total_cmp);
+        assert!((ims[0] + 2.0).abs() < 1e-14 && (ims[1] - 2.0).abs() < 1e-14);
+        assert!(vals.iter().all(|v| v.re.abs() < 1e-14));
+    }
+}

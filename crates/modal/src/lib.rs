@@ -1,0 +1,368 @@
+//! # modal — natural frequencies, mode shapes and where each mode lives
+//!
+//! For an assembled driveline ([`driveline::Assembly`]) this crate solves the undamped
+//! eigenproblem
+//!
+//! ```text
+//! K φ = ω² M φ,        Φᵀ M Φ = I,   Φᵀ K Φ = diag(ω²)
+//! ```
+//!
+//! directly as a symmetric-definite problem (MODEL.md §5.5; the thesis's `K⁻¹M` route is
+//! neither needed nor symmetric), and the damped modes from the first-order form
+//! `ẋ = [[0, I], [−M⁻¹K, −M⁻¹C]] x`. Each mode reports its share of kinetic energy per
+//! body (`J_b φ_b²`) and of strain energy per spring (`k_e (strain_e)² / ω²`): the two
+//! lists that name a peak's cause.
+//!
+//! [`sensitivity`] gives exact eigenvalue derivatives `dλ/dp = φᵀ(∂K − λ ∂M)φ` for every
+//! inertia and stiffness and the thesis's one-at-a-time finite change (Fig. 6.8), with each
+//! perturbed mode tracked to its unperturbed twin by the modal assurance criterion (MAC).
+//!
+//! ```
+//! use driveline::{Driveline, samples};
+//! let asm = Driveline::new(samples::rabeih_2wd())?.assemble(None)?;
+//! let modes = modal::Modes::new(&asm)?;
+//! // Thesis Table 4.3: the first natural frequency of the 2WD car is 4.03 Hz.
+//! assert_eq!(format!("{:.2}", modes.frequency_hz(0)), "4.03");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! A driveline without ground has a rigid-body mode: it is returned at exactly 0 Hz with
+//! no strain energy and no damping ratio, never as NaN.
+
+mod sensitivity;
+
+pub use sensitivity::{Sensitivity, SensitivityEntry, sensitivity};
+
+use driveline::Assembly;
+use linalg::{Mat, MatRef, SymmetricDefiniteEigen, c64};
+use std::f64::consts::PI;
+
+/// Errors of the modal analysis.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The linear-algebra core failed (no convergence, non-finite input).
+    #[error(transparent)]
+    Linalg(#[from] linalg::Error),
+    /// Building the (perturbed) driveline failed.
+    #[error(transparent)]
+    Driveline(#[from] driveline::Error),
+    /// A mode number outside `1..=n` was asked for.
+    #[error("mode {mode} does not exist: this driveline has modes 1 to {count}")]
+    NoSuchMode {
+        /// The mode asked for, counted from 1.
+        mode: usize,
+        /// Number of modes.
+        count: usize,
+    },
+}
+
+/// Result alias of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Relative gap below which two eigenvalues are treated as one repeated eigenvalue
+/// (numerical choice: far above rounding, ~1e-16, and far below any physical split).
+pub const REPEATED_EIGENVALUE_RELATIVE_GAP: f64 = 1e-9;
+
+/// An eigenvalue `λ ≤ RIGID_BODY_TOLERANCE · λ_max` is a rigid-body mode and set to 0
+/// (numerical choice: rounding in `λ` is ~n·ε·λ_max ≈ 4e-15 λ_max for n = 19).
+pub const RIGID_BODY_TOLERANCE: f64 = 1e-10;
+
+/// The damped counterpart of an undamped mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DampedMode {
+    /// Damped natural frequency `Im(s)/2π` [Hz] (0 for an overdamped or rigid-body mode).
+    pub frequency_hz: f64,
+    /// Damping ratio `ζ = −Re(s)/|s|`; `None` for a rigid-body mode, where it is undefined.
+    pub damping_ratio: Option<f64>,
+    /// The first-order eigenvalue `s` [1/s] (upper half-plane member of the pair).
+    pub eigenvalue: c64,
+}
+
+/// Undamped and damped modes of an assembled driveline.
+///
+/// Invariants: modes are sorted by undamped natural frequency, ascending; shapes are
+/// `M`-normalised; within a repeated eigenvalue the basis is rotated so that each vector is
+/// as localised along the degree-of-freedom order as possible (deterministic), and the
+/// largest entry of every shape is positive.
+#[derive(Debug, Clone)]
+pub struct Modes {
+    eigenvalues: Vec<f64>,
+    shapes: Mat<f64>,
+    damped: Vec<DampedMode>,
+    kinetic: Mat<f64>,
+    strain: Mat<f64>,
+    body_names: Vec<String>,
+    spring_names: Vec<String>,
+}
+
+impl Modes {
+    /// Undamped and damped modal analysis of `asm`.
+    pub fn new(asm: &Assembly) -> Result<Self> {
+        let (eigenvalues, shapes) = undamped(asm.stiffness().as_ref(), asm.mass().as_ref())?;
+        let damped = damped_modes(asm, &eigenvalues, shapes.as_ref())?;
+        Ok(Self::with_damped(asm, eigenvalues, shapes, damped))
+    }
+
+    /// Undamped analysis only (damped modes are reported as `None`-damped copies of the
+    /// undamped ones); cheaper, for sweeps and sensitivity studies.
+    pub fn undamped(asm: &Assembly) -> Result<Self> {
+        let (eigenvalues, shapes) = undamped(asm.stiffness().as_ref(), asm.mass().as_ref())?;
+        let damped = eigenvalues
+            .iter()
+            .map(|&l| DampedMode {
+                frequency_hz: l.sqrt() / (2.0 * PI),
+                damping_ratio: None,
+                eigenvalue: c64::new(0.0, l.sqrt()),
+            })
+            .collect();
+        Ok(Self::with_damped(asm, eigenvalues, shapes, damped))
+    }
+
+    fn with_damped(asm: &Assembly, eigenvalues: Vec<f64>, shapes: Mat<f64>, damped: Vec<DampedMode>) -> Self {
+        let n = eigenvalues.len();
+        let inertias = asm.inertias();
+        let kinetic = Mat::from_fn(asm.len(), n, |b, m| inertias[b] * shapes[(b, m)].powi(2));
+        let springs = asm.springs();
+        let strain = Mat::from_fn(springs.len(), n, |e, m| {
+            let lambda = eigenvalues[m];
+            if lambda == 0.0 {
+                return 0.0;
+            }
+            let phi: Vec<f64> = shapes.col(m).iter().copied().collect();
+            springs[e].coefficient * springs[e].strain(&phi).powi(2) / lambda
+        });
+        Self {
+            eigenvalues,
+            shapes,
+            damped,
+            kinetic,
+            strain,
+            body_names: asm.body_names().to_vec(),
+            spring_names: springs.iter().map(|s| s.name.clone()).collect(),
+        }
+    }
+
+    /// Number of modes (= degrees of freedom).
+    pub fn len(&self) -> usize {
+        self.eigenvalues.len()
+    }
+
+    /// Always false for a valid driveline.
+    pub fn is_empty(&self) -> bool {
+        self.eigenvalues.is_empty()
+    }
+
+    /// `λ = ω²` of mode `i` (0-based) [rad²/s²].
+    pub fn eigenvalue(&self, i: usize) -> f64 {
+        self.eigenvalues[i]
+    }
+
+    /// Undamped natural angular frequency of mode `i` [rad/s].
+    pub fn omega(&self, i: usize) -> f64 {
+        self.eigenvalues[i].sqrt()
+    }
+
+    /// Undamped natural frequency of mode `i` [Hz].
+    pub fn frequency_hz(&self, i: usize) -> f64 {
+        self.omega(i) / (2.0 * PI)
+    }
+
+    /// All undamped natural frequencies [Hz], ascending.
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        (0..self.len()).map(|i| self.frequency_hz(i)).collect()
+    }
+
+    /// `M`-normalised mode shapes, one column per mode.
+    pub fn shapes(&self) -> MatRef<'_, f64> {
+        self.shapes.as_ref()
+    }
+
+    /// The damped counterpart of mode `i`.
+    pub fn damped(&self, i: usize) -> DampedMode {
+        self.damped[i]
+    }
+
+    /// Body names, in the order of [`Modes::kinetic_energy_shares`].
+    pub fn body_names(&self) -> &[String] {
+        &self.body_names
+    }
+
+    /// Spring names, in the order of [`Modes::strain_energy_shares`].
+    pub fn spring_names(&self) -> &[String] {
+        &self.spring_names
+    }
+
+    /// Share of mode `i`'s kinetic energy held by each body (sums to 1).
+    pub fn kinetic_energy_shares(&self, i: usize) -> Vec<f64> {
+        self.kinetic.col(i).iter().copied().collect()
+    }
+
+    /// Share of mode `i`'s strain energy held by each spring (sums to 1; all 0 for a
+    /// rigid-body mode, which strains nothing).
+    pub fn strain_energy_shares(&self, i: usize) -> Vec<f64> {
+        self.strain.col(i).iter().copied().collect()
+    }
+
+    /// The body holding most of mode `i`'s kinetic energy, with its share.
+    pub fn dominant_body(&self, i: usize) -> (&str, f64) {
+        dominant(&self.body_names, self.kinetic.col(i).iter().copied())
+    }
+
+    /// The spring holding most of mode `i`'s strain energy, with its share (`None` for a
+    /// rigid-body mode).
+    pub fn dominant_spring(&self, i: usize) -> Option<(&str, f64)> {
+        (self.eigenvalues[i] > 0.0).then(|| dominant(&self.spring_names, self.strain.col(i).iter().copied()))
+    }
+}
+
+fn dominant(names: &[String], shares: impl Iterator<Item = f64>) -> (&str, f64) {
+    let (idx, share) =
+        shares.enumerate().fold((0, f64::NEG_INFINITY), |best, (i, s)| if s > best.1 { (i, s) } else { best });
+    (names[idx].as_str(), share)
+}
+
+/// Solves `K φ = λ M φ`, clamps rigid-body eigenvalues to 0, localises repeated ones and
+/// fixes signs.
+fn undamped(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>)> {
+    let (mut values, mut vectors) = SymmetricDefiniteEigen::new(k, m)?.into_parts();
+    let n = values.len();
+    let lmax = values.last().copied().unwrap_or(0.0).max(0.0);
+    for v in &mut values {
+        if *v <= RIGID_BODY_TOLERANCE * lmax {
+            *v = 0.0;
+        }
+    }
+    // Clusters of repeated eigenvalues: rotate the basis to diagonalise Φcᵀ M W Φc with
+    // W = diag(1, 2, …, n), which separates vectors living in different parts of the chain.
+    let mut start = 0;
+    while start < n {
+        let mut end = start + 1;
+        let scale = values[start].abs().max(RIGID_BODY_TOLERANCE * lmax).max(f64::MIN_POSITIVE);
+        while end < n && (values[end] - values[start]).abs() <= REPEATED_EIGENVALUE_RELATIVE_GAP * scale {
+            end += 1;
+        }
+        let size = end - start;
+        if size > 1 {
+            let b = Mat::from_fn(size, size, |p, q| {
+                (0..n).map(|r| vectors[(r, start + p)] * m[(r, r)] * (r + 1) as f64 * vectors[(r, start + q)]).sum()
+            });
+            let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
+            let q = eig.vectors();
+            let block = Mat::from_fn(n, size, |r, c| (0..size).map(|p| vectors[(r, start + p)] * q[(p, c)]).sum());
+            let mean = values[start..end].iter().sum::<f64>() / size as f64;
+            for c in 0..size {
+                values[start + c] = mean;
+                for r in 0..n {
+                    vectors[(r, start + c)] = block[(r, c)];
+                }
+            }
+        }
+        start = end;
+    }
+    for c in 0..n {
+        let (mut best, mut arg) = (0.0f64, 0);
+        for r in 0..n {
+            if vectors[(r, c)].abs() > best + 1e-12 * best {
+                best = vectors[(r, c)].abs();
+                arg = r;
+            }
+        }
+        if vectors[(arg, c)] < 0.0 {
+            for r in 0..n {
+                vectors[(r, c)] = -vectors[(r, c)];
+            }
+        }
+    }
+    Ok((values, vectors))
+}
+
+/// Modal assurance criterion between two real shapes: `(aᵀb)² / ((aᵀa)(bᵀb))` ∈ [0, 1].
+pub fn mac(a: &[f64], b: &[f64]) -> f64 {
+    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    let aa: f64 = a.iter().map(|x| x * x).sum();
+    let bb: f64 = b.iter().map(|x| x * x).sum();
+    if aa == 0.0 || bb == 0.0 { 0.0 } else { ab * ab / (aa * bb) }
+}
+
+fn mac_complex(a: &[f64], b: &[c64]) -> f64 {
+    let mut ab = c64::new(0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        ab += *y * *x;
+    }
+    let aa: f64 = a.iter().map(|x| x * x).sum();
+    let bb: f64 = b.iter().map(|y| y.norm_sqr()).sum();
+    if aa == 0.0 || bb == 0.0 { 0.0 } else { ab.norm_sqr() / (aa * bb) }
+}
+
+/// Damped modes from the first-order form, each assigned to the undamped mode whose shape
+/// it resembles most (MAC of the displacement part), greedily in ascending frequency.
+fn damped_modes(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> Result<Vec<DampedMode>> {
+    let n = asm.len();
+    let m = asm.inertias();
+    let k = asm.stiffness();
+    let c = asm.damping();
+    let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - n == i)),
+        (false, true) => -k[(i - n, j)] / m[i - n],
+        (false, false) => -c[(i - n, j - n)] / m[i - n],
+    });
+    let (values, vectors) = linalg::general_eigen(a.as_ref())?;
+    let scale = eigenvalues.last().copied().unwrap_or(0.0).sqrt().max(1.0);
+    // Candidates: one member of each complex pair (Im > 0) and every real eigenvalue.
+    let candidates: Vec<usize> = (0..values.len()).filter(|&i| values[i].im >= -1e-12 * scale).collect();
+    let mut used = vec![false; values.len()];
+    let mut out = Vec::with_capacity(n);
+    for mode in 0..n {
+        if eigenvalues[mode] == 0.0 {
+            out.push(DampedMode { frequency_hz: 0.0, damping_ratio: None, eigenvalue: c64::new(0.0, 0.0) });
+            continue;
+        }
+        let phi: Vec<f64> = shapes.col(mode).iter().copied().collect();
+        let score = |i: usize| {
+            let psi: Vec<c64> = (0..n).map(|r| vectors[(r, i)]).collect();
+            mac_complex(&phi, &psi)
+        };
+        let best = candidates
+            .iter()
+            .copied()
+            .filter(|&i| !used[i] && values[i].norm() > 1e-9 * scale)
+            .map(|i| (i, score(i)))
+            .fold(None, |acc: Option<(usize, f64)>, x| match acc {
+                Some(a) if a.1 >= x.1 => Some(a),
+                _ => Some(x),
+            });
+        let Some((i, _)) = best else {
+            out.push(DampedMode { frequency_hz: 0.0, damping_ratio: None, eigenvalue: c64::new(0.0, 0.0) });
+            continue;
+        };
+        used[i] = true;
+        let s = values[i];
+        if s.im.abs() > 1e-12 * scale {
+            out.push(DampedMode {
+                frequency_hz: s.im / (2.0 * PI),
+                damping_ratio: Some(-s.re / s.norm()),
+                eigenvalue: s,
+            });
+        } else {
+            // Overdamped: pair with the best remaining real eigenvalue, s1·s2 = ωn², s1 + s2 = −2ζωn.
+            let partner = candidates
+                .iter()
+                .copied()
+                .filter(|&j| !used[j] && values[j].im.abs() <= 1e-12 * scale && values[j].norm() > 1e-9 * scale)
+                .map(|j| (j, score(j)))
+                .fold(None, |acc: Option<(usize, f64)>, x| match acc {
+                    Some(a) if a.1 >= x.1 => Some(a),
+                    _ => Some(x),
+                });
+            let zeta = partner.map(|(j, _)| {
+                used[j] = true;
+                let (s1, s2) = (s.re, values[j].re);
+                -(s1 + s2) / (2.0 * (s1 * s2).sqrt())
+            });
+            out.push(DampedMode { frequency_hz: 0.0, damping_ratio: zeta, eigenvalue: s });
+        }
+    }
+    Ok(out)
+}
