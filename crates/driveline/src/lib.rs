@@ -56,8 +56,10 @@ pub fn topology_from_ron_str(text: &str) -> Result<Topology> {
 
 /// Writes a topology as pretty RON that [`topology_from_ron_str`] reads back unchanged.
 pub fn topology_to_ron_string(topology: &Topology) -> String {
-    let config =
-        ron::ser::PrettyConfig::new().struct_names(true).extensions(ron::extensions::Extensions::IMPLICIT_SOME);
+    let config = ron::ser::PrettyConfig::new()
+        .struct_names(true)
+        .escape_strings(false)
+        .extensions(ron::extensions::Extensions::IMPLICIT_SOME);
     ron::ser::to_string_pretty(topology, config).expect("a topology always serializes")
 }
 

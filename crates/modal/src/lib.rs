@@ -71,7 +71,7 @@ pub const RIGID_BODY_TOLERANCE: f64 = 1e-10;
 /// The damped counterpart of an undamped mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DampedMode {
-    /// Damped natural frequency `Im(s)/2π` [Hz] (0 for an overdamped or rigid-body mode).
+    /// Damped natural frequency `Im(s)/2π` \[Hz\] (0 for an overdamped or rigid-body mode).
     pub frequency_hz: f64,
     /// Damping ratio `ζ = −Re(s)/|s|`; `None` for a rigid-body mode, where it is undefined.
     pub damping_ratio: Option<f64>,
@@ -163,12 +163,12 @@ impl Modes {
         self.eigenvalues[i].sqrt()
     }
 
-    /// Undamped natural frequency of mode `i` [Hz].
+    /// Undamped natural frequency of mode `i` \[Hz\].
     pub fn frequency_hz(&self, i: usize) -> f64 {
         self.omega(i) / (2.0 * PI)
     }
 
-    /// All undamped natural frequencies [Hz], ascending.
+    /// All undamped natural frequencies \[Hz\], ascending.
     pub fn frequencies_hz(&self) -> Vec<f64> {
         (0..self.len()).map(|i| self.frequency_hz(i)).collect()
     }

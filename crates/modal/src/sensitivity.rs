@@ -22,7 +22,7 @@ pub struct SensitivityEntry {
     pub kind: ParameterKind,
     /// Unperturbed value in SI units.
     pub value: f64,
-    /// Natural frequency of the tracked mode after the finite change [Hz].
+    /// Natural frequency of the tracked mode after the finite change \[Hz\].
     pub frequency_hz: f64,
     /// Relative frequency change of the finite change [%].
     pub change_percent: f64,
@@ -41,7 +41,7 @@ pub struct SensitivityEntry {
 pub struct Sensitivity {
     /// The mode studied, counted from 1 in ascending frequency.
     pub mode: usize,
-    /// Its unperturbed natural frequency [Hz].
+    /// Its unperturbed natural frequency \[Hz\].
     pub base_frequency_hz: f64,
     /// The relative finite change applied to each parameter (−0.2 for −20 %).
     pub change: f64,

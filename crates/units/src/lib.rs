@@ -5,7 +5,7 @@
 //! holds the handful of conversions, so none of them is written twice.
 //!
 //! ```
-//! assert_eq!(units::rpm_to_rad_per_s(60.0), 2.0 * std::f64::consts::PI);
+//! assert!((units::rpm_to_rad_per_s(60.0) - 2.0 * std::f64::consts::PI).abs() < 1e-15);
 //! assert_eq!(units::bar_to_pa(1.0), 1.0e5);
 //! ```
 

@@ -1,0 +1,81 @@
+//! Resolving a VEHICLE argument: a bundled preset name or a RON file path.
+
+use anyhow::{Context, Result, anyhow};
+use driveline::Driveline;
+use std::path::Path;
+
+/// The bundled presets: the files in `data/`, embedded at compile time so the binary needs
+/// no data directory. `driveline::samples::presets()` generates the same list (a test in
+/// `driveline` keeps `data/` equal to it; one here keeps this list complete).
+pub const PRESETS: &[(&str, &str)] = &[
+    ("rabeih-2wd", include_str!("../../../data/rabeih-2wd.ron")),
+    ("rabeih-4wd", include_str!("../../../data/rabeih-4wd.ron")),
+    ("rabeih-4wd-text", include_str!("../../../data/rabeih-4wd-text.ron")),
+    ("a4-tdi-quattro", include_str!("../../../data/a4-tdi-quattro.ron")),
+];
+
+/// A loaded vehicle: its validated driveline and where it came from (for messages).
+pub struct Vehicle {
+    pub line: Driveline,
+    pub origin: String,
+}
+
+/// Loads a preset by name, or else a RON file by path. Errors name the file and the place.
+pub fn load(arg: &str) -> Result<Vehicle> {
+    let (text, origin) = if let Some((name, text)) = PRESETS.iter().find(|(n, _)| *n == arg) {
+        ((*text).to_owned(), format!("preset `{name}`"))
+    } else if Path::new(arg).is_file() {
+        let text = std::fs::read_to_string(arg).with_context(|| format!("reading {arg}"))?;
+        (text, arg.to_owned())
+    } else {
+        let names: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
+        return Err(anyhow!("`{arg}` is neither a bundled preset ({}) nor a readable file", names.join(", ")));
+    };
+    let line = Driveline::from_ron_str(&text).map_err(|e| match e {
+        driveline::Error::Ron { line, column, message } => anyhow!("{origin}:{line}:{column}: {message}"),
+        other => anyhow!("{origin}: {other}"),
+    })?;
+    Ok(Vehicle { line, origin })
+}
+
+impl Vehicle {
+    /// Assembles the driveline in `gear`, with the CLI's wording for a missing gear.
+    pub fn assemble(&self, gear: Option<usize>) -> Result<driveline::Assembly> {
+        self.line.assemble(gear).map_err(|e| match e {
+            driveline::Error::GearRequired { count } => {
+                anyhow!(
+                    "{}: this driveline has a {count}-speed gearbox: choose a gear with --gear 1..{count}",
+                    self.origin
+                )
+            }
+            other => anyhow!("{}: {other}", self.origin),
+        })
+    }
+
+    /// One line describing the selected gear, with the ratio's source (assumed ratios are
+    /// labelled wherever they are printed).
+    pub fn gear_label(&self, gear: Option<usize>) -> String {
+        let t = self.line.topology();
+        match (&t.gearbox, gear) {
+            (Some(gb), Some(g)) if g >= 1 && g <= gb.ratios.len() => {
+                format!("gear {g}: ratio {} on {} ({})", gb.ratios[g - 1], gb.element, gb.source)
+            }
+            _ => "no gearbox (all ratios as given in the topology)".to_owned(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_generated_preset_is_embedded() {
+        let generated: Vec<String> = driveline::samples::presets().into_iter().map(|(t, _)| t.name).collect();
+        let embedded: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
+        assert_eq!(generated, embedded);
+        for (name, _) in PRESETS {
+            load(name).unwrap();
+        }
+    }
+}

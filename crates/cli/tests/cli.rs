@@ -1,0 +1,134 @@
+//! The `wheelspeed` command line end to end: JSON shapes the issue specifies, and bad input
+//! that gets a clear error naming the file and the place (exit code 2, no panic, nothing on
+//! stdout).
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wheelspeed")).args(args).output().expect("runs")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = run(args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
+fn failure(args: &[&str]) -> String {
+    let out = run(args);
+    assert_eq!(out.status.code(), Some(2), "stdout: {}", String::from_utf8_lossy(&out.stdout));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!err.contains("panicked") && !err.contains("RUST_BACKTRACE"), "{err}");
+    err
+}
+
+fn temp_file(name: &str, text: &str) -> PathBuf {
+    let path = std::env::temp_dir().join(format!("wheelspeed-cli-test-{}-{name}", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn modes_json_has_the_specified_fields() {
+    let v = json(&["modes", "rabeih-2wd", "--json"]);
+    let f = v["natural_frequencies_hz"].as_array().unwrap();
+    assert_eq!(f.len(), 14);
+    // Table 4.3's first entry, to its printed precision.
+    assert!((f[0].as_f64().unwrap() - 4.03).abs() < 0.005);
+    let m = &v["modes"][5];
+    assert!(m["frequency_hz"].as_f64().unwrap() > 139.0);
+    assert!(m["damping_ratio"].as_f64().unwrap() > 0.0);
+    let ke: f64 = m["kinetic_energy_share"].as_object().unwrap().values().map(|x| x.as_f64().unwrap()).sum();
+    assert!((ke - 1.0).abs() < 1e-12);
+    assert!(m["strain_energy_share"]["k6"].is_number());
+}
+
+#[test]
+fn modes_in_a_gear_and_the_assumed_label() {
+    let v = json(&["modes", "a4-tdi-quattro", "--gear", "4", "--json"]);
+    assert_eq!(v["natural_frequencies_hz"].as_array().unwrap().len(), 19);
+    assert!(v["gear_description"].as_str().unwrap().contains("assumed"));
+    let table = String::from_utf8(run(&["modes", "a4-tdi-quattro", "--gear", "1"]).stdout).unwrap();
+    assert!(table.contains("ratio 3.778") && table.contains("assumed"));
+}
+
+#[test]
+fn sensitivity_json_ranks_k6_and_j12_first() {
+    let v = json(&["sensitivity", "rabeih-4wd", "--mode", "6", "--change", "-20%", "--json"]);
+    assert!((v["base_frequency_hz"].as_f64().unwrap() - 46.34).abs() < 0.01);
+    let entries = v["entries"].as_array().unwrap();
+    let top: Vec<&str> = entries.iter().take(2).map(|e| e["parameter"].as_str().unwrap()).collect();
+    assert!(top.contains(&"k6") && top.contains(&"J12"));
+    for key in ["frequency_hz", "change_percent", "derivative_hz_per_unit"] {
+        assert!(entries[0][key].is_number(), "{key}");
+    }
+    let changes: Vec<f64> = entries.iter().map(|e| e["change_percent"].as_f64().unwrap().abs()).collect();
+    assert!(changes.windows(2).all(|w| w[0] >= w[1]), "ranked by |change_percent|");
+}
+
+#[test]
+fn presets_lists_every_preset() {
+    let out = String::from_utf8(run(&["presets"]).stdout).unwrap();
+    for name in ["rabeih-2wd", "rabeih-4wd", "rabeih-4wd-text", "a4-tdi-quattro"] {
+        assert!(out.lines().any(|l| l.starts_with(name)), "{name} missing");
+    }
+}
+
+#[test]
+fn unknown_vehicle() {
+    let err = failure(&["modes", "no-such-car"]);
+    assert!(err.contains("no-such-car") && err.contains("rabeih-2wd"), "{err}");
+}
+
+#[test]
+fn missing_gear_and_bad_gear() {
+    assert!(failure(&["modes", "a4-tdi-quattro"]).contains("--gear 1..6"));
+    assert!(failure(&["modes", "a4-tdi-quattro", "--gear", "7"]).contains("gears 1 to 6"));
+    assert!(failure(&["modes", "rabeih-2wd", "--gear", "2"]).contains("no gearbox"));
+}
+
+fn broken_preset(find: &str, replace: &str, name: &str) -> PathBuf {
+    let text = include_str!("../../../data/rabeih-2wd.ron");
+    assert!(text.contains(find), "fixture text `{find}` not in preset");
+    temp_file(name, &text.replacen(find, replace, 1))
+}
+
+#[test]
+fn bad_files_name_the_file_and_the_place() {
+    let cases = [
+        ("to: \"J3\"", "to: \"J33\"", "unknown.ron", "names unknown body `J33`"),
+        ("inertia_kg_m2: 0.3", "inertia_kg_m2: -0.3", "negative-inertia.ron", "body `J1` has inertia_kg_m2 = -0.3"),
+        ("stiffness_nm_per_rad: 200000.0", "stiffness_nm_per_rad: -1.0", "negative-k.ron", "element `k1`"),
+        ("inertia_kg_m2: 0.3", "inertia_kg_m2: NaN", "nan.ron", "must be finite"),
+        (
+            "inertia_kg_m2: 0.3,",
+            "inertia_kg_m2: 0.3, colour: 1,",
+            "unknown-field.ron",
+            ":11:33: Unexpected field named `colour`",
+        ),
+    ];
+    for (find, replace, name, expected) in cases {
+        let path = broken_preset(find, replace, name);
+        let err = failure(&["modes", path.to_str().unwrap()]);
+        assert!(err.contains(path.to_str().unwrap()), "{err}");
+        assert!(err.contains(expected), "{name}: {err}");
+        std::fs::remove_file(path).ok();
+    }
+}
+
+#[test]
+fn a_floating_part_is_named() {
+    // Cut the propeller shaft: J11…J14 keep their tyres, J1…J10 float.
+    let path = broken_preset("stiffness_nm_per_rad: 100000.0", "stiffness_nm_per_rad: 0.0", "cut.ron");
+    let err = failure(&["modes", path.to_str().unwrap()]);
+    assert!(err.contains("not connected") && err.contains("`J1`"), "{err}");
+    std::fs::remove_file(path).ok();
+}
+
+#[test]
+fn bad_sensitivity_arguments() {
+    assert!(failure(&["sensitivity", "rabeih-2wd", "--mode", "15"]).contains("modes 1 to 14"));
+    assert!(failure(&["sensitivity", "rabeih-2wd", "--mode", "2", "--change", "-100%"]).contains("-100%"));
+}

@@ -1,0 +1,43 @@
+//! The bundled presets in `data/` are exactly what `driveline::samples` generates (so no
+//! parameter was copied by hand), each validates, and the thesis's structure holds:
+//! 14 bodies for 2WD, 19 for 4WD, the 4WD front branch from x = 0.28 by the named rule.
+
+use driveline::samples::{self, InertiaRule};
+use driveline::{Driveline, topology_from_ron_str};
+use std::path::PathBuf;
+
+fn data_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data")
+}
+
+#[test]
+fn data_files_equal_the_generator() {
+    for (generated, _) in samples::presets() {
+        let path = data_dir().join(format!("{}.ron", generated.name));
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let parsed = topology_from_ron_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_eq!(parsed, generated, "{} is stale: run `cargo xtask presets`", path.display());
+        Driveline::new(parsed).unwrap();
+    }
+}
+
+#[test]
+fn thesis_structure() {
+    assert_eq!(samples::rabeih_2wd().bodies.len(), 14);
+    let t = samples::rabeih_4wd(0.28, InertiaRule::Table);
+    assert_eq!(t.bodies.len(), 19);
+    let inertia = |t: &driveline::Topology, n: &str| t.bodies.iter().find(|b| b.name == n).unwrap().inertia_kg_m2;
+    let stiffness =
+        |t: &driveline::Topology, n: &str| t.elements.iter().find(|e| e.name == n).unwrap().stiffness_nm_per_rad;
+    // Table 4.2 with x = 0.28: k16 = k9/x; the two inertia rules.
+    assert!((stiffness(&t, "k16") - 0.1e6 / 0.28).abs() < 1e-6);
+    assert!((inertia(&t, "J15") - 0.02 / 0.28).abs() < 1e-15);
+    let text = samples::rabeih_4wd(0.28, InertiaRule::Text);
+    assert!((inertia(&text, "J15") - 0.02 * 0.28).abs() < 1e-15);
+    // The A4 preset carries six assumed gear ratios on k8 and a unit final drive.
+    let a4 = samples::a4_tdi_quattro();
+    let gb = a4.gearbox.as_ref().unwrap();
+    assert_eq!((gb.element.as_str(), gb.ratios.len()), ("k8", 6));
+    assert!(gb.source.contains("assumed"));
+    assert_eq!(a4.final_drive.as_ref().unwrap().ratio, 1.0);
+}
