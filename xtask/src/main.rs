@@ -16,7 +16,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Write the bundled driveline presets `data/*.ron` from `driveline::samples`.
+    /// Write the bundled presets `data/*.ron` and `data/engines/*.ron` from the `samples` modules.
     Presets {
         /// Do not write: fail if a committed preset differs from what the generator makes.
         #[arg(long)]
