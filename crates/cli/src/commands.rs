@@ -7,10 +7,22 @@ use std::fmt::Write;
 
 /// `wheelspeed presets`
 pub fn presets() -> Result<String> {
-    let mut out = String::new();
+    let mut out = String::from("vehicles (wheelspeed modes | sensitivity VEHICLE):\n");
     for (topology, summary) in driveline::samples::presets() {
         debug_assert!(PRESETS.iter().any(|(n, _)| *n == topology.name));
-        writeln!(out, "{:<18} {summary}", topology.name)?;
+        writeln!(out, "  {:<20} {summary}", topology.name)?;
+    }
+    out.push_str("\nengines (wheelspeed pressure | torque ENGINE):\n");
+    for (name, _) in crate::engines::ENGINE_PRESETS {
+        let e = crate::engines::load(name)?;
+        writeln!(
+            out,
+            "  {:<20} {} ({}, {} cylinders)",
+            name,
+            e.engine.spec().description,
+            e.engine.spec().fuel.name(),
+            e.engine.cylinder_count()
+        )?;
     }
     Ok(out)
 }

@@ -20,17 +20,23 @@ pub struct Vehicle {
     pub origin: String,
 }
 
-/// Loads a preset by name, or else a RON file by path. Errors name the file and the place.
-pub fn load(arg: &str) -> Result<Vehicle> {
-    let (text, origin) = if let Some((name, text)) = PRESETS.iter().find(|(n, _)| *n == arg) {
-        ((*text).to_owned(), format!("preset `{name}`"))
+/// The text of a bundled preset named `arg`, or else of the file at path `arg`, with an
+/// origin for messages (`preset `name`` or the path). `kind` names what is looked for.
+pub fn resolve(arg: &str, presets: &[(&str, &str)], kind: &str) -> Result<(String, String)> {
+    if let Some((name, text)) = presets.iter().find(|(n, _)| *n == arg) {
+        Ok(((*text).to_owned(), format!("preset `{name}`")))
     } else if Path::new(arg).is_file() {
         let text = std::fs::read_to_string(arg).with_context(|| format!("reading {arg}"))?;
-        (text, arg.to_owned())
+        Ok((text, arg.to_owned()))
     } else {
-        let names: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
-        return Err(anyhow!("`{arg}` is neither a bundled preset ({}) nor a readable file", names.join(", ")));
-    };
+        let names: Vec<&str> = presets.iter().map(|(n, _)| *n).collect();
+        Err(anyhow!("`{arg}` is neither a bundled {kind} preset ({}) nor a readable file", names.join(", ")))
+    }
+}
+
+/// Loads a preset by name, or else a RON file by path. Errors name the file and the place.
+pub fn load(arg: &str) -> Result<Vehicle> {
+    let (text, origin) = resolve(arg, PRESETS, "vehicle")?;
     let line = Driveline::from_ron_str(&text).map_err(|e| match e {
         driveline::Error::Ron { line, column, message } => anyhow!("{origin}:{line}:{column}: {message}"),
         other => anyhow!("{origin}: {other}"),

@@ -71,8 +71,10 @@ fn sensitivity_json_ranks_k6_and_j12_first() {
 #[test]
 fn presets_lists_every_preset() {
     let out = String::from_utf8(run(&["presets"]).stdout).unwrap();
-    for name in ["rabeih-2wd", "rabeih-4wd", "rabeih-4wd-text", "a4-tdi-quattro"] {
-        assert!(out.lines().any(|l| l.starts_with(name)), "{name} missing");
+    for name in
+        ["rabeih-2wd", "rabeih-4wd", "rabeih-4wd-text", "a4-tdi-quattro", "gm-family2-si", "a4-2.0-tdi", "a5-2.0-tfsi"]
+    {
+        assert!(out.lines().any(|l| l.trim_start().starts_with(&format!("{name} "))), "{name} missing");
     }
 }
 
@@ -131,4 +133,89 @@ fn a_floating_part_is_named() {
 fn bad_sensitivity_arguments() {
     assert!(failure(&["sensitivity", "rabeih-2wd", "--mode", "15"]).contains("modes 1 to 14"));
     assert!(failure(&["sensitivity", "rabeih-2wd", "--mode", "2", "--change", "-100%"]).contains("-100%"));
+}
+
+#[test]
+fn pressure_json_has_the_specified_fields() {
+    let v = json(&["pressure", "a4-2.0-tdi", "--json"]);
+    for field in ["peak_pressure_pa", "peak_angle_deg", "imep_pa", "mean_torque_nm", "t_ivc_k", "t_residual_k"] {
+        assert!(v[field].as_f64().is_some_and(f64::is_finite), "{field}: {}", v[field]);
+    }
+    // Firing-TDC convention: a diesel peaks a little after TDC.
+    let peak = v["peak_angle_deg"].as_f64().unwrap();
+    assert!(peak > 0.0 && peak < 30.0, "{peak}");
+    assert_eq!(v["phases"].as_array().unwrap().len(), 5);
+    // The load option moves the operating point: a 50 N m target is met.
+    let v = json(&["pressure", "a5-2.0-tfsi", "--load", "50Nm", "--json"]);
+    assert!((v["mean_torque_nm"].as_f64().unwrap() - 50.0).abs() < 1e-6);
+}
+
+#[test]
+fn torque_json_lists_order_amplitudes_and_cylinder_states_matter() {
+    let amplitudes = |v: &serde_json::Value| -> Vec<(f64, f64)> {
+        v["order_amplitudes_nm"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| (o["order"].as_f64().unwrap(), o["amplitude_nm"].as_f64().unwrap()))
+            .collect()
+    };
+    let healthy = amplitudes(&json(&["torque", "a4-2.0-tdi", "--json"]));
+    assert_eq!(healthy[0].0, 0.5);
+    let firing = healthy.iter().find(|o| o.0 == 2.0).unwrap().1;
+    // Identical cylinders: engine order 0.5 vanishes to solver precision; with a misfire it
+    // is a sizeable fraction of the firing order.
+    assert!(healthy[0].1 < 1e-9 * firing);
+    let misfire = amplitudes(&json(&["torque", "a4-2.0-tdi", "--cylinders", "FFMF", "--json"]));
+    assert!(misfire[0].1 > 0.1 * firing);
+}
+
+#[test]
+fn engine_files_are_written_whole_or_not_at_all() {
+    let dir = std::env::temp_dir().join(format!("wheelspeed-cli-out-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (csv, svg) = (dir.join("p.csv"), dir.join("p.svg"));
+    let out = run(&["pressure", "gm-family2-si", "--csv", csv.to_str().unwrap(), "--svg", svg.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("crank_angle_deg,pressure_pa"));
+    assert_eq!(text.lines().count(), 1 + 1440);
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(picture.contains("<svg") && picture.contains("cylinder pressure [bar]") && picture.contains("combustion"));
+    let tsvg = dir.join("t.svg");
+    let out = run(&["torque", "a5-2.0-tfsi", "--svg", tsvg.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert!(std::fs::read_to_string(&tsvg).unwrap().contains("amplitude [N m]"));
+    // A bad load fails before anything is written.
+    let never = dir.join("never.svg");
+    let err = failure(&["torque", "a5-2.0-tfsi", "--load", "900Nm", "--svg", never.to_str().unwrap()]);
+    assert!(err.contains("unreachable") && err.contains("N m"), "{err}");
+    assert!(!never.exists());
+    // An unwritable destination is named.
+    let err = failure(&["pressure", "a5-2.0-tfsi", "--csv", dir.join("no/such/dir/p.csv").to_str().unwrap()]);
+    assert!(err.contains("p.csv"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_engine_input_is_named() {
+    let err = failure(&["pressure", "no-such-engine"]);
+    assert!(err.contains("a4-2.0-tdi"), "{err}");
+    let err = failure(&["torque", "a4-2.0-tdi", "--rpm", "0"]);
+    assert!(err.contains("--rpm"), "{err}");
+    let err = failure(&["torque", "a4-2.0-tdi", "--rpm", "NaN"]);
+    assert!(err.contains("--rpm"), "{err}");
+    let err = failure(&["torque", "a4-2.0-tdi", "--cylinders", "FFX"]);
+    assert!(err.contains("F (firing)"), "{err}");
+    let err = failure(&["torque", "a4-2.0-tdi", "--load", "lots"]);
+    assert!(err.contains("--load"), "{err}");
+    let text =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/engines/a4-2.0-tdi.ron"))
+            .unwrap();
+    let bad = temp_file("engine-bad.ron", &text.replace("rapid_burn_deg: 24.0", "rapid_burn_deg: -24.0"));
+    let err = failure(&["pressure", bad.to_str().unwrap()]);
+    assert!(err.contains("combustion.rapid_burn_deg") && err.contains("positive"), "{err}");
+    let bad = temp_file("engine-typo.ron", &text.replace("bore_m", "bore_mm"));
+    let err = failure(&["pressure", bad.to_str().unwrap()]);
+    assert!(err.contains("engine-typo.ron:") && err.contains("bore_mm"), "{err}");
 }

@@ -106,27 +106,27 @@ impl SliderCrank {
         Self::new(stroke_m / 2.0, rod_length_m, area, vd / (compression_ratio - 1.0))
     }
 
-    /// Crank radius `R` (half the stroke) [m].
+    /// Crank radius `R` (half the stroke) \[m\].
     pub fn crank_radius_m(&self) -> f64 {
         self.crank_radius_m
     }
 
-    /// Con-rod length `l` [m].
+    /// Con-rod length `l` \[m\].
     pub fn rod_length_m(&self) -> f64 {
         self.rod_length_m
     }
 
-    /// Piston area `A_p` [m²].
+    /// Piston area `A_p` \[m²\].
     pub fn piston_area_m2(&self) -> f64 {
         self.piston_area_m2
     }
 
-    /// Clearance volume `V_cl` [m³].
+    /// Clearance volume `V_cl` \[m³\].
     pub fn clearance_volume_m3(&self) -> f64 {
         self.clearance_volume_m3
     }
 
-    /// Displaced volume of one cylinder `V_d = 2 R A_p` [m³].
+    /// Displaced volume of one cylinder `V_d = 2 R A_p` \[m³\].
     pub fn displacement_m3(&self) -> f64 {
         2.0 * self.crank_radius_m * self.piston_area_m2
     }
@@ -155,13 +155,13 @@ impl SliderCrank {
         (l * l - r * r * theta.sin().powi(2)).sqrt()
     }
 
-    /// Piston travel from TDC `x(θ)` [m].
+    /// Piston travel from TDC `x(θ)` \[m\].
     pub fn piston_travel(&self, theta: f64) -> f64 {
         let (l, r) = (self.rod_length_m, self.crank_radius_m);
         r * (1.0 - theta.cos()) + l - self.root(theta)
     }
 
-    /// `dx/dθ = R sin θ + R² sin θ cos θ / √(l² − R² sin² θ) = R sin(θ + β)/cos β` [m/rad]:
+    /// `dx/dθ = R sin θ + R² sin θ cos θ / √(l² − R² sin² θ) = R sin(θ + β)/cos β` \[m/rad\]:
     /// the torque lever of the piston force.
     pub fn torque_lever(&self, theta: f64) -> f64 {
         let r = self.crank_radius_m;
@@ -169,7 +169,7 @@ impl SliderCrank {
         r * s + r * r * s * c / self.root(theta)
     }
 
-    /// `d²x/dθ²` [m/rad²].
+    /// `d²x/dθ²` \[m/rad²\].
     pub fn travel_second_derivative(&self, theta: f64) -> f64 {
         let r = self.crank_radius_m;
         let (s, c) = theta.sin_cos();
@@ -177,29 +177,29 @@ impl SliderCrank {
         r * c + r * r * (2.0 * theta).cos() / q + r.powi(4) * s * s * c * c / q.powi(3)
     }
 
-    /// Con-rod angle `β` with `sin β = (R/l) sin θ` [rad].
+    /// Con-rod angle `β` with `sin β = (R/l) sin θ` \[rad\].
     pub fn rod_angle(&self, theta: f64) -> f64 {
         (self.crank_radius_m / self.rod_length_m * theta.sin()).asin()
     }
 
-    /// Cylinder volume `V(θ) = V_cl + A_p x(θ)` [m³].
+    /// Cylinder volume `V(θ) = V_cl + A_p x(θ)` \[m³\].
     pub fn volume(&self, theta: f64) -> f64 {
         self.clearance_volume_m3 + self.piston_area_m2 * self.piston_travel(theta)
     }
 
-    /// `dV/dθ` [m³/rad].
+    /// `dV/dθ` \[m³/rad\].
     pub fn volume_derivative(&self, theta: f64) -> f64 {
         self.piston_area_m2 * self.torque_lever(theta)
     }
 
-    /// Gas torque `(p − p_cc) A_p dx/dθ` [N m] of cylinder pressure `p` against crankcase
-    /// pressure `p_cc` [Pa].
+    /// Gas torque `(p − p_cc) A_p dx/dθ` \[N m\] of cylinder pressure `p` against crankcase
+    /// pressure `p_cc` \[Pa\].
     pub fn gas_torque(&self, theta: f64, pressure_pa: f64, crankcase_pressure_pa: f64) -> f64 {
         (pressure_pa - crankcase_pressure_pa) * self.volume_derivative(theta)
     }
 
-    /// Reciprocating-inertia torque per unit ω² [N m s²/rad²] of an oscillating mass
-    /// `m_rec` [kg] at constant crank speed: `−m_rec x''(θ) x'(θ)`.
+    /// Reciprocating-inertia torque per unit ω² \[N m s²/rad²\] of an oscillating mass
+    /// `m_rec` \[kg\] at constant crank speed: `−m_rec x''(θ) x'(θ)`.
     pub fn inertia_torque_per_omega2(&self, theta: f64, reciprocating_mass_kg: f64) -> f64 {
         -reciprocating_mass_kg * self.travel_second_derivative(theta) * self.torque_lever(theta)
     }
@@ -211,7 +211,7 @@ pub fn wrap_cycle(theta: f64) -> f64 {
 }
 
 /// Crank-angle offset of the cylinder at position `k` (0-based) of the firing order of an
-/// even-firing engine with `n` cylinders: it fires `k · 4π/n` after the first [rad].
+/// even-firing engine with `n` cylinders: it fires `k · 4π/n` after the first \[rad\].
 pub fn firing_offset(k: usize, n: usize) -> f64 {
     assert!(n > 0 && k < n, "position in the firing order out of range");
     k as f64 * 4.0 * PI / n as f64
@@ -235,7 +235,7 @@ pub fn default_firing_order(cylinders: usize) -> Vec<usize> {
     }
 }
 
-/// Engine-order frequency `rpm · n / 120` [Hz] of half order `n` (thesis (2.1): with `n` the
+/// Engine-order frequency `rpm · n / 120` \[Hz\] of half order `n` (thesis (2.1): with `n` the
 /// number of active, evenly spaced cylinders it is the firing frequency).
 pub fn engine_order_frequency_hz(speed_rpm: f64, half_order: f64) -> f64 {
     speed_rpm * half_order / 120.0
@@ -273,7 +273,7 @@ impl CycleGrid {
         Self { angles, fft }
     }
 
-    /// The sample angles [rad].
+    /// The sample angles \[rad\].
     pub fn angles(&self) -> &[f64] {
         &self.angles
     }

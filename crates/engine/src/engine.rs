@@ -157,7 +157,7 @@ impl Engine {
     }
 
     /// Crank-angle offset \[rad\] of cylinder `number`: it fires this long after cylinder
-    /// `firing_order[0]`, so its local angle is `θ = φ − offset`.
+    /// `firing_order\[0\]`, so its local angle is `θ = φ − offset`.
     ///
     /// # Panics
     /// If `number` is not a cylinder of this engine.
@@ -220,21 +220,47 @@ impl Engine {
     /// Torque of every cylinder and of the engine over one cycle of the first cylinder's
     /// angle φ (the grid's angles) at `speed_rpm` (which only the reciprocating inertia
     /// sees).
+    ///
+    /// Each distinct cylinder (state, charge) is evaluated once at its local angles; a
+    /// cylinder whose firing offset is a whole number of grid steps (every even-firing engine
+    /// on a grid with a multiple of N samples) is that sequence rotated, others are evaluated
+    /// directly.
     pub fn torque_cycle(&self, grid: &CycleGrid, speed_rpm: f64) -> TorqueCycle {
         let omega2 = units::rpm_to_rad_per_s(speed_rpm).powi(2);
         let m_rec = self.spec.reciprocating_mass_kg;
-        let n = self.cylinders.len();
-        let mut per_cylinder = vec![vec![0.0; grid.len()]; n];
-        for number in 1..=n {
-            let offset = self.firing_offset(number);
+        let p_cc = self.spec.crankcase_pressure_pa;
+        let samples = grid.len();
+        let step = 4.0 * PI / samples as f64;
+        let torque_at = |c: &CylinderPressure, theta: f64| {
+            self.geometry.gas_torque(theta, c.pressure(theta), p_cc)
+                + omega2 * self.geometry.inertia_torque_per_omega2(theta, m_rec)
+        };
+        let mut distinct: Vec<((CylinderState, f64), Vec<f64>)> = Vec::new();
+        let mut per_cylinder = Vec::with_capacity(self.cylinders.len());
+        for number in 1..=self.cylinders.len() {
             let c = self.cylinder(number);
-            for (out, &phi) in per_cylinder[number - 1].iter_mut().zip(grid.angles()) {
-                let theta = crank::wrap_cycle(phi - offset);
-                *out = self.geometry.gas_torque(theta, c.pressure(theta), self.spec.crankcase_pressure_pa)
-                    + omega2 * self.geometry.inertia_torque_per_omega2(theta, m_rec);
+            let offset = self.firing_offset(number);
+            let shift = offset / step;
+            let whole = (shift - shift.round()).abs() < 1e-9;
+            if !whole {
+                per_cylinder
+                    .push(grid.angles().iter().map(|&phi| torque_at(c, crank::wrap_cycle(phi - offset))).collect());
+                continue;
             }
+            let key = (self.states[number - 1], self.charge[number - 1]);
+            let index = match distinct.iter().position(|d| d.0 == key) {
+                Some(i) => i,
+                None => {
+                    distinct.push((key, grid.angles().iter().map(|&t| torque_at(c, t)).collect()));
+                    distinct.len() - 1
+                }
+            };
+            // T(φᵢ) = g(φᵢ − δ) = g(θ_{i−s}).
+            let local = &distinct[index].1;
+            let s = shift.round() as usize % samples;
+            per_cylinder.push((0..samples).map(|i| local[(i + samples - s) % samples]).collect());
         }
-        let total = (0..grid.len()).map(|i| per_cylinder.iter().map(|c| c[i]).sum()).collect();
+        let total = (0..samples).map(|i| per_cylinder.iter().map(|c: &Vec<f64>| c[i]).sum()).collect();
         TorqueCycle { angles: grid.angles().to_vec(), per_cylinder, total }
     }
 
@@ -442,7 +468,7 @@ impl TorqueHarmonics {
     }
 
     /// Amplitudes of the engine torque at half orders `1..=max_half_order` at crank speed
-    /// `omega`, as `(engine order n/2, amplitude [N m])`.
+    /// `omega`, as `(engine order n/2, amplitude \[N m\])`.
     pub fn order_amplitudes(&self, max_half_order: usize, omega: f64) -> Vec<(f64, f64)> {
         (1..=max_half_order.min(self.max_half_order())).map(|n| (n as f64 / 2.0, self.total(n, omega).norm())).collect()
     }

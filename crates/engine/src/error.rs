@@ -96,7 +96,7 @@ pub enum Error {
     Unreachable {
         /// The target \[N m\].
         target_nm: f64,
-        /// The variable that was varied ("intake pressure [Pa]" or "λ").
+        /// The variable that was varied ("intake pressure \[Pa\]" or "λ").
         variable: &'static str,
         /// Lower end of its range.
         low: f64,

@@ -318,7 +318,7 @@ impl CylinderPressure {
             .sum()
     }
 
-    /// Peak pressure \[Pa\] and its angle \[rad\], searched over `[−π, π]` (compression and
+    /// Peak pressure \[Pa\] and its angle \[rad\], searched over `\[−π, π\]` (compression and
     /// combustion) on a 0.05° grid and refined by golden section.
     pub fn peak(&self) -> (f64, f64) {
         let step = (0.05f64).to_radians();
@@ -348,7 +348,7 @@ impl CylinderPressure {
     }
 }
 
-/// Composite Gauss–Legendre quadrature of a smooth `f` over `[a, b]`: 64 panels of 8 nodes.
+/// Composite Gauss–Legendre quadrature of a smooth `f` over `\[a, b\]`: 64 panels of 8 nodes.
 pub(crate) fn integrate(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     const PANELS: usize = 64;
     if b <= a {
@@ -366,7 +366,7 @@ pub(crate) fn integrate(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     0.5 * h * sum
 }
 
-/// The 8-point Gauss–Legendre rule on `[−1, 1]`, computed once by Newton's method on `P₈`.
+/// The 8-point Gauss–Legendre rule on `\[−1, 1\]`, computed once by Newton's method on `P₈`.
 fn gauss_legendre_8() -> &'static ([f64; 8], [f64; 8]) {
     static RULE: std::sync::OnceLock<([f64; 8], [f64; 8])> = std::sync::OnceLock::new();
     RULE.get_or_init(|| {

@@ -122,3 +122,24 @@ fn any_number_of_cylinders_fires_at_its_own_order() {
         assert_eq!(lowest, n, "{n} cylinders");
     }
 }
+
+#[test]
+fn torque_cycle_equals_direct_evaluation_on_any_grid() {
+    // 1440 samples: offsets are whole grid steps (rotation path); 1442: they are not (direct).
+    let mut spec = samples::a4_2_0_tdi();
+    spec.cylinder_states =
+        Some(vec![CylinderState::Firing, CylinderState::Firing, CylinderState::Misfire, CylinderState::Firing]);
+    let e = Engine::new(spec).unwrap();
+    for samples in [1440, 1442] {
+        let grid = crank::CycleGrid::new(samples);
+        let cycle = e.torque_cycle(&grid, 2000.0);
+        for number in 1..=4 {
+            for (i, &phi) in grid.angles().iter().enumerate().step_by(13) {
+                let direct = e.cylinder_gas_torque(number, crank::wrap_cycle(phi - e.firing_offset(number)));
+                // The rotated sample is the same function at an angle equal up to rounding of
+                // the offset (≈ 1e-15 rad) times the steepest slope (≈ 1e4 N m/rad).
+                assert!((cycle.cylinder(number)[i] - direct).abs() < 1e-8, "{samples}: cyl {number} at {phi}");
+            }
+        }
+    }
+}

@@ -1,0 +1,137 @@
+//! Resolving an ENGINE argument and parsing `--load` and `--cylinders`.
+
+use crate::vehicle::resolve;
+use anyhow::{Result, anyhow, bail};
+use engine::{CylinderState, Engine, Load, RoadLoad};
+
+/// The bundled engine presets, the files in `data/engines/`, embedded at compile time.
+pub const ENGINE_PRESETS: &[(&str, &str)] = &[
+    ("gm-family2-si", include_str!("../../../data/engines/gm-family2-si.ron")),
+    ("gm-family2-si-rpm2", include_str!("../../../data/engines/gm-family2-si-rpm2.ron")),
+    ("a4-2.0-tdi", include_str!("../../../data/engines/a4-2.0-tdi.ron")),
+    ("a5-2.0-tfsi", include_str!("../../../data/engines/a5-2.0-tfsi.ron")),
+];
+
+/// Default engine speed of the engine commands \[rpm\]: the 1750 rpm of the thesis's Fig. 6.5.
+pub const DEFAULT_SPEED_RPM: f64 = 1750.0;
+
+/// A loaded engine and where it came from (for messages).
+pub struct LoadedEngine {
+    pub engine: Engine,
+    pub origin: String,
+}
+
+/// Loads a bundled engine by name, or else a RON engine file by path.
+pub fn load(arg: &str) -> Result<LoadedEngine> {
+    let (text, origin) = resolve(arg, ENGINE_PRESETS, "engine")?;
+    let engine = Engine::from_ron_str(&text).map_err(|e| match e {
+        engine::Error::Ron { line, column, message } => anyhow!("{origin}:{line}:{column}: {message}"),
+        other => anyhow!("{origin}: {other}"),
+    })?;
+    Ok(LoadedEngine { engine, origin })
+}
+
+/// Checks an engine speed given on the command line.
+pub fn speed(rpm: f64) -> Result<f64> {
+    if !rpm.is_finite() || rpm <= 0.0 {
+        bail!("--rpm {rpm}: the engine speed must be a positive number of revolutions per minute");
+    }
+    Ok(rpm)
+}
+
+/// Parses `--load`: `preset`, `0.8bar`, `80kPa`, `80000Pa`, `50Nm`, `lambda=1.6`, or
+/// `road:RATIO` (the road load of a mid-size car, [`RoadLoad::mid_size_car`], through an
+/// overall ratio gear × final drive).
+pub fn parse_load(text: &str) -> Result<Load> {
+    let t = text.trim();
+    let number = |s: &str| -> Result<f64> {
+        let v: f64 = s.trim().parse().map_err(|_| anyhow!("--load `{text}`: `{s}` is not a number"))?;
+        if !v.is_finite() {
+            bail!("--load `{text}`: the value must be finite");
+        }
+        Ok(v)
+    };
+    let lower = t.to_ascii_lowercase();
+    let load = if lower == "preset" {
+        Load::Preset
+    } else if let Some(v) = lower.strip_prefix("lambda=") {
+        Load::Lambda(number(v)?)
+    } else if let Some(v) = lower.strip_prefix("road:") {
+        Load::Road { road: RoadLoad::mid_size_car(), overall_ratio: number(v)? }
+    } else if let Some(v) = lower.strip_suffix("kpa") {
+        Load::IntakePressure(number(v)? * 1e3)
+    } else if let Some(v) = lower.strip_suffix("bar") {
+        Load::IntakePressure(units::bar_to_pa(number(v)?))
+    } else if let Some(v) = lower.strip_suffix("pa") {
+        Load::IntakePressure(number(v)?)
+    } else if let Some(v) = lower.strip_suffix("nm") {
+        Load::MeanTorque(number(v)?)
+    } else {
+        bail!(
+            "--load `{text}` is not understood: use an intake pressure (`0.8bar`, `80kPa`), a mean torque (`50Nm`), \
+             `lambda=1.6`, `road:4.1` (road load through overall ratio 4.1) or `preset`"
+        );
+    };
+    Ok(load)
+}
+
+/// Parses `--cylinders`: one letter per cylinder number, cylinder 1 first: `F` firing,
+/// `M` misfire, `D` deactivated (e.g. `FFMF`).
+pub fn parse_cylinders(text: &str, count: usize) -> Result<Vec<CylinderState>> {
+    let states = text
+        .trim()
+        .chars()
+        .enumerate()
+        .map(|(i, c)| match c.to_ascii_uppercase() {
+            'F' => Ok(CylinderState::Firing),
+            'M' => Ok(CylinderState::Misfire),
+            'D' => Ok(CylinderState::Deactivated),
+            other => Err(anyhow!(
+                "--cylinders `{text}`: letter {} is `{other}`; use F (firing), M (misfire) or D (deactivated)",
+                i + 1
+            )),
+        })
+        .collect::<Result<Vec<_>>>()?;
+    if states.len() != count {
+        bail!(
+            "--cylinders `{text}` has {} letters for {count} cylinders: give one letter per cylinder, cylinder 1 first",
+            states.len()
+        );
+    }
+    Ok(states)
+}
+
+/// A short description of the operating point.
+pub fn operating_label(e: &Engine, rpm: f64) -> String {
+    let op = e.spec().operating_point;
+    format!("{rpm} rpm, p_im {:.3} bar, λ {:.3}", units::pa_to_bar(op.intake_pressure_pa), op.lambda)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_generated_engine_is_embedded() {
+        let generated: Vec<String> = engine::samples::presets().into_iter().map(|s| s.name).collect();
+        let embedded: Vec<&str> = ENGINE_PRESETS.iter().map(|(n, _)| *n).collect();
+        assert_eq!(generated, embedded);
+        for (name, _) in ENGINE_PRESETS {
+            load(name).unwrap();
+        }
+    }
+
+    #[test]
+    fn loads_and_cylinders_parse() {
+        assert_eq!(parse_load("0.8bar").unwrap(), Load::IntakePressure(0.8e5));
+        assert_eq!(parse_load("80kPa").unwrap(), Load::IntakePressure(80e3));
+        assert_eq!(parse_load("50Nm").unwrap(), Load::MeanTorque(50.0));
+        assert_eq!(parse_load("lambda=1.6").unwrap(), Load::Lambda(1.6));
+        assert!(matches!(parse_load("road:4.1").unwrap(), Load::Road { overall_ratio, .. } if overall_ratio == 4.1));
+        assert!(parse_load("fast").is_err());
+        assert!(parse_load("NaNbar").is_err());
+        assert_eq!(parse_cylinders("FfMD", 4).unwrap()[2], CylinderState::Misfire);
+        assert!(parse_cylinders("FFX", 3).is_err());
+        assert!(parse_cylinders("FFF", 4).unwrap_err().to_string().contains("3 letters for 4 cylinders"));
+    }
+}
