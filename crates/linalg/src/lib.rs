@@ -15,6 +15,10 @@
 //! * [`ComplexLu`] — a partial-pivoting LU of a complex matrix, reused for many
 //!   right-hand sides (the dynamic stiffness `K − ω²M + iωC`).
 //!
+//! * [`tree`] — `O(n)` factor and solve of symmetric (real or complex) matrices whose
+//!   off-diagonal pattern is a forest: every bundled driveline, for the dynamic stiffness
+//!   per engine order and the effective matrix of an implicit time step.
+//!
 //! Everything runs single-threaded (`faer` is built without its `rayon` feature):
 //! callers parallelise over operating points, never inside one small solve.
 //!
@@ -32,6 +36,8 @@
 //! ```
 
 use faer::Side;
+
+pub mod tree;
 pub use faer::{Mat, MatMut, MatRef, c64};
 
 /// Errors of the linear-algebra core. Shape mismatches are programmer errors and panic.
@@ -62,6 +68,12 @@ pub enum Error {
     /// A complex system is singular to working precision.
     #[error("the complex system matrix is singular to working precision")]
     Singular,
+    /// A tree elimination met a (near-)zero pivot; a pivoting dense solve may still work.
+    #[error("zero pivot at degree of freedom {index} in the tree elimination")]
+    ZeroPivot {
+        /// The vertex whose pivot vanished.
+        index: usize,
+    },
 }
 
 /// Result alias of this crate.

@@ -1,0 +1,442 @@
+//! # integrate — steady state per harmonic and time integration of `M ẍ + C ẋ + K x = f`
+//!
+//! Two independent routes to the response of a linear torsional system (MODEL.md §6):
+//!
+//! * **Steady state, harmonic by harmonic.** A periodic force `f(t) = Re(Σ Fₙ e^{iωₙt})` has
+//!   the periodic response `Re(Σ Xₙ e^{iωₙt})` with `(K − ωₙ² M + i ωₙ C) Xₙ = Fₙ`. Exact for the
+//!   linear model; one solve per harmonic ([`HarmonicSolver`]).
+//! * **Time stepping** with the Newmark average-acceleration rule (β = ¼, γ = ½, the
+//!   trapezoidal rule) ([`Newmark`]): unconditionally stable, second-order accurate, no
+//!   numerical damping (an undamped linear system keeps its energy exactly, up to rounding),
+//!   and for a fixed step the effective matrix `K + (2/h) C + (4/h²) M` is factored once.
+//!   An exact (matrix-exponential) discretization would also be exact for piecewise-constant
+//!   forces, but it needs a dense `2n × 2n` propagator per step size and loses the sparsity
+//!   that makes each Newmark step `O(n)`; with steps far below the shortest period of
+//!   interest, Newmark's period error `(ωh)²/12` is negligible (1e-5 at 140 Hz and h = 10 µs).
+//!
+//! Both use the structure of the matrices: when the off-diagonal pattern of `M`, `C`, `K`
+//! is a forest (every bundled driveline), each solve is an `O(n)` leaf-to-root elimination
+//! ([`linalg::tree`]); otherwise a dense factorization.
+//!
+//! ```
+//! use integrate::{HarmonicSolver, LinearSystem};
+//! use linalg::{Mat, c64};
+//! // One inertia J on a spring k with damper c: X = F / (k − ω²J + iωc).
+//! let (j, c, k) = (0.5, 2.0, 800.0);
+//! let sys = LinearSystem::new(&Mat::from_fn(1, 1, |_, _| j), &Mat::from_fn(1, 1, |_, _| c), &Mat::from_fn(1, 1, |_, _| k))?;
+//! let mut solver = HarmonicSolver::new(&sys);
+//! let omega = 30.0;
+//! let mut x = [c64::new(1.0, 0.0)];
+//! solver.solve(omega, &mut x)?;
+//! let expected = c64::new(1.0, 0.0) / c64::new(k - omega * omega * j, omega * c);
+//! assert!((x[0] - expected).norm() < 1e-15);
+//! # Ok::<(), integrate::Error>(())
+//! ```
+
+use linalg::tree::{Forest, TreeSystem};
+use linalg::{ComplexLu, Mat, c64};
+
+/// Errors of the response computations.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A matrix entry is NaN or infinite, or the matrices differ in size or symmetry.
+    #[error("invalid system: {0}")]
+    InvalidSystem(String),
+    /// The system matrix at this frequency (or the effective matrix of a time step) is
+    /// singular: e.g. an undamped resonance hit exactly, or a static solve of a driveline
+    /// without ground.
+    #[error("the system is singular at ω = {omega_rad_s} rad/s: {reason}")]
+    Singular {
+        /// The angular frequency \[rad/s\] (0 for a static solve, NaN for a time step).
+        omega_rad_s: f64,
+        /// What the solver reported.
+        reason: String,
+    },
+    /// A time step is not positive and finite.
+    #[error("time step {0} s must be positive and finite")]
+    Step(f64),
+}
+
+/// Result alias of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// A symmetric matrix stored by structure: tree (diagonal + coupling to parent) or dense.
+#[derive(Debug, Clone)]
+enum Operator {
+    Tree(TreeSystem<f64>),
+    Dense(Mat<f64>),
+}
+
+impl Operator {
+    fn multiply_add(&self, x: &[f64], scale: f64, y: &mut [f64], scratch: &mut [f64]) {
+        match self {
+            Operator::Tree(t) => {
+                t.multiply(x, scratch);
+                for (yi, si) in y.iter_mut().zip(scratch.iter()) {
+                    *yi += scale * si;
+                }
+            }
+            Operator::Dense(m) => {
+                for i in 0..m.nrows() {
+                    let mut s = 0.0;
+                    for j in 0..m.ncols() {
+                        s += m[(i, j)] * x[j];
+                    }
+                    y[i] += scale * s;
+                }
+            }
+        }
+    }
+}
+
+/// `M ẍ + C ẋ + K x = f` with symmetric `M` (positive definite), `C`, `K`; the structure
+/// (forest or dense) is found once.
+#[derive(Debug, Clone)]
+pub struct LinearSystem {
+    mass: Mat<f64>,
+    damping: Mat<f64>,
+    stiffness: Mat<f64>,
+    forest: Option<Forest>,
+}
+
+fn tree_of(forest: &Forest, a: &Mat<f64>) -> TreeSystem<f64> {
+    let mut t = TreeSystem::new(forest);
+    for v in 0..a.nrows() {
+        t.diagonal_mut()[v] = a[(v, v)];
+        if let Some(p) = forest.parent(v) {
+            t.coupling_mut()[v] = a[(v, p)];
+        }
+    }
+    t
+}
+
+impl LinearSystem {
+    /// Checks sizes, finiteness and symmetry, and detects a forest pattern.
+    pub fn new(mass: &Mat<f64>, damping: &Mat<f64>, stiffness: &Mat<f64>) -> Result<Self> {
+        let n = mass.nrows();
+        for (name, a) in [("M", mass), ("C", damping), ("K", stiffness)] {
+            if a.nrows() != n || a.ncols() != n {
+                return Err(Error::InvalidSystem(format!("{name} is {}×{}, expected {n}×{n}", a.nrows(), a.ncols())));
+            }
+            for i in 0..n {
+                for j in 0..n {
+                    if !a[(i, j)].is_finite() {
+                        return Err(Error::InvalidSystem(format!("{name}[{i}, {j}] is not finite")));
+                    }
+                    let tol = 1e-12 * (a[(i, i)].abs() + a[(j, j)].abs()).max(f64::MIN_POSITIVE);
+                    if (a[(i, j)] - a[(j, i)]).abs() > tol {
+                        return Err(Error::InvalidSystem(format!("{name} is not symmetric at ({i}, {j})")));
+                    }
+                }
+            }
+        }
+        for i in 0..n {
+            if mass[(i, i)].is_nan() || mass[(i, i)] <= 0.0 {
+                return Err(Error::InvalidSystem(format!("M[{i}, {i}] = {} must be positive", mass[(i, i)])));
+            }
+        }
+        let mut edges = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                if mass[(i, j)] != 0.0 || damping[(i, j)] != 0.0 || stiffness[(i, j)] != 0.0 {
+                    edges.push((i, j));
+                }
+            }
+        }
+        let forest = Forest::from_edges(n, &edges);
+        Ok(Self { mass: mass.clone(), damping: damping.clone(), stiffness: stiffness.clone(), forest })
+    }
+
+    /// Number of degrees of freedom.
+    pub fn len(&self) -> usize {
+        self.mass.nrows()
+    }
+
+    /// True for an empty system.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// True when the `O(n)` tree route is used.
+    pub fn is_tree(&self) -> bool {
+        self.forest.is_some()
+    }
+
+    /// `M`.
+    pub fn mass(&self) -> &Mat<f64> {
+        &self.mass
+    }
+
+    /// `C`.
+    pub fn damping(&self) -> &Mat<f64> {
+        &self.damping
+    }
+
+    /// `K`.
+    pub fn stiffness(&self) -> &Mat<f64> {
+        &self.stiffness
+    }
+
+    /// A copy with `extra` added to the diagonal of `C` (e.g. tyre slip damping).
+    pub fn with_added_damping(&self, extra: &[f64]) -> Self {
+        let mut s = self.clone();
+        for (i, &c) in extra.iter().enumerate() {
+            s.damping[(i, i)] += c;
+        }
+        s
+    }
+
+    /// The static response `K x = f` (the mean twist under a mean torque).
+    pub fn static_response(&self, force: &[f64]) -> Result<Vec<f64>> {
+        let mut solver = HarmonicSolver::new(self);
+        let mut x: Vec<c64> = force.iter().map(|&f| c64::new(f, 0.0)).collect();
+        solver.solve(0.0, &mut x)?;
+        Ok(x.iter().map(|z| z.re).collect())
+    }
+
+    /// Kinetic plus strain energy `½ vᵀ M v + ½ xᵀ K x` \[J\].
+    pub fn energy(&self, x: &[f64], v: &[f64]) -> f64 {
+        let n = self.len();
+        let mut e = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                e += 0.5 * (v[i] * self.mass[(i, j)] * v[j] + x[i] * self.stiffness[(i, j)] * x[j]);
+            }
+        }
+        e
+    }
+}
+
+/// Solves `(K − ω² M + i ω C) X = F` for many frequencies, reusing its workspace.
+#[derive(Debug, Clone)]
+pub struct HarmonicSolver<'a> {
+    system: &'a LinearSystem,
+    tree: Option<TreeSystem<c64>>,
+    /// Real parts per vertex in tree order: (m, c, k) diagonal and coupling.
+    diagonal: Vec<(f64, f64, f64)>,
+    coupling: Vec<(f64, f64, f64)>,
+}
+
+impl<'a> HarmonicSolver<'a> {
+    /// A solver for `system`.
+    pub fn new(system: &'a LinearSystem) -> Self {
+        let n = system.len();
+        let (m, c, k) = (&system.mass, &system.damping, &system.stiffness);
+        let diagonal = (0..n).map(|v| (m[(v, v)], c[(v, v)], k[(v, v)])).collect();
+        let (tree, coupling) = match &system.forest {
+            Some(f) => (
+                Some(TreeSystem::new(f)),
+                (0..n).map(|v| f.parent(v).map_or((0.0, 0.0, 0.0), |p| (m[(v, p)], c[(v, p)], k[(v, p)]))).collect(),
+            ),
+            None => (None, Vec::new()),
+        };
+        Self { system, tree, diagonal, coupling }
+    }
+
+    /// Overwrites `rhs` (the force amplitudes `F`) with the response amplitudes `X` at
+    /// angular frequency `omega` \[rad/s\].
+    pub fn solve(&mut self, omega: f64, rhs: &mut [c64]) -> Result<()> {
+        let w2 = omega * omega;
+        let z = |(m, c, k): (f64, f64, f64)| c64::new(k - w2 * m, omega * c);
+        if let Some(tree) = &mut self.tree {
+            for (d, &p) in tree.diagonal_mut().iter_mut().zip(&self.diagonal) {
+                *d = z(p);
+            }
+            for (d, &p) in tree.coupling_mut().iter_mut().zip(&self.coupling) {
+                *d = z(p);
+            }
+            if tree.factor().is_ok() {
+                tree.solve_in_place(rhs);
+                return Ok(());
+            }
+            // A zero pivot of the unpivoted elimination: let the pivoting LU decide.
+        }
+        let s = self.system;
+        let n = s.len();
+        let a = Mat::from_fn(n, n, |i, j| z((s.mass[(i, j)], s.damping[(i, j)], s.stiffness[(i, j)])));
+        let lu =
+            ComplexLu::new(a.as_ref()).map_err(|e| Error::Singular { omega_rad_s: omega, reason: e.to_string() })?;
+        let x = lu.solve(Mat::from_fn(n, 1, |i, _| rhs[i]).as_ref());
+        for i in 0..n {
+            rhs[i] = x[(i, 0)];
+        }
+        Ok(())
+    }
+}
+
+/// Position and velocity of every degree of freedom.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// Positions \[rad\].
+    pub position: Vec<f64>,
+    /// Velocities \[rad/s\].
+    pub velocity: Vec<f64>,
+}
+
+impl State {
+    /// At rest at the origin.
+    pub fn rest(n: usize) -> Self {
+        Self { position: vec![0.0; n], velocity: vec![0.0; n] }
+    }
+}
+
+/// The Newmark average-acceleration integrator with a fixed step and the effective matrix
+/// factored once.
+#[derive(Debug)]
+pub struct Newmark {
+    step: f64,
+    time: f64,
+    x: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    mass: Operator,
+    damping: Operator,
+    effective: Effective,
+    rhs: Vec<f64>,
+    y: Vec<f64>,
+    scratch: Vec<f64>,
+    factorizations: usize,
+    steps: usize,
+}
+
+#[derive(Debug)]
+enum Effective {
+    Tree(TreeSystem<f64>),
+    Dense(ComplexLu),
+}
+
+impl Newmark {
+    /// Starts at `state` at time 0 with step `step_s`; `force` is the force at time 0 (it
+    /// sets the initial acceleration `M a₀ = f₀ − C v₀ − K x₀`).
+    pub fn new(system: &LinearSystem, step_s: f64, state: State, force: &[f64]) -> Result<Self> {
+        if !(step_s.is_finite() && step_s > 0.0) {
+            return Err(Error::Step(step_s));
+        }
+        let n = system.len();
+        let h = step_s;
+        let (m, c, k) = (&system.mass, &system.damping, &system.stiffness);
+        let eff = Mat::from_fn(n, n, |i, j| k[(i, j)] + 2.0 / h * c[(i, j)] + 4.0 / (h * h) * m[(i, j)]);
+        let (mass, damping, stiffness, effective) = match &system.forest {
+            Some(f) => {
+                let mut t = tree_of(f, &eff);
+                t.factor().map_err(|e| Error::Singular { omega_rad_s: f64::NAN, reason: e.to_string() })?;
+                (
+                    Operator::Tree(tree_of(f, m)),
+                    Operator::Tree(tree_of(f, c)),
+                    Operator::Tree(tree_of(f, k)),
+                    Effective::Tree(t),
+                )
+            }
+            None => {
+                let z = Mat::from_fn(n, n, |i, j| c64::new(eff[(i, j)], 0.0));
+                let lu = ComplexLu::new(z.as_ref())
+                    .map_err(|e| Error::Singular { omega_rad_s: f64::NAN, reason: e.to_string() })?;
+                (
+                    Operator::Dense(m.clone()),
+                    Operator::Dense(c.clone()),
+                    Operator::Dense(k.clone()),
+                    Effective::Dense(lu),
+                )
+            }
+        };
+        // Initial acceleration from the equation of motion (M is diagonal-dominant SPD; a
+        // dense solve of this one system is cheap and done once).
+        let mut r = force.to_vec();
+        let mut scratch = vec![0.0; n];
+        damping.multiply_add(&state.velocity, -1.0, &mut r, &mut scratch);
+        stiffness.multiply_add(&state.position, -1.0, &mut r, &mut scratch);
+        let a = {
+            let mc = Mat::from_fn(n, n, |i, j| c64::new(m[(i, j)], 0.0));
+            let lu = ComplexLu::new(mc.as_ref())
+                .map_err(|e| Error::Singular { omega_rad_s: f64::NAN, reason: e.to_string() })?;
+            let sol = lu.solve(Mat::from_fn(n, 1, |i, _| c64::new(r[i], 0.0)).as_ref());
+            (0..n).map(|i| sol[(i, 0)].re).collect()
+        };
+        Ok(Self {
+            step: h,
+            time: 0.0,
+            x: state.position,
+            v: state.velocity,
+            a,
+            mass,
+            damping,
+            effective,
+            rhs: vec![0.0; n],
+            y: vec![0.0; n],
+            scratch,
+            factorizations: 1,
+            steps: 0,
+        })
+    }
+
+    /// Advances one step; `force` is the force at the new time `t + h`.
+    pub fn step(&mut self, force: &[f64]) {
+        let h = self.step;
+        let n = self.x.len();
+        // rhs = f + M (4/h² x + 4/h v + a) + C (2/h x + v)
+        self.rhs.copy_from_slice(force);
+        for i in 0..n {
+            self.y[i] = 4.0 / (h * h) * self.x[i] + 4.0 / h * self.v[i] + self.a[i];
+        }
+        self.mass.multiply_add(&self.y, 1.0, &mut self.rhs, &mut self.scratch);
+        for i in 0..n {
+            self.y[i] = 2.0 / h * self.x[i] + self.v[i];
+        }
+        self.damping.multiply_add(&self.y, 1.0, &mut self.rhs, &mut self.scratch);
+        match &self.effective {
+            Effective::Tree(t) => t.solve_in_place(&mut self.rhs),
+            Effective::Dense(lu) => {
+                let sol = lu.solve(Mat::from_fn(n, 1, |i, _| c64::new(self.rhs[i], 0.0)).as_ref());
+                for i in 0..n {
+                    self.rhs[i] = sol[(i, 0)].re;
+                }
+            }
+        }
+        for i in 0..n {
+            let x_new = self.rhs[i];
+            let dx = x_new - self.x[i];
+            let v_new = 2.0 / h * dx - self.v[i];
+            self.a[i] = 4.0 / (h * h) * dx - 4.0 / h * self.v[i] - self.a[i];
+            self.v[i] = v_new;
+            self.x[i] = x_new;
+        }
+        self.time += h;
+        self.steps += 1;
+    }
+
+    /// Current time \[s\].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Step size \[s\].
+    pub fn step_size(&self) -> f64 {
+        self.step
+    }
+
+    /// Positions.
+    pub fn position(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Velocities.
+    pub fn velocity(&self) -> &[f64] {
+        &self.v
+    }
+
+    /// Accelerations.
+    pub fn acceleration(&self) -> &[f64] {
+        &self.a
+    }
+
+    /// Factorizations of the effective matrix so far (always 1: it is factored once).
+    pub fn factorizations(&self) -> usize {
+        self.factorizations
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+}

@@ -1,0 +1,341 @@
+//! Direct solves for symmetric matrices whose off-diagonal pattern is a forest (MODEL.md §8).
+//!
+//! A driveline that hangs from ground as a tree has `K`, `C` and the dynamic stiffness
+//! `Z(ω) = K − ω²M + iωC` with the sparsity of that tree. Eliminating leaves towards the
+//! roots is Gaussian elimination without fill-in: `O(n)` work per solve instead of the
+//! `O(n³)` of a dense LU. [`Forest::from_edges`] finds the elimination order (or reports that
+//! the pattern has a loop, in which case the caller uses the dense route).
+//!
+//! ```
+//! use linalg::tree::{Forest, TreeSystem};
+//! // A chain 0 – 1 – 2: [[2, -1, 0], [-1, 2, -1], [0, -1, 2]] x = [1, 0, 1] has x = [1, 1, 1].
+//! let forest = Forest::from_edges(3, &[(0, 1), (1, 2)]).unwrap();
+//! let mut sys = TreeSystem::new(&forest);
+//! sys.set_diagonal(&[2.0, 2.0, 2.0]);
+//! sys.set_coupling(0, 1, -1.0);
+//! sys.set_coupling(1, 2, -1.0);
+//! let mut x = [1.0, 0.0, 1.0];
+//! sys.factor_solve(&mut x).unwrap();
+//! assert!(x.iter().all(|v| (v - 1.0).abs() < 1e-15));
+//! ```
+
+use crate::{Error, Result, c64};
+use std::ops::{Add, Div, Mul, Sub};
+
+/// The elimination structure of a forest on `n` vertices: a parent per vertex (roots have
+/// none) and an order in which every vertex comes before its parent.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Forest {
+    parent: Vec<Option<usize>>,
+    order: Vec<usize>,
+}
+
+impl Forest {
+    /// The forest with the given undirected edges, or `None` if the edges contain a loop
+    /// (or a repeated edge). Self-loops are ignored. Each component is rooted at its
+    /// highest-numbered vertex.
+    ///
+    /// # Panics
+    /// If an edge names a vertex `≥ n`.
+    #[track_caller]
+    pub fn from_edges(n: usize, edges: &[(usize, usize)]) -> Option<Self> {
+        let mut adjacency = vec![Vec::new(); n];
+        let mut union = (0..n).collect::<Vec<_>>();
+        fn find(u: &mut [usize], mut x: usize) -> usize {
+            while u[x] != x {
+                u[x] = u[u[x]];
+                x = u[x];
+            }
+            x
+        }
+        for &(a, b) in edges {
+            assert!(a < n && b < n, "edge ({a}, {b}) out of range for {n} vertices");
+            if a == b {
+                continue;
+            }
+            let (ra, rb) = (find(&mut union, a), find(&mut union, b));
+            if ra == rb {
+                return None;
+            }
+            union[ra] = rb;
+            adjacency[a].push(b);
+            adjacency[b].push(a);
+        }
+        let mut parent = vec![None; n];
+        let mut visited = vec![false; n];
+        let mut bfs = Vec::with_capacity(n);
+        for root in (0..n).rev() {
+            if visited[root] {
+                continue;
+            }
+            visited[root] = true;
+            let start = bfs.len();
+            bfs.push(root);
+            let mut head = start;
+            while head < bfs.len() {
+                let v = bfs[head];
+                head += 1;
+                for &w in &adjacency[v] {
+                    if !visited[w] {
+                        visited[w] = true;
+                        parent[w] = Some(v);
+                        bfs.push(w);
+                    }
+                }
+            }
+        }
+        bfs.reverse();
+        Some(Self { parent, order: bfs })
+    }
+
+    /// Number of vertices.
+    pub fn len(&self) -> usize {
+        self.parent.len()
+    }
+
+    /// True for the empty forest.
+    pub fn is_empty(&self) -> bool {
+        self.parent.is_empty()
+    }
+
+    /// Parent of vertex `v` (`None` for a root).
+    pub fn parent(&self, v: usize) -> Option<usize> {
+        self.parent[v]
+    }
+
+    /// Elimination order: leaves first, every vertex before its parent.
+    pub fn order(&self) -> &[usize] {
+        &self.order
+    }
+}
+
+/// The scalars a [`TreeSystem`] works with: `f64` (implicit time steps) and `c64` (dynamic
+/// stiffness).
+pub trait TreeScalar:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + std::fmt::Debug
+{
+    /// Additive identity.
+    fn zero() -> Self;
+    /// Magnitude, for the pivot check.
+    fn magnitude(self) -> f64;
+}
+
+impl TreeScalar for f64 {
+    fn zero() -> Self {
+        0.0
+    }
+    fn magnitude(self) -> f64 {
+        self.abs()
+    }
+}
+
+impl TreeScalar for c64 {
+    fn zero() -> Self {
+        c64::new(0.0, 0.0)
+    }
+    fn magnitude(self) -> f64 {
+        self.norm()
+    }
+}
+
+/// Relative size below which a pivot counts as zero: the tree route then reports
+/// [`Error::ZeroPivot`] and the caller falls back to a pivoting dense solve.
+pub const TREE_PIVOT_TOLERANCE: f64 = 1e-13;
+
+/// A symmetric matrix with the sparsity of a [`Forest`]: its diagonal and, per vertex, the
+/// coupling to its parent. Factorization and solve are `O(n)`.
+#[derive(Debug, Clone)]
+pub struct TreeSystem<T> {
+    parent: Vec<Option<usize>>,
+    order: Vec<usize>,
+    diagonal: Vec<T>,
+    coupling: Vec<T>,
+    pivots: Vec<T>,
+    multipliers: Vec<T>,
+    factored: bool,
+}
+
+impl<T: TreeScalar> TreeSystem<T> {
+    /// A zero matrix with the structure of `forest`.
+    pub fn new(forest: &Forest) -> Self {
+        let n = forest.len();
+        Self {
+            parent: forest.parent.clone(),
+            order: forest.order.clone(),
+            diagonal: vec![T::zero(); n],
+            coupling: vec![T::zero(); n],
+            pivots: vec![T::zero(); n],
+            multipliers: vec![T::zero(); n],
+            factored: false,
+        }
+    }
+
+    /// Sets the whole diagonal.
+    ///
+    /// # Panics
+    /// If the length differs from the forest's.
+    #[track_caller]
+    pub fn set_diagonal(&mut self, diagonal: &[T]) {
+        self.diagonal.copy_from_slice(diagonal);
+        self.factored = false;
+    }
+
+    /// Mutable access to the diagonal.
+    pub fn diagonal_mut(&mut self) -> &mut [T] {
+        self.factored = false;
+        &mut self.diagonal
+    }
+
+    /// Mutable access to the couplings: entry `v` is `A[v, parent(v)]` (ignored for roots).
+    pub fn coupling_mut(&mut self) -> &mut [T] {
+        self.factored = false;
+        &mut self.coupling
+    }
+
+    /// Sets `A[a, b] = A[b, a] = value` for a forest edge.
+    ///
+    /// # Panics
+    /// If `(a, b)` is not an edge of the forest.
+    #[track_caller]
+    pub fn set_coupling(&mut self, a: usize, b: usize, value: T) {
+        let v = if self.parent[a] == Some(b) {
+            a
+        } else if self.parent[b] == Some(a) {
+            b
+        } else {
+            panic!("({a}, {b}) is not an edge of the forest");
+        };
+        self.coupling[v] = value;
+        self.factored = false;
+    }
+
+    /// Factors `A = L D Lᵀ` (no conjugation: complex symmetric) by eliminating leaves first.
+    pub fn factor(&mut self) -> Result<()> {
+        let scale = self.diagonal.iter().map(|d| d.magnitude()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        self.pivots.copy_from_slice(&self.diagonal);
+        for &v in &self.order {
+            let d = self.pivots[v];
+            if d.magnitude().is_nan() || d.magnitude() <= TREE_PIVOT_TOLERANCE * scale {
+                self.factored = false;
+                return Err(Error::ZeroPivot { index: v });
+            }
+            if let Some(p) = self.parent[v] {
+                let l = self.coupling[v] / d;
+                self.multipliers[v] = l;
+                self.pivots[p] = self.pivots[p] - l * self.coupling[v];
+            }
+        }
+        self.factored = true;
+        Ok(())
+    }
+
+    /// Solves `A x = b` in place with the current factorization.
+    ///
+    /// # Panics
+    /// If the system is not factored or `b` has the wrong length.
+    #[track_caller]
+    pub fn solve_in_place(&self, b: &mut [T]) {
+        assert!(self.factored, "factor() the system before solving");
+        assert_eq!(b.len(), self.parent.len(), "right-hand side length");
+        for &v in &self.order {
+            if let Some(p) = self.parent[v] {
+                b[p] = b[p] - self.multipliers[v] * b[v];
+            }
+        }
+        for &v in self.order.iter().rev() {
+            let mut x = b[v] / self.pivots[v];
+            if let Some(p) = self.parent[v] {
+                x = x - self.multipliers[v] * b[p];
+            }
+            b[v] = x;
+        }
+    }
+
+    /// Factors and solves in one call (one right-hand side per matrix, as in a frequency
+    /// sweep).
+    pub fn factor_solve(&mut self, b: &mut [T]) -> Result<()> {
+        self.factor()?;
+        self.solve_in_place(b);
+        Ok(())
+    }
+
+    /// `y = A x`.
+    pub fn multiply(&self, x: &[T], y: &mut [T]) {
+        for v in 0..self.parent.len() {
+            y[v] = self.diagonal[v] * x[v];
+        }
+        for v in 0..self.parent.len() {
+            if let Some(p) = self.parent[v] {
+                y[v] = y[v] + self.coupling[v] * x[p];
+                y[p] = y[p] + self.coupling[v] * x[v];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    /// A random-ish tree: vertex v > 0 hangs from (v * 7 + 3) % v.
+    fn sample(n: usize) -> (Forest, Vec<(usize, usize)>) {
+        let edges: Vec<(usize, usize)> = (1..n).map(|v| ((v * 7 + 3) % v, v)).collect();
+        (Forest::from_edges(n, &edges).unwrap(), edges)
+    }
+
+    #[test]
+    fn loops_are_detected() {
+        assert!(Forest::from_edges(3, &[(0, 1), (1, 2), (2, 0)]).is_none());
+        assert!(Forest::from_edges(2, &[(0, 1), (1, 0)]).is_none());
+        let f = Forest::from_edges(4, &[(0, 1), (2, 3)]).unwrap();
+        assert_eq!(f.order().len(), 4);
+        for (k, &v) in f.order().iter().enumerate() {
+            if let Some(p) = f.parent(v) {
+                assert!(f.order()[k + 1..].contains(&p), "parent after child");
+            }
+        }
+    }
+
+    #[test]
+    fn complex_tree_solve_matches_dense_lu() {
+        let n = 19;
+        let (forest, edges) = sample(n);
+        let mut sys = TreeSystem::<c64>::new(&forest);
+        let mut dense = Mat::<c64>::zeros(n, n);
+        for v in 0..n {
+            let d = c64::new(3.0 + v as f64, 0.3 * v as f64 - 1.0);
+            sys.diagonal_mut()[v] = d;
+            dense[(v, v)] = d;
+        }
+        for (k, &(a, b)) in edges.iter().enumerate() {
+            let z = c64::new(-1.0 - 0.1 * k as f64, 0.05 * k as f64);
+            sys.set_coupling(a, b, z);
+            dense[(a, b)] = z;
+            dense[(b, a)] = z;
+        }
+        let rhs: Vec<c64> = (0..n).map(|i| c64::new(i as f64, 1.0 - i as f64)).collect();
+        let mut x = rhs.clone();
+        sys.factor_solve(&mut x).unwrap();
+        let lu = crate::ComplexLu::new(dense.as_ref()).unwrap();
+        let xd = lu.solve(Mat::from_fn(n, 1, |i, _| rhs[i]).as_ref());
+        for i in 0..n {
+            // Both backward stable on a well-conditioned matrix: agreement to ~1e-13.
+            assert!((x[i] - xd[(i, 0)]).norm() < 1e-12, "{i}");
+        }
+        let mut y = vec![c64::new(0.0, 0.0); n];
+        sys.multiply(&x, &mut y);
+        for i in 0..n {
+            assert!((y[i] - rhs[i]).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn zero_pivot_is_reported() {
+        let forest = Forest::from_edges(2, &[(0, 1)]).unwrap();
+        let mut sys = TreeSystem::<f64>::new(&forest);
+        sys.set_diagonal(&[0.0, 1.0]);
+        sys.set_coupling(0, 1, 1.0);
+        assert!(matches!(sys.factor(), Err(Error::ZeroPivot { .. })));
+    }
+}
