@@ -8,6 +8,7 @@ mod engine_commands;
 mod engines;
 mod output;
 mod plot;
+mod response_commands;
 mod vehicle;
 
 use clap::{Args, Parser, Subcommand};
@@ -81,6 +82,143 @@ enum Command {
         #[arg(long)]
         svg: Option<PathBuf>,
     },
+    /// Steady-state wheel-speed amplitude per engine order for each wheel.
+    Spectrum {
+        #[command(flatten)]
+        car: CarOptions,
+        /// Engine speed in rpm.
+        #[arg(long)]
+        rpm: f64,
+        /// Wheels to list, comma separated (default: all outputs of the driveline).
+        #[arg(long)]
+        wheels: Option<String>,
+        /// Highest engine order (half orders included).
+        #[arg(long, default_value_t = wheelspeed::DEFAULT_MAX_ORDER)]
+        orders: f64,
+        /// Add the linearised tyre slip damping c = C_x r0²/v at each wheel.
+        #[arg(long)]
+        slip_damping: bool,
+        #[command(flatten)]
+        sensor: SensorOptions,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Also write the amplitudes as CSV to this file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Also write the order spectrum (log scale, sensor Nyquist marked) as SVG.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
+    /// Time simulation at constant speed or over a run-up, optionally through the sensor.
+    Simulate {
+        #[command(flatten)]
+        car: CarOptions,
+        /// Constant engine speed in rpm.
+        #[arg(long)]
+        rpm: Option<f64>,
+        /// Linear run-up FROM_RPM:TO_RPM:SECONDS (then constant).
+        #[arg(long)]
+        ramp: Option<String>,
+        /// Simulated time in seconds.
+        #[arg(long, default_value_t = 2.0)]
+        duration: f64,
+        /// Integration step in seconds (Newmark average acceleration).
+        #[arg(long, default_value_t = 2e-5)]
+        step: f64,
+        /// Start: rest, static (twisted by the mean torque) or steady (on the steady-state orbit).
+        #[arg(long, default_value = "steady")]
+        start: String,
+        /// Report the wheel speeds as the tone-ring sensor does (at --sample-rate).
+        #[arg(long)]
+        sensor: bool,
+        #[command(flatten)]
+        sensor_options: SensorOptions,
+        /// Also compute the Welch PSD of each wheel speed (Hann, 50 % overlap, constant detrend).
+        #[arg(long)]
+        psd: bool,
+        /// Welch segment length in seconds.
+        #[arg(long, default_value_t = 1.0)]
+        segment: f64,
+        /// Print one JSON object instead of a summary.
+        #[arg(long)]
+        json: bool,
+        /// Write the time series as CSV to this file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Write the time series (and PSD) plot as SVG to this file.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
+    /// Natural frequencies per gear against engine-order lines, with the crossings.
+    Campbell {
+        /// A bundled preset name or the path of a RON driveline file.
+        vehicle: String,
+        /// Engine speed range FROM:TO in rpm.
+        #[arg(long, default_value = "800:5000")]
+        rpm: String,
+        /// Only this gear (default: every gear of the gearbox).
+        #[arg(long)]
+        gear: Option<usize>,
+        /// Highest engine order.
+        #[arg(long, default_value_t = wheelspeed::DEFAULT_MAX_ORDER)]
+        orders: f64,
+        #[command(flatten)]
+        sensor: SensorOptions,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Also write the diagram as SVG to this file.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
+}
+
+#[derive(Args)]
+struct CarOptions {
+    /// A bundled vehicle preset (see `wheelspeed presets`) or the path of a RON driveline file.
+    vehicle: String,
+    /// Gear (1 = first) for a driveline with a gearbox.
+    #[arg(long)]
+    gear: Option<usize>,
+    /// Engine preset or RON file (default: the one the vehicle names).
+    #[arg(long)]
+    engine: Option<String>,
+    /// Load: `0.8bar`, `50Nm`, `lambda=1.6`, `road` (this car's road load in the chosen gear),
+    /// `road:RATIO`, or `preset` (default).
+    #[arg(long, allow_hyphen_values = true)]
+    load: Option<String>,
+    /// State per cylinder, cylinder 1 first: F firing, M misfire, D deactivated (e.g. FFMF).
+    #[arg(long)]
+    cylinders: Option<String>,
+}
+
+impl CarOptions {
+    fn args(&self) -> response_commands::CarArgs<'_> {
+        response_commands::CarArgs {
+            vehicle: &self.vehicle,
+            engine: self.engine.as_deref(),
+            gear: self.gear,
+            load: self.load.as_deref(),
+            cylinders: self.cylinders.as_deref(),
+        }
+    }
+}
+
+#[derive(Args)]
+struct SensorOptions {
+    /// Teeth of the wheel-speed sensor's tone ring.
+    #[arg(long, default_value_t = spectral::DEFAULT_TEETH)]
+    teeth: usize,
+    /// Rate at which the ECU reports wheel speed, in Hz.
+    #[arg(long, default_value_t = spectral::DEFAULT_SAMPLE_RATE_HZ)]
+    sample_rate: f64,
+}
+
+impl SensorOptions {
+    fn args(&self) -> response_commands::SensorArgs {
+        response_commands::SensorArgs { teeth: self.teeth, sample_rate_hz: self.sample_rate }
+    }
 }
 
 #[derive(Args)]
@@ -126,6 +264,50 @@ fn main() -> ExitCode {
         Command::Torque { engine, json, csv, svg } => {
             engine_commands::torque(&engine.args(), json, &output::Outputs::new(csv, svg))
         }
+        Command::Spectrum { car, rpm, wheels, orders, slip_damping, sensor, json, csv, svg } => {
+            let spec =
+                response_commands::SpectrumArgs { rpm, wheels: wheels.as_deref(), max_order: orders, slip_damping };
+            response_commands::spectrum(&car.args(), &spec, &sensor.args(), json, &output::Outputs::new(csv, svg))
+        }
+        Command::Simulate {
+            car,
+            rpm,
+            ramp,
+            duration,
+            step,
+            start,
+            sensor,
+            sensor_options,
+            psd,
+            segment,
+            json,
+            csv,
+            svg,
+        } => response_commands::simulate(
+            &car.args(),
+            &response_commands::SimulateArgs {
+                rpm,
+                ramp: ramp.as_deref(),
+                duration_s: duration,
+                step_s: step,
+                start: &start,
+                sensor,
+                psd,
+                segment_s: segment,
+            },
+            &sensor_options.args(),
+            json,
+            &output::Outputs::new(csv, svg),
+        ),
+        Command::Campbell { vehicle, rpm, gear, orders, sensor, json, svg } => response_commands::campbell(
+            &vehicle,
+            &rpm,
+            gear,
+            orders,
+            &sensor.args(),
+            json,
+            &output::Outputs::new(None, svg),
+        ),
     };
     match result {
         Ok(text) => {

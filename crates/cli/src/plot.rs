@@ -219,3 +219,252 @@ pub fn torque_svg<'a>(fig: &TorqueFigure<'a>) -> Result<String> {
     }
     Ok(svg)
 }
+
+/// A named curve of (x, y) points.
+pub type Curve = (String, Vec<(f64, f64)>);
+
+fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) =
+        values.filter(|v| *v > 0.0 && v.is_finite()).fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    if hi.is_nan() || hi <= 0.0 {
+        return (1e-12, 1.0);
+    }
+    // At most nine decades below the largest value: rounding-level orders are not shown.
+    (lo.max(hi * 1e-9) / 2.0, hi * 2.0)
+}
+
+/// Wheel-speed amplitude per engine order against frequency, log scale, with the sensor's
+/// Nyquist frequency marked.
+pub fn order_spectrum_svg(title: &str, series: &[Curve], nyquist_hz: f64) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let f_max = series.iter().flat_map(|s| s.1.iter().map(|p| p.0)).fold(nyquist_hz, f64::max) * 1.05;
+        let (lo, hi) = log_range(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FONT, 18))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d(0.0..f_max, (lo..hi).log_scale())
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("frequency [Hz] (engine order × rpm / 60)")
+            .y_desc("wheel-speed amplitude [rad/s]")
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 16))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()
+            .map_err(err)?;
+        let width = f_max / 400.0;
+        for (k, (name, points)) in series.iter().enumerate() {
+            let color = SERIES[k % SERIES.len()];
+            let dx = (k as f64 - (series.len() as f64 - 1.0) / 2.0) * width;
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .filter(|p| p.1 > lo)
+                        .map(|&(f, a)| PathElement::new(vec![(f + dx, lo), (f + dx, a)], color.stroke_width(2))),
+                )
+                .map_err(err)?
+                .label(name.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2)));
+            chart
+                .draw_series(
+                    points.iter().filter(|p| p.1 > lo).map(|&(f, a)| Circle::new((f + dx, a), 3, color.filled())),
+                )
+                .map_err(err)?;
+        }
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(nyquist_hz, lo), (nyquist_hz, hi)],
+                SERIES[3].stroke_width(1),
+            )))
+            .map_err(err)?
+            .label(format!("sensor Nyquist {nyquist_hz} Hz: above it orders alias"))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], SERIES[3]));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// Wheel speeds over time, and (optionally) their Welch PSDs on a log scale below.
+pub fn time_series_svg(
+    title: &str,
+    lines: &[Curve],
+    spectra: Option<&[Curve]>,
+    spectrum_caption: Option<&str>,
+) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let height = if spectra.is_some() { SIZE.1 + 360 } else { SIZE.1 };
+        let root = SVGBackend::with_string(&mut svg, (SIZE.0, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (upper, lower) =
+            if spectra.is_some() { root.split_vertically(SIZE.1 - 40) } else { (root.clone(), root.clone()) };
+        let t_max = lines.iter().flat_map(|l| l.1.last().map(|p| p.0)).fold(0.0, f64::max).max(1e-9);
+        let t_min = lines.iter().flat_map(|l| l.1.first().map(|p| p.0)).fold(f64::INFINITY, f64::min).min(t_max);
+        let (y_lo, y_hi) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)), 0.05);
+        let mut chart = ChartBuilder::on(&upper)
+            .caption(title, (FONT, 18))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .build_cartesian_2d(t_min..t_max, y_lo..y_hi)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("time [s]")
+            .y_desc("wheel speed, linear trend removed [rad/s]")
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 16))
+            .draw()
+            .map_err(err)?;
+        for (k, (name, points)) in lines.iter().enumerate() {
+            let color = SERIES[k % SERIES.len()];
+            chart
+                .draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(1)))
+                .map_err(err)?
+                .label(name.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 13))
+            .draw()
+            .map_err(err)?;
+        if let Some(spectra) = spectra {
+            let f_max = spectra.iter().flat_map(|s| s.1.last().map(|p| p.0)).fold(1.0, f64::max);
+            let (lo, hi) = log_range(spectra.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
+            let mut psd = ChartBuilder::on(&lower)
+                .caption(spectrum_caption.unwrap_or(""), (FONT, 12))
+                .margin(16)
+                .x_label_area_size(48)
+                .y_label_area_size(80)
+                .build_cartesian_2d(0.0..f_max, (lo..hi).log_scale())
+                .map_err(err)?;
+            psd.configure_mesh()
+                .x_desc("frequency [Hz]")
+                .y_desc("PSD [(rad/s)²/Hz]")
+                .label_style((FONT, 14))
+                .axis_desc_style((FONT, 16))
+                .y_label_formatter(&|v| format!("{v:.0e}"))
+                .draw()
+                .map_err(err)?;
+            for (k, (_, points)) in spectra.iter().enumerate() {
+                let color = SERIES[k % SERIES.len()];
+                psd.draw_series(LineSeries::new(points.iter().copied().filter(|p| p.1 > lo), color.stroke_width(1)))
+                    .map_err(err)?;
+            }
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// Natural frequencies per gear against engine-order lines, crossings marked.
+pub fn campbell_svg(title: &str, c: &wheelspeed::Campbell, nyquist_hz: f64) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (lo, hi) = c.speed_range_rpm;
+        // Up to 2.5 × the sensor's Nyquist frequency: what folds into the sensor band from
+        // the first alias, without the kHz crank modes that crowd the picture.
+        let f_top = (c.max_order * hi / 60.0).min(2.5 * nyquist_hz);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FONT, 18))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(64)
+            .build_cartesian_2d(lo..hi, 0.0..f_top)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("engine speed [rpm]")
+            .y_desc("frequency [Hz]")
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 16))
+            .draw()
+            .map_err(err)?;
+        let mut order = 0.5;
+        while order <= c.max_order + 1e-9 {
+            let style =
+                if (order * 2.0).round() as usize % 4 == 0 { BLACK.stroke_width(2) } else { SERIES[7].stroke_width(1) };
+            // Clip the line at the top of the chart (plotters clamps, it does not clip).
+            let x_end = hi.min(60.0 * f_top / order);
+            if x_end > lo {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(lo, order * lo / 60.0), (x_end, order * x_end / 60.0)],
+                        style,
+                    )))
+                    .map_err(err)?;
+            }
+            let (x, y) =
+                if order * hi / 60.0 <= f_top { (hi, order * hi / 60.0) } else { (60.0 * f_top / order, f_top) };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{order}"),
+                    (x - (hi - lo) * 0.02, y * 0.98),
+                    (FONT, 11),
+                )))
+                .map_err(err)?;
+            order += 0.5;
+        }
+        for (k, g) in c.gears.iter().enumerate() {
+            let color = SERIES[k % SERIES.len()];
+            let label = g.gear.map_or("modes".to_owned(), |n| format!("gear {n}"));
+            chart
+                .draw_series(
+                    g.frequencies_hz
+                        .iter()
+                        .filter(|&&f| f <= f_top)
+                        .map(|&f| PathElement::new(vec![(lo, f), (hi, f)], color.stroke_width(1))),
+                )
+                .map_err(err)?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2)));
+            chart
+                .draw_series(
+                    c.crossings
+                        .iter()
+                        .filter(|x| x.gear == g.gear && x.frequency_hz <= f_top)
+                        .map(|x| Circle::new((x.speed_rpm, x.frequency_hz), 3, color.filled())),
+                )
+                .map_err(err)?;
+        }
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(lo, nyquist_hz), (hi, nyquist_hz)],
+                SERIES[3].stroke_width(2),
+            )))
+            .map_err(err)?
+            .label(format!("sensor Nyquist {nyquist_hz} Hz"))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], SERIES[3].stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 13))
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}

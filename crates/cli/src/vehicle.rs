@@ -12,6 +12,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("rabeih-4wd", include_str!("../../../data/rabeih-4wd.ron")),
     ("rabeih-4wd-text", include_str!("../../../data/rabeih-4wd-text.ron")),
     ("a4-tdi-quattro", include_str!("../../../data/a4-tdi-quattro.ron")),
+    ("a5-tfsi-quattro", include_str!("../../../data/a5-tfsi-quattro.ron")),
 ];
 
 /// A loaded vehicle: its validated driveline and where it came from (for messages).
@@ -56,6 +57,18 @@ impl Vehicle {
             }
             other => anyhow!("{}: {other}", self.origin),
         })
+    }
+
+    /// A short gear label for figure titles: `gear 4 (ratio 0.971, assumed)`.
+    pub fn short_gear_label(&self, gear: Option<usize>) -> String {
+        let t = self.line.topology();
+        match (&t.gearbox, gear) {
+            (Some(gb), Some(g)) if g >= 1 && g <= gb.ratios.len() => {
+                let assumed = if gb.source.contains("assumed") { ", assumed" } else { "" };
+                format!("gear {g} (ratio {}{assumed})", gb.ratios[g - 1])
+            }
+            _ => "no gearbox".to_owned(),
+        }
     }
 
     /// One line describing the selected gear, with the ratio's source (assumed ratios are

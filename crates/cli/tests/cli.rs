@@ -219,3 +219,72 @@ fn bad_engine_input_is_named() {
     let err = failure(&["pressure", bad.to_str().unwrap()]);
     assert!(err.contains("engine-typo.ron:") && err.contains("bore_mm"), "{err}");
 }
+
+#[test]
+fn spectrum_json_lists_orders_per_wheel() {
+    let v = json(&["spectrum", "a4-tdi-quattro", "--rpm", "1750", "--gear", "4", "--load", "50Nm", "--json"]);
+    assert_eq!(v["speed_rpm"], 1750.0);
+    assert_eq!(v["gear"], 4);
+    assert_eq!(v["engine"], "a4-2.0-tdi", "the vehicle names its default engine");
+    let rear = v["wheels"]["rear_left"].as_array().unwrap();
+    assert_eq!(rear.len(), 24, "orders 0.5 … 12");
+    let firing = rear.iter().find(|o| o["order"] == 2.0).unwrap();
+    // Firing order of a four-cylinder engine at 1750 rpm: 58.33 Hz (thesis Fig. 6.5).
+    assert!((firing["frequency_hz"].as_f64().unwrap() - 58.333).abs() < 1e-3);
+    assert!(firing["amplitude_rad_s"].as_f64().unwrap() > 0.0);
+    // Order 4 at 116.7 Hz is seen by the 200 Hz sensor at 83.3 Hz.
+    let o4 = rear.iter().find(|o| o["order"] == 4.0).unwrap();
+    assert!((o4["sensor_frequency_hz"].as_f64().unwrap() - 83.333).abs() < 1e-3);
+    assert!((v["mean_torque_nm"].as_f64().unwrap() - 50.0).abs() < 1e-3);
+    let only =
+        json(&["spectrum", "a5-tfsi-quattro", "--rpm", "2000", "--gear", "4", "--wheels", "front_left", "--json"]);
+    assert_eq!(only["wheels"].as_object().unwrap().len(), 1);
+    assert_eq!(only["engine"], "a5-2.0-tfsi");
+}
+
+#[test]
+fn simulate_and_campbell_run_and_explain_themselves() {
+    let v = json(&[
+        "simulate",
+        "a4-tdi-quattro",
+        "--rpm",
+        "2000",
+        "--gear",
+        "4",
+        "--duration",
+        "0.5",
+        "--sensor",
+        "--psd",
+        "--segment",
+        "0.25",
+        "--json",
+    ]);
+    assert!(v["source"].as_str().unwrap().contains("48 teeth"));
+    assert!(v["psd"].as_str().unwrap().contains("hann"));
+    assert!(v["wheels"]["rear_left"]["mean_rad_s"].as_f64().unwrap() > 0.0);
+    let c = json(&["campbell", "a4-tdi-quattro", "--rpm", "1000:3000", "--gear", "4", "--json"]);
+    let crossings = c["crossings"].as_array().unwrap();
+    // The ≈ 46 Hz mode meets order 1.5 near 1835 rpm in 4th gear (thesis Fig. 6.5's 43.75 Hz at 1750 rpm).
+    assert!(crossings.iter().any(|x| x["order"] == 1.5 && (x["frequency_hz"].as_f64().unwrap() - 45.9).abs() < 0.5));
+    assert_eq!(c["sensor_nyquist_hz"], 100.0);
+}
+
+#[test]
+fn bad_response_input_is_named() {
+    let err = failure(&["spectrum", "rabeih-4wd", "--rpm", "1500"]);
+    assert!(err.contains("--engine"), "{err}");
+    let err = failure(&["spectrum", "a4-tdi-quattro", "--rpm", "1500"]);
+    assert!(err.contains("--gear"), "{err}");
+    let err = failure(&["spectrum", "a4-tdi-quattro", "--rpm", "1500", "--gear", "4", "--wheels", "spare"]);
+    assert!(err.contains("spare"), "{err}");
+    let err = failure(&["simulate", "a4-tdi-quattro", "--gear", "4"]);
+    assert!(err.contains("--rpm") && err.contains("--ramp"), "{err}");
+    let err = failure(&["simulate", "a4-tdi-quattro", "--gear", "4", "--ramp", "1000-3000"]);
+    assert!(err.contains("FROM_RPM:TO_RPM:SECONDS"), "{err}");
+    let err = failure(&["simulate", "a4-tdi-quattro", "--gear", "4", "--rpm", "2000", "--start", "warm"]);
+    assert!(err.contains("rest, static or steady"), "{err}");
+    let err = failure(&["campbell", "a4-tdi-quattro", "--rpm", "3000:1000"]);
+    assert!(err.contains("rpm"), "{err}");
+    let err = failure(&["spectrum", "rabeih-4wd", "--rpm", "1500", "--engine", "a4-2.0-tdi", "--teeth", "0"]);
+    assert!(err.contains("tooth"), "{err}");
+}

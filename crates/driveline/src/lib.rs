@@ -38,7 +38,7 @@ mod topology;
 
 pub use error::Error;
 pub use linalg::Mat;
-pub use topology::{Body, Damper, Element, FinalDrive, Gearbox, Ground, Port, Topology};
+pub use topology::{Body, Damper, Element, FinalDrive, Gearbox, Ground, Port, Topology, VehicleData};
 
 use std::collections::HashMap;
 
@@ -562,6 +562,7 @@ mod tests {
             outputs: vec![],
             gearbox: None,
             final_drive: None,
+            vehicle: None,
         }
     }
 

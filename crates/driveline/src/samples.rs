@@ -10,7 +10,7 @@
 //! dampers `c1…c19`. With `N` cylinders the crank throws are `J2…J(N+1)` and every later
 //! index shifts by `N − 4`.
 
-use crate::topology::{Body, Damper, Element, FinalDrive, Gearbox, Ground, Port, Topology};
+use crate::topology::{Body, Damper, Element, FinalDrive, Gearbox, Ground, Port, Topology, VehicleData};
 
 /// Per-throw inertia of a crank throw [kg m²] (thesis Table 4.1, J2…J5).
 pub const CRANK_THROW_INERTIA_KG_M2: f64 = 0.03;
@@ -72,6 +72,8 @@ pub struct RabeihOptions {
     pub gear_ratios: Option<(Vec<f64>, String)>,
     /// Final drive ratio on the axle input springs (`k11`, and `k18` for 4WD).
     pub final_drive: Option<(f64, String)>,
+    /// The car around the driveline, if any.
+    pub vehicle: Option<VehicleData>,
 }
 
 /// Rabeih's 14-body rear-wheel-drive driveline with unit ratios (thesis Table 4.1, Table 4.3).
@@ -85,6 +87,7 @@ pub fn rabeih_2wd() -> Topology {
         front: None,
         gear_ratios: None,
         final_drive: None,
+        vehicle: None,
     })
 }
 
@@ -104,6 +107,7 @@ pub fn rabeih_4wd(length_ratio: f64, inertia_rule: InertiaRule) -> Topology {
         front: Some(FrontBranch { length_ratio, inertia_rule }),
         gear_ratios: None,
         final_drive: None,
+        vehicle: None,
     })
 }
 
@@ -134,6 +138,58 @@ pub fn a4_tdi_quattro() -> Topology {
              (MODEL.md §5.3)"
                 .into(),
         )),
+        vehicle: Some(quattro_estate("a4-2.0-tdi", 1600.0)),
+    })
+}
+
+/// Gear ratios of the A5 2.0 TFSI quattro preset: its 4th gear equals the A4's 3rd (thesis
+/// §5.1.3, Test2; MODEL.md §5.3); the others are the A4's ratios shifted one gear up with a
+/// 1st gear of 4.923 (assumed; the thesis gives none).
+pub const A5_GEAR_RATIOS: [f64; 6] = [4.923, 3.778, 2.118, 1.360, 0.971, 0.756];
+
+/// Final drive folded into the Audi presets' equivalent system \[-\]: the model's wheel
+/// bodies turn this much faster than the wheels (assumed, typical of the class).
+pub const AUDI_REFERRED_FINAL_DRIVE: f64 = 3.5;
+
+/// The car data of the Audi presets: an estate/coupé of the A4/A5 class (all assumed,
+/// typical published figures) with `engine` as its default engine.
+fn quattro_estate(engine: &str, mass_kg: f64) -> VehicleData {
+    VehicleData {
+        engine: engine.into(),
+        rolling_radius_m: 0.32,
+        referred_ratio: AUDI_REFERRED_FINAL_DRIVE,
+        mass_kg,
+        drag_coefficient: 0.30,
+        frontal_area_m2: 2.2,
+        rolling_resistance: 0.012,
+        slip_stiffness_n: 1.0e5,
+        note: "assumed: typical values for the class (the thesis gives none); referred_ratio is the final \
+               drive folded into the equivalent system (MODEL.md §5.3)"
+            .into(),
+    }
+}
+
+/// The Audi A5 2.0 TFSI quattro of the thesis's Test2: the A4's driveline (the thesis uses
+/// Rabeih's parameters for both cars) with the A5's gear ratios and petrol engine.
+pub fn a5_tfsi_quattro() -> Topology {
+    rabeih(&RabeihOptions {
+        name: "a5-tfsi-quattro".into(),
+        description: "Audi A5 2.0 TFSI quattro (thesis Test2): the driveline of a4-tdi-quattro with \
+                      4th gear equal to the A4's 3rd (thesis §5.1.3); other ratios ASSUMED."
+            .into(),
+        cylinders: 4,
+        front: Some(FrontBranch { length_ratio: THESIS_LENGTH_RATIO, inertia_rule: InertiaRule::Table }),
+        gear_ratios: Some((
+            A5_GEAR_RATIOS.to_vec(),
+            "4th = the A4's 3rd (thesis §5.1.3); the others assumed (MODEL.md §5.3)".into(),
+        )),
+        final_drive: Some((
+            1.0,
+            "equivalent system: the thesis's parameters are already referred through the final drive \
+             (MODEL.md §5.3)"
+                .into(),
+        )),
+        vehicle: Some(quattro_estate("a5-2.0-tfsi", 1550.0)),
     })
 }
 
@@ -301,6 +357,7 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
         outputs,
         gearbox,
         final_drive,
+        vehicle: opts.vehicle.clone(),
     }
 }
 
@@ -317,5 +374,6 @@ pub fn presets() -> Vec<(Topology, &'static str)> {
             "19-body 4WD, x = 0.28, the text's inertia rule J15 = J10·x (MODEL.md §5.2)",
         ),
         (a4_tdi_quattro(), "Audi A4 2.0 TDI quattro: 4WD, 6 gears on k8 (ratios assumed), final drive 1"),
+        (a5_tfsi_quattro(), "Audi A5 2.0 TFSI quattro: the A4 driveline, 4th gear = A4's 3rd, petrol engine"),
     ]
 }

@@ -38,6 +38,36 @@ pub struct Topology {
     /// The final drive: which elements carry the axle ratio.
     #[serde(default)]
     pub final_drive: Option<FinalDrive>,
+    /// The car around the driveline: default engine, tyres, road load (used by the
+    /// whole-vehicle crate; the driveline itself never reads it).
+    #[serde(default)]
+    pub vehicle: Option<VehicleData>,
+}
+
+/// What a whole-vehicle computation needs beyond M, C and K (MODEL.md §5.4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleData {
+    /// Name of the default engine preset (e.g. `a4-2.0-tdi`).
+    pub engine: String,
+    /// Tyre rolling radius r₀ \[m\].
+    pub rolling_radius_m: f64,
+    /// Ratio folded into an equivalent system's wheel side: the model's wheel bodies turn
+    /// this many times faster than the real wheels (1 when the wheel bodies are the wheels).
+    pub referred_ratio: f64,
+    /// Vehicle mass \[kg\] for the road load.
+    pub mass_kg: f64,
+    /// Aerodynamic drag coefficient c_w.
+    pub drag_coefficient: f64,
+    /// Frontal area \[m²\].
+    pub frontal_area_m2: f64,
+    /// Rolling resistance coefficient c_r.
+    pub rolling_resistance: f64,
+    /// Longitudinal slip stiffness C_x of one tyre \[N per unit slip\] (MODEL.md §5.4).
+    pub slip_stiffness_n: f64,
+    /// Where these values come from.
+    #[serde(default)]
+    pub note: String,
 }
 
 /// A rigid rotating body.

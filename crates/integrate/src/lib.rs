@@ -61,31 +61,39 @@ pub enum Error {
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-/// A symmetric matrix stored by structure: tree (diagonal + coupling to parent) or dense.
+/// A symmetric matrix as its diagonal and its non-zero upper off-diagonal entries: the
+/// products of a time step touch only the couplings that exist (two relative dampers in the
+/// thesis's driveline, not the 18 edges of its tree).
 #[derive(Debug, Clone)]
-enum Operator {
-    Tree(TreeSystem<f64>),
-    Dense(Mat<f64>),
+struct SparseSymmetric {
+    diagonal: Vec<f64>,
+    upper: Vec<(usize, usize, f64)>,
 }
 
-impl Operator {
-    fn multiply_add(&self, x: &[f64], scale: f64, y: &mut [f64], scratch: &mut [f64]) {
-        match self {
-            Operator::Tree(t) => {
-                t.multiply(x, scratch);
-                for (yi, si) in y.iter_mut().zip(scratch.iter()) {
-                    *yi += scale * si;
-                }
-            }
-            Operator::Dense(m) => {
-                for i in 0..m.nrows() {
-                    let mut s = 0.0;
-                    for j in 0..m.ncols() {
-                        s += m[(i, j)] * x[j];
-                    }
-                    y[i] += scale * s;
-                }
-            }
+impl SparseSymmetric {
+    fn of(a: &Mat<f64>) -> Self {
+        let n = a.nrows();
+        let diagonal = (0..n).map(|i| a[(i, i)]).collect();
+        let upper = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .filter(|&(i, j)| a[(i, j)] != 0.0)
+            .map(|(i, j)| (i, j, a[(i, j)]))
+            .collect();
+        Self { diagonal, upper }
+    }
+
+    /// `y += scale · A x`.
+    fn multiply_add(&self, x: &[f64], scale: f64, y: &mut [f64]) {
+        for ((yi, &d), &xi) in y.iter_mut().zip(&self.diagonal).zip(x) {
+            *yi += scale * d * xi;
+        }
+        self.add_upper(x, scale, y);
+    }
+
+    fn add_upper(&self, x: &[f64], scale: f64, y: &mut [f64]) {
+        for &(i, j, a) in &self.upper {
+            y[i] += scale * a * x[j];
+            y[j] += scale * a * x[i];
         }
     }
 }
@@ -290,12 +298,12 @@ pub struct Newmark {
     x: Vec<f64>,
     v: Vec<f64>,
     a: Vec<f64>,
-    mass: Operator,
-    damping: Operator,
+    mass: SparseSymmetric,
+    damping: SparseSymmetric,
     effective: Effective,
     rhs: Vec<f64>,
-    y: Vec<f64>,
-    scratch: Vec<f64>,
+    y1: Vec<f64>,
+    y2: Vec<f64>,
     factorizations: usize,
     steps: usize,
 }
@@ -304,6 +312,20 @@ pub struct Newmark {
 enum Effective {
     Tree(TreeSystem<f64>),
     Dense(ComplexLu),
+}
+
+/// Solves with a factored effective matrix in place.
+fn solve_effective(effective: &Effective, b: &mut [f64]) {
+    match effective {
+        Effective::Tree(t) => t.solve_in_place(b),
+        Effective::Dense(lu) => {
+            let n = b.len();
+            let sol = lu.solve(Mat::from_fn(n, 1, |i, _| c64::new(b[i], 0.0)).as_ref());
+            for i in 0..n {
+                b[i] = sol[(i, 0)].re;
+            }
+        }
+    }
 }
 
 impl Newmark {
@@ -317,35 +339,25 @@ impl Newmark {
         let h = step_s;
         let (m, c, k) = (&system.mass, &system.damping, &system.stiffness);
         let eff = Mat::from_fn(n, n, |i, j| k[(i, j)] + 2.0 / h * c[(i, j)] + 4.0 / (h * h) * m[(i, j)]);
-        let (mass, damping, stiffness, effective) = match &system.forest {
+        let effective = match &system.forest {
             Some(f) => {
                 let mut t = tree_of(f, &eff);
                 t.factor().map_err(|e| Error::Singular { omega_rad_s: f64::NAN, reason: e.to_string() })?;
-                (
-                    Operator::Tree(tree_of(f, m)),
-                    Operator::Tree(tree_of(f, c)),
-                    Operator::Tree(tree_of(f, k)),
-                    Effective::Tree(t),
-                )
+                Effective::Tree(t)
             }
             None => {
                 let z = Mat::from_fn(n, n, |i, j| c64::new(eff[(i, j)], 0.0));
                 let lu = ComplexLu::new(z.as_ref())
                     .map_err(|e| Error::Singular { omega_rad_s: f64::NAN, reason: e.to_string() })?;
-                (
-                    Operator::Dense(m.clone()),
-                    Operator::Dense(c.clone()),
-                    Operator::Dense(k.clone()),
-                    Effective::Dense(lu),
-                )
+                Effective::Dense(lu)
             }
         };
+        let (mass, damping, stiffness) = (SparseSymmetric::of(m), SparseSymmetric::of(c), SparseSymmetric::of(k));
         // Initial acceleration from the equation of motion (M is diagonal-dominant SPD; a
         // dense solve of this one system is cheap and done once).
         let mut r = force.to_vec();
-        let mut scratch = vec![0.0; n];
-        damping.multiply_add(&state.velocity, -1.0, &mut r, &mut scratch);
-        stiffness.multiply_add(&state.position, -1.0, &mut r, &mut scratch);
+        damping.multiply_add(&state.velocity, -1.0, &mut r);
+        stiffness.multiply_add(&state.position, -1.0, &mut r);
         let a = {
             let mc = Mat::from_fn(n, n, |i, j| c64::new(m[(i, j)], 0.0));
             let lu = ComplexLu::new(mc.as_ref())
@@ -363,8 +375,8 @@ impl Newmark {
             damping,
             effective,
             rhs: vec![0.0; n],
-            y: vec![0.0; n],
-            scratch,
+            y1: vec![0.0; n],
+            y2: vec![0.0; n],
             factorizations: 1,
             steps: 0,
         })
@@ -373,33 +385,38 @@ impl Newmark {
     /// Advances one step; `force` is the force at the new time `t + h`.
     pub fn step(&mut self, force: &[f64]) {
         let h = self.step;
-        let n = self.x.len();
-        // rhs = f + M (4/h² x + 4/h v + a) + C (2/h x + v)
-        self.rhs.copy_from_slice(force);
-        for i in 0..n {
-            self.y[i] = 4.0 / (h * h) * self.x[i] + 4.0 / h * self.v[i] + self.a[i];
+        let (a0, a1, a2) = (4.0 / (h * h), 4.0 / h, 2.0 / h);
+        // rhs = f + M (4/h² x + 4/h v + a) + C (2/h x + v), diagonals fused in one pass
+        // (zipped iterators: no bounds checks in the hot loop).
+        let state = self.x.iter().zip(&self.v).zip(&self.a);
+        let diagonals = self.mass.diagonal.iter().zip(&self.damping.diagonal);
+        let out = self.rhs.iter_mut().zip(self.y1.iter_mut()).zip(self.y2.iter_mut());
+        for ((((r, y1), y2), ((&xi, &vi), &ai)), ((&md, &cd), &fi)) in out.zip(state).zip(diagonals.zip(force)) {
+            let p = a0 * xi + a1 * vi + ai;
+            let q = a2 * xi + vi;
+            *y1 = p;
+            *y2 = q;
+            *r = fi + md * p + cd * q;
         }
-        self.mass.multiply_add(&self.y, 1.0, &mut self.rhs, &mut self.scratch);
-        for i in 0..n {
-            self.y[i] = 2.0 / h * self.x[i] + self.v[i];
-        }
-        self.damping.multiply_add(&self.y, 1.0, &mut self.rhs, &mut self.scratch);
+        self.mass.add_upper(&self.y1, 1.0, &mut self.rhs);
+        self.damping.add_upper(&self.y2, 1.0, &mut self.rhs);
+        let (x, v, a) = (&mut self.x, &mut self.v, &mut self.a);
+        let mut update = |i: usize, x_new: f64| {
+            let dx = x_new - x[i];
+            let v_new = a2 * dx - v[i];
+            a[i] = a0 * dx - a1 * v[i] - a[i];
+            v[i] = v_new;
+            x[i] = x_new;
+        };
         match &self.effective {
-            Effective::Tree(t) => t.solve_in_place(&mut self.rhs),
-            Effective::Dense(lu) => {
-                let sol = lu.solve(Mat::from_fn(n, 1, |i, _| c64::new(self.rhs[i], 0.0)).as_ref());
-                for i in 0..n {
-                    self.rhs[i] = sol[(i, 0)].re;
+            // The update is fused into the back substitution: one pass less over the state.
+            Effective::Tree(t) => t.solve_in_place_with(&mut self.rhs, update),
+            other => {
+                solve_effective(other, &mut self.rhs);
+                for (i, &x_new) in self.rhs.iter().enumerate() {
+                    update(i, x_new);
                 }
             }
-        }
-        for i in 0..n {
-            let x_new = self.rhs[i];
-            let dx = x_new - self.x[i];
-            let v_new = 2.0 / h * dx - self.v[i];
-            self.a[i] = 4.0 / (h * h) * dx - 4.0 / h * self.v[i] - self.a[i];
-            self.v[i] = v_new;
-            self.x[i] = x_new;
         }
         self.time += h;
         self.steps += 1;

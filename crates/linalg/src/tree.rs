@@ -116,6 +116,8 @@ pub trait TreeScalar:
 {
     /// Additive identity.
     fn zero() -> Self;
+    /// Multiplicative identity.
+    fn one() -> Self;
     /// Magnitude, for the pivot check.
     fn magnitude(self) -> f64;
 }
@@ -123,6 +125,9 @@ pub trait TreeScalar:
 impl TreeScalar for f64 {
     fn zero() -> Self {
         0.0
+    }
+    fn one() -> Self {
+        1.0
     }
     fn magnitude(self) -> f64 {
         self.abs()
@@ -132,6 +137,9 @@ impl TreeScalar for f64 {
 impl TreeScalar for c64 {
     fn zero() -> Self {
         c64::new(0.0, 0.0)
+    }
+    fn one() -> Self {
+        c64::new(1.0, 0.0)
     }
     fn magnitude(self) -> f64 {
         self.norm()
@@ -143,15 +151,18 @@ impl TreeScalar for c64 {
 pub const TREE_PIVOT_TOLERANCE: f64 = 1e-13;
 
 /// A symmetric matrix with the sparsity of a [`Forest`]: its diagonal and, per vertex, the
-/// coupling to its parent. Factorization and solve are `O(n)`.
+/// coupling to its parent. Factorization and solve are `O(n)` and branch-free: a root is
+/// stored as its own parent with a zero coupling.
 #[derive(Debug, Clone)]
 pub struct TreeSystem<T> {
+    /// (vertex, parent or itself) in elimination order.
+    steps: Vec<(usize, usize)>,
     parent: Vec<Option<usize>>,
-    order: Vec<usize>,
     diagonal: Vec<T>,
     coupling: Vec<T>,
-    pivots: Vec<T>,
+    inverse_pivots: Vec<T>,
     multipliers: Vec<T>,
+    step_factors: Vec<(T, T)>,
     factored: bool,
 }
 
@@ -159,13 +170,15 @@ impl<T: TreeScalar> TreeSystem<T> {
     /// A zero matrix with the structure of `forest`.
     pub fn new(forest: &Forest) -> Self {
         let n = forest.len();
+        let steps = forest.order.iter().map(|&v| (v, forest.parent[v].unwrap_or(v))).collect();
         Self {
+            steps,
             parent: forest.parent.clone(),
-            order: forest.order.clone(),
             diagonal: vec![T::zero(); n],
             coupling: vec![T::zero(); n],
-            pivots: vec![T::zero(); n],
+            inverse_pivots: vec![T::zero(); n],
             multipliers: vec![T::zero(); n],
+            step_factors: Vec::with_capacity(n),
             factored: false,
         }
     }
@@ -186,7 +199,8 @@ impl<T: TreeScalar> TreeSystem<T> {
         &mut self.diagonal
     }
 
-    /// Mutable access to the couplings: entry `v` is `A[v, parent(v)]` (ignored for roots).
+    /// Mutable access to the couplings: entry `v` is `A[v, parent(v)]`; entries of roots
+    /// must stay zero.
     pub fn coupling_mut(&mut self) -> &mut [T] {
         self.factored = false;
         &mut self.coupling
@@ -212,19 +226,26 @@ impl<T: TreeScalar> TreeSystem<T> {
     /// Factors `A = L D Lᵀ` (no conjugation: complex symmetric) by eliminating leaves first.
     pub fn factor(&mut self) -> Result<()> {
         let scale = self.diagonal.iter().map(|d| d.magnitude()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
-        self.pivots.copy_from_slice(&self.diagonal);
-        for &v in &self.order {
-            let d = self.pivots[v];
+        // inverse_pivots holds the running pivots until each is final.
+        self.inverse_pivots.copy_from_slice(&self.diagonal);
+        for &(v, p) in &self.steps {
+            let d = self.inverse_pivots[v];
             if d.magnitude().is_nan() || d.magnitude() <= TREE_PIVOT_TOLERANCE * scale {
                 self.factored = false;
                 return Err(Error::ZeroPivot { index: v });
             }
-            if let Some(p) = self.parent[v] {
-                let l = self.coupling[v] / d;
-                self.multipliers[v] = l;
-                self.pivots[p] = self.pivots[p] - l * self.coupling[v];
+            let inv = T::one() / d;
+            let l = self.coupling[v] * inv;
+            self.multipliers[v] = l;
+            self.inverse_pivots[v] = inv;
+            if p != v {
+                self.inverse_pivots[p] = self.inverse_pivots[p] - l * self.coupling[v];
             }
         }
+        // The solve walks the steps in order: keep its factors in that order too.
+        self.step_factors.clear();
+        let (multipliers, inverse_pivots) = (&self.multipliers, &self.inverse_pivots);
+        self.step_factors.extend(self.steps.iter().map(|&(v, _)| (multipliers[v], inverse_pivots[v])));
         self.factored = true;
         Ok(())
     }
@@ -237,17 +258,32 @@ impl<T: TreeScalar> TreeSystem<T> {
     pub fn solve_in_place(&self, b: &mut [T]) {
         assert!(self.factored, "factor() the system before solving");
         assert_eq!(b.len(), self.parent.len(), "right-hand side length");
-        for &v in &self.order {
-            if let Some(p) = self.parent[v] {
-                b[p] = b[p] - self.multipliers[v] * b[v];
-            }
+        // Roots are their own parent with multiplier 0: both loops are branch-free.
+        for (&(v, p), &(l, _)) in self.steps.iter().zip(&self.step_factors) {
+            b[p] = b[p] - l * b[v];
         }
-        for &v in self.order.iter().rev() {
-            let mut x = b[v] / self.pivots[v];
-            if let Some(p) = self.parent[v] {
-                x = x - self.multipliers[v] * b[p];
-            }
+        for (&(v, p), &(l, inv)) in self.steps.iter().zip(&self.step_factors).rev() {
+            b[v] = b[v] * inv - l * b[p];
+        }
+    }
+
+    /// Solves `A x = b` in place like [`TreeSystem::solve_in_place`] and calls `done(v, x_v)`
+    /// as soon as each component is final (roots first), so a caller can fuse its own update
+    /// into the back substitution.
+    ///
+    /// # Panics
+    /// If the system is not factored or `b` has the wrong length.
+    #[track_caller]
+    pub fn solve_in_place_with(&self, b: &mut [T], mut done: impl FnMut(usize, T)) {
+        assert!(self.factored, "factor() the system before solving");
+        assert_eq!(b.len(), self.parent.len(), "right-hand side length");
+        for (&(v, p), &(l, _)) in self.steps.iter().zip(&self.step_factors) {
+            b[p] = b[p] - l * b[v];
+        }
+        for (&(v, p), &(l, inv)) in self.steps.iter().zip(&self.step_factors).rev() {
+            let x = b[v] * inv - l * b[p];
             b[v] = x;
+            done(v, x);
         }
     }
 
@@ -264,8 +300,20 @@ impl<T: TreeScalar> TreeSystem<T> {
         for v in 0..self.parent.len() {
             y[v] = self.diagonal[v] * x[v];
         }
+        self.add_couplings(x, y);
+    }
+
+    /// `y += A x`.
+    pub fn multiply_add(&self, x: &[T], y: &mut [T]) {
         for v in 0..self.parent.len() {
-            if let Some(p) = self.parent[v] {
+            y[v] = y[v] + self.diagonal[v] * x[v];
+        }
+        self.add_couplings(x, y);
+    }
+
+    fn add_couplings(&self, x: &[T], y: &mut [T]) {
+        for &(v, p) in &self.steps {
+            if p != v {
                 y[v] = y[v] + self.coupling[v] * x[p];
                 y[p] = y[p] + self.coupling[v] * x[v];
             }

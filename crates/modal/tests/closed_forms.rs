@@ -37,6 +37,7 @@ fn two_inertias(j1: f64, j2: f64, k: f64, ratio: Option<f64>) -> Topology {
         outputs: vec![],
         gearbox: None,
         final_drive: None,
+        vehicle: None,
     }
 }
 
@@ -132,6 +133,7 @@ fn single_damped_oscillator() {
         outputs: vec![],
         gearbox: None,
         final_drive: None,
+        vehicle: None,
     };
     let modes = modal::Modes::new(&Driveline::new(t).unwrap().assemble(None).unwrap()).unwrap();
     let wn = (k / j).sqrt();

@@ -52,6 +52,7 @@ fn generator_handles_any_number_of_cylinders() {
             front: Some(FrontBranch { length_ratio: 0.5, inertia_rule: InertiaRule::Text }),
             gear_ratios: None,
             final_drive: None,
+            vehicle: None,
         });
         assert_eq!(t.bodies.len(), 15 + cylinders);
         assert_eq!(t.excitations.len(), cylinders);

@@ -1,0 +1,46 @@
+//! # wheelspeed — from a car to its wheel-speed disturbances in one call
+//!
+//! The facade over the workspace: a [`Car`] is an [`engine::Engine`] on a
+//! [`driveline::Driveline`] (each cylinder drives the body of its `cylinder_i` port, the
+//! wheels are the driveline's outputs), with the car data of the driveline file (default
+//! engine, rolling radius, road load, tyre slip stiffness, the ratio an equivalent system
+//! has folded into its wheel side). It answers:
+//!
+//! * [`Car::steady_state`] — the wheel-speed amplitude per engine order at a constant speed:
+//!   torque harmonics per cylinder, one `(K − ω²M + iωC) X = F` solve per half order
+//!   (exact for the linear model; `O(n)` per order on a tree), static twist and mean wheel
+//!   torques. [`SteadyStateSolver`] keeps the per-gear work for speed sweeps;
+//!   [`Car::sweep`] runs (gear × speed) in parallel, deterministically.
+//! * [`Car::simulate`] — Newmark time integration over any [`SpeedProfile`] (constant,
+//!   linear run-up, recorded), the cylinder torques evaluated at the instantaneous crank
+//!   angle; [`Simulation::sensor`] turns the wheel motion into what a tone-ring sensor
+//!   reports at ~200 Hz, aliasing included.
+//! * [`Car::campbell`] — natural frequencies per gear against engine-order lines.
+//!
+//! Wheel speeds are the real wheels' (the model's wheel bodies divided by the referred
+//! ratio); angles and torques inside the model are in its own coordinates.
+//!
+//! ```
+//! use wheelspeed::{Car, SteadyOptions};
+//! let line = driveline::Driveline::new(driveline::samples::a4_tdi_quattro())?;
+//! let engine = engine::Engine::new(engine::samples::a4_2_0_tdi())?;
+//! let car = Car::new(line, engine)?;
+//! let ss = car.steady_state(Some(4), 1750.0, &engine::Load::MeanTorque(50.0), SteadyOptions::default())?;
+//! let rear = ss.wheel("rear_left").unwrap();
+//! // The firing order of a four-cylinder engine (order 2, 58.3 Hz at 1750 rpm) shows on the wheel.
+//! let k = ss.orders.iter().position(|&o| o == 2.0).unwrap();
+//! assert!((ss.frequencies_hz[k] - 58.333).abs() < 1e-3 && rear.speed[k].norm() > 0.0);
+//! # Ok::<(), wheelspeed::Error>(())
+//! ```
+
+mod campbell;
+mod car;
+mod error;
+mod simulate;
+mod steady;
+
+pub use campbell::{Campbell, Crossing, GearModes};
+pub use car::{Car, DEFAULT_SLIP_STIFFNESS_N, default_vehicle_data};
+pub use error::{Error, Result};
+pub use simulate::{Simulation, SimulationOptions, SpeedProfile, Start, WheelSeries};
+pub use steady::{DEFAULT_MAX_ORDER, HARMONIC_GRID_SAMPLES, SteadyOptions, SteadyState, SteadyStateSolver, WheelState};

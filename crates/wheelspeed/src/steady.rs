@@ -1,0 +1,273 @@
+//! Steady state at constant engine speed, order by order (MODEL.md §6).
+
+use crate::car::{Car, check_rpm};
+use crate::{Error, Result};
+use engine::{Load, TorqueHarmonics};
+use integrate::{HarmonicSolver, LinearSystem};
+use linalg::c64;
+use rayon::prelude::*;
+
+/// Highest engine order computed by default (issue 4: "default up to order 12").
+pub const DEFAULT_MAX_ORDER: f64 = 12.0;
+
+/// Samples per cycle of the torque harmonics: 0.5°, so 720 half orders are available.
+pub const HARMONIC_GRID_SAMPLES: usize = 1440;
+
+/// Options of a steady-state computation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SteadyOptions {
+    /// Highest engine order (multiples of crank speed; half orders included).
+    pub max_order: f64,
+    /// Add the linearised tyre slip damping `c = C_x r₀² / v` at each wheel (MODEL.md §5.4).
+    pub tyre_slip_damping: bool,
+}
+
+impl Default for SteadyOptions {
+    fn default() -> Self {
+        Self { max_order: DEFAULT_MAX_ORDER, tyre_slip_damping: false }
+    }
+}
+
+/// One wheel's steady state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WheelState {
+    /// Output name (`rear_left`, …).
+    pub name: String,
+    /// Body index.
+    pub body: usize,
+    /// Mean wheel speed \[rad/s\] (real wheel).
+    pub mean_speed_rad_s: f64,
+    /// Complex wheel-speed amplitude per listed order \[rad/s\] (real wheel): the speed
+    /// deviation is `Re(Σ Vₙ e^{iωₙt})` with t = 0 at the first firing cylinder's TDC.
+    pub speed: Vec<c64>,
+    /// Static twist of the wheel body under the mean torque \[rad\] (model coordinates),
+    /// `None` for a driveline without ground.
+    pub static_angle_rad: Option<f64>,
+    /// Mean torque this wheel puts on the road through its ground elements \[N m\] (real wheel).
+    pub mean_torque_nm: Option<f64>,
+}
+
+impl WheelState {
+    /// Amplitudes `|Vₙ|` \[rad/s\] per listed order.
+    pub fn amplitudes(&self) -> Vec<f64> {
+        self.speed.iter().map(|v| v.norm()).collect()
+    }
+}
+
+/// The steady state of a car at one engine speed in one gear.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SteadyState {
+    /// Engine speed \[rpm\].
+    pub speed_rpm: f64,
+    /// Gear.
+    pub gear: Option<usize>,
+    /// Mean engine torque \[N m\].
+    pub mean_torque_nm: f64,
+    /// Listed engine orders (0.5, 1, 1.5, …).
+    pub orders: Vec<f64>,
+    /// Their frequencies \[Hz\].
+    pub frequencies_hz: Vec<f64>,
+    /// Complex angle amplitude of every body per order \[rad\] (model coordinates):
+    /// `angles[order][body]`.
+    pub angles: Vec<Vec<c64>>,
+    /// The wheels.
+    pub wheels: Vec<WheelState>,
+    /// Static twist of every body \[rad\] (`None` without ground).
+    pub static_angles: Option<Vec<f64>>,
+}
+
+impl SteadyState {
+    /// The wheel named `name`.
+    pub fn wheel(&self, name: &str) -> Option<&WheelState> {
+        self.wheels.iter().find(|w| w.name == name)
+    }
+}
+
+/// The precomputed part of a steady state for one car in one gear: the system matrices, its
+/// structure, the wheel speed factors. Reuse it across engine speeds.
+#[derive(Debug, Clone)]
+pub struct SteadyStateSolver<'a> {
+    car: &'a Car,
+    gear: Option<usize>,
+    system: LinearSystem,
+    wheel_factors: Vec<f64>,
+    ground_springs: Vec<Vec<(f64, f64)>>,
+    grounded: bool,
+    options: SteadyOptions,
+}
+
+impl<'a> SteadyStateSolver<'a> {
+    /// Assembles the driveline in `gear`.
+    pub fn new(car: &'a Car, gear: Option<usize>, options: SteadyOptions) -> Result<Self> {
+        if !(options.max_order.is_finite() && options.max_order >= 0.5) {
+            return Err(Error::Parameter {
+                field: "max_order",
+                value: options.max_order,
+                expected: "an engine order ≥ 0.5",
+            });
+        }
+        let asm = car.driveline().assemble(gear)?;
+        let system = LinearSystem::new(asm.mass(), asm.damping(), asm.stiffness())?;
+        let wheel_factors = car.wheel_factors(&asm)?;
+        let ground_springs = car
+            .wheels()
+            .iter()
+            .map(|&(_, body)| {
+                asm.springs()
+                    .iter()
+                    .filter(|s| s.second.is_none() && s.first.0 == body)
+                    .map(|s| (s.coefficient, s.first.1))
+                    .collect()
+            })
+            .collect();
+        Ok(Self { car, gear, system, wheel_factors, ground_springs, grounded: asm.is_grounded(), options })
+    }
+
+    /// The linear system in this gear.
+    pub fn system(&self) -> &LinearSystem {
+        &self.system
+    }
+
+    /// Number of half orders listed.
+    pub fn half_orders(&self) -> usize {
+        (2.0 * self.options.max_order).floor() as usize
+    }
+
+    /// Tyre slip damping per body at `speed_rpm` (zero unless enabled), model coordinates.
+    fn slip_damping(&self, speed_rpm: f64) -> Vec<f64> {
+        let d = self.car.data();
+        let omega = units::rpm_to_rad_per_s(speed_rpm);
+        let mut extra = vec![0.0; self.system.len()];
+        for (&(_, body), &f) in self.car.wheels().iter().zip(&self.wheel_factors) {
+            let wheel_speed = omega * f / d.referred_ratio;
+            let v = wheel_speed * d.rolling_radius_m;
+            // c = C_x r₀²/v on the real wheel; referred to the model: ÷ (referred ratio)².
+            extra[body] += d.slip_stiffness_n * d.rolling_radius_m.powi(2) / v / d.referred_ratio.powi(2);
+        }
+        extra
+    }
+
+    /// The steady state at `speed_rpm` with the engine's torque `harmonics` (from
+    /// [`engine::Engine::torque_harmonics`] or a [`engine::HarmonicsCache`]).
+    pub fn solve(&self, speed_rpm: f64, harmonics: &TorqueHarmonics) -> Result<SteadyState> {
+        check_rpm(speed_rpm)?;
+        let omega = units::rpm_to_rad_per_s(speed_rpm);
+        let with_slip;
+        let system = if self.options.tyre_slip_damping {
+            with_slip = self.system.with_added_damping(&self.slip_damping(speed_rpm));
+            &with_slip
+        } else {
+            &self.system
+        };
+        let mut solver = HarmonicSolver::new(system);
+        let n = system.len();
+        let cylinders = harmonics.cylinder_count();
+        let half_orders = self.half_orders().min(harmonics.max_half_order());
+        let mut angles = Vec::with_capacity(half_orders);
+        for h in 1..=half_orders {
+            let mut x = vec![c64::new(0.0, 0.0); n];
+            for c in 1..=cylinders {
+                x[self.car.cylinder_body(c)] += harmonics.cylinder(c, h, omega);
+            }
+            solver.solve(h as f64 * omega / 2.0, &mut x)?;
+            angles.push(x);
+        }
+        // Mean torque → static twist (needs ground).
+        let static_angles = if self.grounded {
+            let mut f = vec![0.0; n];
+            for c in 1..=cylinders {
+                f[self.car.cylinder_body(c)] += harmonics.cylinder(c, 0, omega).re;
+            }
+            Some(system.static_response(&f)?)
+        } else {
+            None
+        };
+        let referred = self.car.data().referred_ratio;
+        let wheels = self
+            .car
+            .wheels()
+            .iter()
+            .zip(&self.wheel_factors)
+            .zip(&self.ground_springs)
+            .map(|((&(ref name, body), &factor), springs)| {
+                let speed = (1..=half_orders)
+                    .map(|h| angles[h - 1][body] * c64::new(0.0, h as f64 * omega / 2.0) / referred)
+                    .collect();
+                let static_angle_rad = static_angles.as_ref().map(|x| x[body]);
+                let mean_torque_nm =
+                    static_angle_rad.map(|x| springs.iter().map(|&(k, a)| k * a * a * x).sum::<f64>() * referred);
+                WheelState {
+                    name: name.clone(),
+                    body,
+                    mean_speed_rad_s: omega * factor / referred,
+                    speed,
+                    static_angle_rad,
+                    mean_torque_nm,
+                }
+            })
+            .collect();
+        let orders: Vec<f64> = (1..=half_orders).map(|h| h as f64 / 2.0).collect();
+        let frequencies_hz = orders.iter().map(|o| crank::engine_order_frequency_hz(speed_rpm, 2.0 * o)).collect();
+        Ok(SteadyState {
+            speed_rpm,
+            gear: self.gear,
+            mean_torque_nm: harmonics.mean_torque_nm(),
+            orders,
+            frequencies_hz,
+            angles,
+            wheels,
+            static_angles,
+        })
+    }
+}
+
+impl Car {
+    /// The steady state at `speed_rpm` in `gear` with the engine at `load`.
+    pub fn steady_state(
+        &self,
+        gear: Option<usize>,
+        speed_rpm: f64,
+        load: &Load,
+        options: SteadyOptions,
+    ) -> Result<SteadyState> {
+        let engine = self.engine_at(load, gear, speed_rpm)?;
+        let harmonics = engine.torque_harmonics(&crank::CycleGrid::new(HARMONIC_GRID_SAMPLES));
+        SteadyStateSolver::new(self, gear, options)?.solve(speed_rpm, &harmonics)
+    }
+
+    /// Steady states over every (gear, speed) pair, in parallel with rayon (faer runs
+    /// sequentially inside), returned in input order — gear-major — whatever the thread
+    /// count. A load that does not depend on speed is resolved once per gear.
+    pub fn sweep(
+        &self,
+        gears: &[Option<usize>],
+        speeds_rpm: &[f64],
+        load: &Load,
+        options: SteadyOptions,
+    ) -> Result<Vec<SteadyState>> {
+        for &rpm in speeds_rpm {
+            check_rpm(rpm)?;
+        }
+        let grid = crank::CycleGrid::new(HARMONIC_GRID_SAMPLES);
+        let speed_dependent = matches!(load, Load::Road { .. });
+        let fixed = if speed_dependent {
+            None
+        } else {
+            Some(
+                self.engine_at(load, gears.first().copied().flatten(), speeds_rpm.first().copied().unwrap_or(1000.0))?
+                    .torque_harmonics(&grid),
+            )
+        };
+        let solvers = gears.iter().map(|&g| SteadyStateSolver::new(self, g, options)).collect::<Result<Vec<_>>>()?;
+        let jobs: Vec<(usize, f64)> = (0..gears.len()).flat_map(|g| speeds_rpm.iter().map(move |&r| (g, r))).collect();
+        jobs.par_iter()
+            .map(|&(g, rpm)| match &fixed {
+                Some(h) => solvers[g].solve(rpm, h),
+                None => {
+                    let e = self.engine_at(load, gears[g], rpm)?;
+                    solvers[g].solve(rpm, &e.torque_harmonics(&grid))
+                }
+            })
+            .collect()
+    }
+}

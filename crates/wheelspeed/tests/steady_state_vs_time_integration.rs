@@ -1,0 +1,113 @@
+//! The steady state per order equals an independent route, the time integration at
+//! constant speed (issue 4: within 1 % on every order above 1 % of the largest), and obeys
+//! the static torque balance; sweeps do not depend on the thread count.
+
+use engine::Load;
+use linalg::c64;
+use wheelspeed::{Car, SimulationOptions, SpeedProfile, Start, SteadyOptions};
+
+fn a4() -> Car {
+    let line = driveline::Driveline::new(driveline::samples::a4_tdi_quattro()).unwrap();
+    let engine = engine::Engine::new(engine::samples::a4_2_0_tdi()).unwrap();
+    Car::new(line, engine).unwrap()
+}
+
+#[test]
+fn time_integration_at_constant_speed_reproduces_every_order() {
+    let car = a4();
+    let rpm = 1500.0; // one cycle = 80 ms = 8000 steps of 10 µs
+    let gear = Some(4);
+    let ss = car.steady_state(gear, rpm, &Load::Preset, SteadyOptions::default()).unwrap();
+    // Start on the steady-state orbit: the lightly damped 4.4 Hz mode (decay time ≈ 2–3 s)
+    // is then excited only by the difference between the interpolated torque table and the
+    // 720 harmonics, and 10 whole cycles are analysed.
+    let opts = SimulationOptions { step_s: 1e-5, duration_s: 0.8, start: Start::SteadyState, ..Default::default() };
+    let sim = car.simulate(gear, &SpeedProfile::constant(rpm).unwrap(), &Load::Preset, &opts, &mut |_| {}).unwrap();
+    assert_eq!(sim.factorizations, 1);
+    assert_eq!(sim.steps, 80_000);
+    let cycle_samples = 800; // at the 10 kHz output rate
+    let samples = 10 * cycle_samples;
+    let omega = units::rpm_to_rad_per_s(rpm);
+    for wheel in ["rear_left", "front_right"] {
+        let w = sim.wheels.iter().find(|w| w.name == wheel).unwrap();
+        let steady = ss.wheel(wheel).unwrap();
+        let largest = steady.amplitudes().iter().cloned().fold(0.0, f64::max);
+        let mut compared = 0;
+        for (k, v) in steady.speed.iter().enumerate() {
+            if v.norm() < 0.01 * largest {
+                continue;
+            }
+            let wn = (k + 1) as f64 * omega / 2.0;
+            // Project the speed deviation on e^{−iωₙt} over 10 whole cycles (exact for the
+            // periodic part; the mean is orthogonal). Measured agreement: 1e-5 to 4e-4.
+            let mut acc = c64::new(0.0, 0.0);
+            for i in 0..samples {
+                let t = sim.times_s[i];
+                acc += (w.speed_rad_s[i] - steady.mean_speed_rad_s) * c64::from_polar(1.0, -wn * t);
+            }
+            let measured = acc * (2.0 / samples as f64);
+            let rel = (measured - v).norm() / v.norm();
+            assert!(rel < 0.01, "{wheel} order {}: steady {v} vs integrated {measured} ({rel:.2e})", ss.orders[k]);
+            compared += 1;
+        }
+        assert!(compared >= 3, "{wheel}: {compared} orders compared");
+    }
+}
+
+#[test]
+fn mean_wheel_torques_balance_the_engine_torque() {
+    let car = a4();
+    for gear in [1, 4, 6] {
+        let ss = car.steady_state(Some(gear), 2000.0, &Load::MeanTorque(50.0), SteadyOptions::default()).unwrap();
+        let total: f64 = ss.wheels.iter().map(|w| w.mean_torque_nm.unwrap()).sum();
+        let ratio = car.overall_ratio(Some(gear)).unwrap();
+        // Static equilibrium: Σ wheel torques = mean engine torque × overall ratio (rounding).
+        assert!((total - 50.0 * ratio).abs() < 1e-6 * total, "gear {gear}: {total} vs {}", 50.0 * ratio);
+        // Real wheel speed = engine speed / overall ratio.
+        let w = &ss.wheels[0];
+        assert!((w.mean_speed_rad_s - units::rpm_to_rad_per_s(2000.0) / ratio).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn sweeps_are_deterministic_whatever_the_thread_count() {
+    let car = a4();
+    let gears = [Some(3), Some(4)];
+    let speeds: Vec<f64> = (0..20).map(|i| 1200.0 + 100.0 * i as f64).collect();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| car.sweep(&gears, &speeds, &Load::MeanTorque(50.0), SteadyOptions::default()).unwrap())
+    };
+    let one = run(1);
+    let two = run(2);
+    assert_eq!(one, two, "bitwise identical results");
+    assert_eq!(one.len(), 40);
+    assert_eq!((one[0].gear, one[0].speed_rpm), (Some(3), 1200.0));
+    assert_eq!((one[20].gear, one[20].speed_rpm), (Some(4), 1200.0));
+}
+
+#[test]
+fn tyre_slip_damping_lowers_the_response() {
+    let car = a4();
+    let plain = car.steady_state(Some(2), 1500.0, &Load::Preset, SteadyOptions::default()).unwrap();
+    let slip = car
+        .steady_state(Some(2), 1500.0, &Load::Preset, SteadyOptions { tyre_slip_damping: true, ..Default::default() })
+        .unwrap();
+    let sum = |s: &wheelspeed::SteadyState| s.wheels[0].amplitudes().iter().sum::<f64>();
+    assert!(sum(&slip) < sum(&plain), "{} vs {}", sum(&slip), sum(&plain));
+}
+
+#[test]
+fn engine_and_driveline_must_fit() {
+    let line = driveline::Driveline::new(driveline::samples::a4_tdi_quattro()).unwrap();
+    let mut six = engine::samples::a4_2_0_tdi();
+    six.cylinders = 6;
+    let err = Car::new(line, engine::Engine::new(six).unwrap()).unwrap_err();
+    assert!(err.to_string().contains("cylinder_5"), "{err}");
+    let car = a4();
+    assert!(car.steady_state(Some(4), 0.0, &Load::Preset, SteadyOptions::default()).is_err());
+    assert!(car.steady_state(Some(9), 1500.0, &Load::Preset, SteadyOptions::default()).is_err());
+}
