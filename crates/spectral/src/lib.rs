@@ -407,6 +407,32 @@ pub fn spectrogram(
     Ok(Spectrogram { times_s, frequencies_hz, amplitude })
 }
 
+/// Order tracking of a run-up: the amplitude of each engine `order` in every segment of
+/// `spectrogram`, read at the order's frequency `order · rpm / 60` (linear interpolation
+/// between bins) with `speed_rpm[s]` the engine speed at segment `s`'s centre. Orders whose
+/// frequency lies above the spectrogram's last bin get `None`: the record cannot show them
+/// (it may show their alias instead).
+pub fn order_track(spectrogram: &Spectrogram, speed_rpm: &[f64], orders: &[f64]) -> Vec<Vec<Option<f64>>> {
+    let f = &spectrogram.frequencies_hz;
+    let df = if f.len() > 1 { f[1] - f[0] } else { 1.0 };
+    spectrogram
+        .amplitude
+        .iter()
+        .zip(speed_rpm)
+        .map(|(a, &rpm)| {
+            orders
+                .iter()
+                .map(|&o| {
+                    let freq = o * rpm / 60.0;
+                    let u = freq / df;
+                    let i = u.floor() as usize;
+                    (i + 1 < a.len()).then(|| a[i] + (u - i as f64) * (a[i + 1] - a[i]))
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// The frequency at which a component of `frequency_hz` shows after sampling at
 /// `sample_rate_hz`: folded into `[0, f_s/2]`.
 pub fn alias_frequency_hz(frequency_hz: f64, sample_rate_hz: f64) -> f64 {

@@ -219,3 +219,31 @@ fn pitch_errors_show_at_wheel_orders() {
     assert!(ToneRing::new(48, 200.0).unwrap().with_pitch_errors(vec![0.0; 3]).is_err());
     assert!(ToneRing::new(0, 200.0).is_err());
 }
+
+#[test]
+fn order_track_follows_a_chirp() {
+    // A tone at engine order 2 of a speed rising 1200 → 2400 rpm over 10 s (40 → 80 Hz),
+    // sampled at 400 Hz: the track reads its amplitude all along; order 6 (up to 240 Hz) is
+    // above the 200 Hz band at the end and reads None there.
+    let fs = 400.0;
+    let n = 4000;
+    let rpm = |t: f64| 1200.0 + 120.0 * t;
+    let x: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / fs;
+            let phase = 2.0 * PI * 2.0 / 60.0 * (1200.0 * t + 60.0 * t * t);
+            1.5 * phase.sin()
+        })
+        .collect();
+    let s = spectral::spectrogram(&x, fs, 400, 200, Window::Hann).unwrap();
+    let speeds: Vec<f64> = s.times_s.iter().map(|&t| rpm(t)).collect();
+    let track = spectral::order_track(&s, &speeds, &[2.0, 6.0]);
+    for row in &track {
+        // Within a 1 s segment the tone sweeps 4 Hz over 1 Hz bins (the Hann window weights
+        // the middle ≈ half of it): the reading lies between the full amplitude 1.5 and the
+        // fully spread 1.5/√4 = 0.75; measured 1.34.
+        let a = row[0].unwrap();
+        assert!(a > 0.75 && a <= 1.5, "{a}");
+    }
+    assert!(track.last().unwrap()[1].is_none());
+}
