@@ -2,6 +2,7 @@
 //! `.cargo/config.toml`). One module per subcommand.
 
 mod presets;
+mod reproduce;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -22,6 +23,18 @@ enum Command {
         #[arg(long)]
         check: bool,
     },
+    /// Reproduce every table and study of the thesis (in parallel) and write docs/reproduction.md.
+    Reproduce {
+        /// Run only these keys (repeatable); the report is then not written.
+        #[arg(long)]
+        only: Vec<String>,
+        /// Do not write the report: fail if docs/reproduction.md differs from what the code computes.
+        #[arg(long)]
+        check: bool,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
 }
 
 /// The workspace root (the parent of this crate's folder).
@@ -33,6 +46,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Presets { check } => presets::run(&workspace_root(), check),
+        Command::Reproduce { only, check, threads } => reproduce::run(&workspace_root(), &only, check, threads),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

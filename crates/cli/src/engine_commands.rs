@@ -2,7 +2,6 @@
 
 use crate::engines::{self, LoadedEngine};
 use crate::output::Outputs;
-use crate::plot;
 use anyhow::{Result, anyhow};
 use engine::{CylinderState, Engine, Load};
 use serde_json::{Value, json};
@@ -87,7 +86,7 @@ pub fn pressure(args: &EngineArgs, as_json: bool, outputs: &Outputs) -> Result<S
         let m = motored.cylinder(1);
         let motored_trace: Vec<(f64, f64)> =
             grid.angles().iter().map(|&t| (t.to_degrees(), to_bar(m.pressure(t)))).collect();
-        let svg = plot::pressure_svg(&plot::PressureFigure {
+        let svg = figures::pressure_svg(&figures::PressureFigure {
             title: &title,
             trace: &trace,
             motored: &motored_trace,
@@ -189,7 +188,7 @@ pub fn torque(args: &EngineArgs, as_json: bool, outputs: &Outputs) -> Result<Str
         let cylinders: Vec<(String, Vec<f64>)> = (1..=e.cylinder_count())
             .map(|c| (format!("cylinder {c} ({})", e.states()[c - 1].name()), cycle.cylinder(c).to_vec()))
             .collect();
-        let svg = plot::torque_svg(&plot::TorqueFigure {
+        let svg = figures::torque_svg(&figures::TorqueFigure {
             title: &title,
             angles_deg: &angles,
             total,

@@ -7,7 +7,6 @@ mod commands;
 mod engine_commands;
 mod engines;
 mod output;
-mod plot;
 mod response_commands;
 mod vehicle;
 

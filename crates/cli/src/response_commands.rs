@@ -2,7 +2,6 @@
 
 use crate::engines;
 use crate::output::Outputs;
-use crate::plot;
 use crate::vehicle::{self, Vehicle};
 use anyhow::{Context, Result, anyhow, bail};
 use engine::Load;
@@ -154,11 +153,11 @@ pub fn spectrum(
         outputs.stage(path, csv);
     }
     if let Some(path) = &outputs.svg {
-        let series: Vec<plot::Curve> = chosen
+        let series: Vec<figures::Curve> = chosen
             .iter()
             .map(|w| (w.name.clone(), ss.frequencies_hz.iter().zip(w.amplitudes()).map(|(&f, a)| (f, a)).collect()))
             .collect();
-        outputs.stage(path, plot::order_spectrum_svg(&title, &series, ring.sample_rate_hz() / 2.0)?);
+        outputs.stage(path, figures::order_spectrum_svg(&title, &series, ring.sample_rate_hz() / 2.0)?);
     }
     outputs.commit()?;
     if as_json {
@@ -377,14 +376,14 @@ pub fn simulate(
     if let Some(path) = &outputs.svg {
         // The deviation from the mean rotation is what matters; plot the speed with its
         // linear trend removed (the mean is in the text output).
-        let lines: Vec<plot::Curve> = series
+        let lines: Vec<figures::Curve> = series
             .iter()
             .map(|(n, x)| {
                 let d = spectral::detrend(&x[..len], spectral::Detrend::Linear);
                 (n.clone(), times[..len].iter().copied().zip(d).collect())
             })
             .collect();
-        let spectra: Option<Vec<plot::Curve>> = psd.as_ref().map(|p| {
+        let spectra: Option<Vec<figures::Curve>> = psd.as_ref().map(|p| {
             p.iter()
                 .map(|(n, s)| {
                     (n.clone(), s.frequencies_hz.iter().copied().zip(s.values.iter().copied()).skip(1).collect())
@@ -392,7 +391,7 @@ pub fn simulate(
                 .collect()
         });
         let caption = psd.as_ref().map(|p| p[0].1.options.describe());
-        outputs.stage(path, plot::time_series_svg(&title, &lines, spectra.as_deref(), caption.as_deref())?);
+        outputs.stage(path, figures::time_series_svg(&title, &lines, spectra.as_deref(), caption.as_deref())?);
     }
     outputs.commit()?;
 
@@ -480,7 +479,7 @@ pub fn campbell(
     let nyquist = ring.sample_rate_hz() / 2.0;
     let title = format!("{} — Campbell diagram, engine orders 0.5…{max_order}", v.line.topology().name);
     if let Some(path) = &outputs.svg {
-        outputs.stage(path, plot::campbell_svg(&title, &c, nyquist)?);
+        outputs.stage(path, figures::campbell_svg(&title, &c, nyquist)?);
     }
     outputs.commit()?;
     if as_json {

@@ -1,8 +1,25 @@
-//! SVG figures with plotters: axes with units, labelled series, phases marked. Each function
-//! returns the SVG text; the caller writes it atomically.
+//! # figures — SVG figures an engineer would put in a report
+//!
+//! Built with plotters' SVG backend (text stays text, no font files needed): axes with units,
+//! legends, log scales where amplitudes span decades, the thesis's value marked where it gave
+//! one. Every function returns the SVG document as a `String`; writing it (atomically) is
+//! the caller's business, so this crate never touches the file system.
+//!
+//! ```
+//! let svg = figures::bar_chart_svg("Δf of mode 6 [%]", "change [%]", &[("k6".into(), -6.2), ("J12".into(), 4.0)])?;
+//! assert!(svg.starts_with("<svg") && svg.contains("k6"));
+//! # Ok::<(), figures::Error>(())
+//! ```
 
-use anyhow::{Result, anyhow};
 use plotters::prelude::*;
+
+/// A figure could not be drawn (plotters reported an error).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("drawing the SVG failed: {0}")]
+pub struct Error(String);
+
+/// Result alias of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// Figure size in pixels.
 const SIZE: (u32, u32) = (960, 600);
@@ -30,8 +47,8 @@ const SERIES: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
-    anyhow!("drawing the SVG failed: {e:?}")
+fn err<E: std::fmt::Debug>(e: E) -> Error {
+    Error(format!("{e:?}"))
 }
 
 fn range(values: impl Iterator<Item = f64>, pad_fraction: f64) -> (f64, f64) {
@@ -43,6 +60,7 @@ fn range(values: impl Iterator<Item = f64>, pad_fraction: f64) -> (f64, f64) {
 /// One cylinder's pressure over the cycle with its phases shaded and named, and the motored
 /// (no combustion) trace for reference.
 pub struct PressureFigure<'a> {
+    /// Title.
     pub title: &'a str,
     /// (crank angle \[deg\], pressure \[bar\]).
     pub trace: &'a [(f64, f64)],
@@ -54,6 +72,7 @@ pub struct PressureFigure<'a> {
     pub peak: (f64, f64),
 }
 
+/// The pressure figure.
 pub fn pressure_svg(fig: &PressureFigure) -> Result<String> {
     let mut svg = String::new();
     {
@@ -124,6 +143,7 @@ pub fn pressure_svg(fig: &PressureFigure) -> Result<String> {
 
 /// Engine torque over one cycle (total, per cylinder, mean) above its order spectrum.
 pub struct TorqueFigure<'a> {
+    /// Title.
     pub title: &'a str,
     /// First cylinder's crank angle of each sample \[deg\].
     pub angles_deg: &'a [f64],
@@ -137,6 +157,7 @@ pub struct TorqueFigure<'a> {
     pub orders: &'a [(f64, f64, f64)],
 }
 
+/// The torque figure: cycle above, order spectrum below.
 pub fn torque_svg<'a>(fig: &TorqueFigure<'a>) -> Result<String> {
     let mut svg = String::new();
     {
@@ -467,4 +488,222 @@ pub fn campbell_svg(title: &str, c: &wheelspeed::Campbell, nyquist_hz: f64) -> R
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+/// A point to mark and label, e.g. the thesis's published value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// Label next to the point.
+    pub label: String,
+    /// Position.
+    pub x: f64,
+    /// Position.
+    pub y: f64,
+}
+
+/// A line chart of named curves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineChart<'a> {
+    /// Title.
+    pub title: &'a str,
+    /// X axis description with unit.
+    pub x_desc: &'a str,
+    /// Y axis description with unit.
+    pub y_desc: &'a str,
+    /// The curves.
+    pub curves: &'a [Curve],
+    /// Logarithmic y axis.
+    pub log_y: bool,
+    /// Points to mark (drawn as black diamonds-ish crosses with labels).
+    pub markers: &'a [Marker],
+    /// Draw the points as dots too.
+    pub points: bool,
+}
+
+/// A line chart (curves over a common x axis), linear or log y.
+pub fn line_chart_svg(chart_spec: &LineChart) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let xs = chart_spec
+            .curves
+            .iter()
+            .flat_map(|c| c.1.iter().map(|p| p.0))
+            .chain(chart_spec.markers.iter().map(|m| m.x));
+        let (x_lo, x_hi) = range(xs, 0.02);
+        let ys = chart_spec
+            .curves
+            .iter()
+            .flat_map(|c| c.1.iter().map(|p| p.1))
+            .chain(chart_spec.markers.iter().map(|m| m.y));
+        let mut builder = ChartBuilder::on(&root);
+        builder.caption(chart_spec.title, (FONT, 18)).margin(16).x_label_area_size(48).y_label_area_size(80);
+        macro_rules! draw_all {
+            ($chart:expr, $lo:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(chart_spec.x_desc)
+                    .y_desc(chart_spec.y_desc)
+                    .label_style((FONT, 14))
+                    .axis_desc_style((FONT, 16))
+                    .draw()
+                    .map_err(err)?;
+                for (k, (name, pts)) in chart_spec.curves.iter().enumerate() {
+                    let color = SERIES[k % SERIES.len()];
+                    let pts: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.1 > $lo).collect();
+                    chart
+                        .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+                        .map_err(err)?
+                        .label(name.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2)));
+                    if chart_spec.points {
+                        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(err)?;
+                    }
+                }
+                for m in chart_spec.markers {
+                    chart
+                        .draw_series(std::iter::once(Cross::new((m.x, m.y), 6, BLACK.stroke_width(2))))
+                        .map_err(err)?;
+                    chart
+                        .draw_series(std::iter::once(Text::new(
+                            m.label.clone(),
+                            (m.x, m.y),
+                            (FONT, 13).into_font().color(&BLACK),
+                        )))
+                        .map_err(err)?;
+                }
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .background_style(WHITE.mix(0.9))
+                    .border_style(BLACK)
+                    .label_font((FONT, 13))
+                    .draw()
+                    .map_err(err)?;
+            }};
+        }
+        if chart_spec.log_y {
+            let (lo, hi) = log_range(ys);
+            draw_all!(builder.build_cartesian_2d(x_lo..x_hi, (lo..hi).log_scale()).map_err(err)?, lo);
+        } else {
+            let (lo, hi) = range(ys, 0.08);
+            draw_all!(builder.build_cartesian_2d(x_lo..x_hi, lo..hi).map_err(err)?, f64::NEG_INFINITY);
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// A bar chart of named values (e.g. a ranked sensitivity), bars coloured by sign.
+pub fn bar_chart_svg(title: &str, y_desc: &str, bars: &[(String, f64)]) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let n = bars.len().max(1);
+        let (lo, hi) = range(bars.iter().map(|b| b.1).chain([0.0]), 0.1);
+        let labels: Vec<String> = bars.iter().map(|b| b.0.clone()).collect();
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FONT, 18))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .build_cartesian_2d(-0.5..(n as f64 - 0.5), lo..hi)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n)
+            .x_label_formatter(&|x| {
+                let i = x.round();
+                if (x - i).abs() < 1e-6 && i >= 0.0 {
+                    labels.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc(y_desc)
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 16))
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series(bars.iter().enumerate().map(|(i, (_, v))| {
+                let color = if *v < 0.0 { SERIES[3] } else { SERIES[0] };
+                Rectangle::new([(i as f64 - 0.35, 0.0), (i as f64 + 0.35, *v)], color.filled())
+            }))
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// A colour map `values[i][j]` over `x[i]` × `y[j]` on a log colour scale (dark = small,
+/// yellow = large), e.g. a spectrogram or a search pattern. Non-positive or missing cells
+/// are left white.
+pub fn heatmap_svg(
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    x: &[f64],
+    y: &[f64],
+    values: &[Vec<Option<f64>>],
+    value_desc: &str,
+) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (x_lo, x_hi) = (x.first().copied().unwrap_or(0.0), x.last().copied().unwrap_or(1.0));
+        let (y_lo, y_hi) = (y.first().copied().unwrap_or(0.0), y.last().copied().unwrap_or(1.0));
+        let dx = if x.len() > 1 { (x_hi - x_lo) / (x.len() - 1) as f64 } else { 1.0 };
+        let dy = if y.len() > 1 { (y_hi - y_lo) / (y.len() - 1) as f64 } else { 1.0 };
+        let (lo, hi) = log_range(values.iter().flatten().flatten().copied());
+        let (l_lo, l_hi) = (lo.log10(), hi.log10());
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("{title} — colour: {value_desc}, log scale {lo:.1e} … {hi:.1e}"), (FONT, 16))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(64)
+            .build_cartesian_2d((x_lo - dx / 2.0)..(x_hi + dx / 2.0), (y_lo - dy / 2.0)..(y_hi + dy / 2.0))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc(y_desc)
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 16))
+            .draw()
+            .map_err(err)?;
+        let mut cells = Vec::new();
+        for (i, row) in values.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                if let Some(v) = v.filter(|v| *v > 0.0) {
+                    let t = ((v.log10() - l_lo) / (l_hi - l_lo)).clamp(0.0, 1.0);
+                    let color = colour_map(t);
+                    let (cx, cy) = (x[i], y[j]);
+                    cells.push(Rectangle::new(
+                        [(cx - dx / 2.0, cy - dy / 2.0), (cx + dx / 2.0, cy + dy / 2.0)],
+                        color.filled(),
+                    ));
+                }
+            }
+        }
+        chart.draw_series(cells).map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// A perceptually ordered dark-blue → green → yellow ramp (viridis-like), `t ∈ [0, 1]`.
+fn colour_map(t: f64) -> RGBColor {
+    const STOPS: [(f64, f64, f64); 5] =
+        [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
+    let u = t * (STOPS.len() - 1) as f64;
+    let i = (u.floor() as usize).min(STOPS.len() - 2);
+    let s = u - i as f64;
+    let lerp = |a: f64, b: f64| (a + s * (b - a)).round() as u8;
+    RGBColor(lerp(STOPS[i].0, STOPS[i + 1].0), lerp(STOPS[i].1, STOPS[i + 1].1), lerp(STOPS[i].2, STOPS[i + 1].2))
 }
