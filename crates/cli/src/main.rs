@@ -8,6 +8,7 @@ mod engine_commands;
 mod engines;
 mod output;
 mod response_commands;
+mod tpms_commands;
 mod vehicle;
 
 use clap::{Args, Parser, Subcommand};
@@ -171,6 +172,45 @@ enum Command {
         #[arg(long)]
         svg: Option<PathBuf>,
     },
+    /// Where engine and driveline disturbances show in the sensor's spectrum, per speed and
+    /// gear, what they come from, and the speed bands free of them (tyre-pressure monitoring).
+    SearchPattern {
+        #[command(flatten)]
+        car: CarOptions,
+        /// Engine speeds FROM:TO:STEP in rpm.
+        #[arg(long, default_value = "800:5000:25")]
+        rpm: String,
+        /// Gears G or G1-G2 (default: every gear).
+        #[arg(long)]
+        gears: Option<String>,
+        /// The tyre band LO:HI in Hz, in the sensor's spectrum (default assumed 30:60).
+        #[arg(long, default_value = "30:60")]
+        band: String,
+        /// Smallest sensor-seen amplitude reported, in rad/s.
+        #[arg(long, default_value_t = wheelspeed::DEFAULT_THRESHOLD_RAD_S)]
+        threshold: f64,
+        /// Highest engine order.
+        #[arg(long, default_value_t = wheelspeed::DEFAULT_MAX_ORDER)]
+        orders: f64,
+        #[command(flatten)]
+        sensor: SensorOptions,
+        /// Print one JSON object instead of a summary.
+        #[arg(long)]
+        json: bool,
+        /// Write every disturbance with its source as CSV to this file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
+    /// One self-contained HTML report of a vehicle (inline SVG, opens offline).
+    Report {
+        #[command(flatten)]
+        car: CarOptions,
+        #[command(flatten)]
+        sensor: SensorOptions,
+        /// Folder for `<vehicle>-report.html`.
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+    },
 }
 
 #[derive(Args)]
@@ -193,6 +233,11 @@ struct CarOptions {
 }
 
 impl CarOptions {
+    /// For commands that sweep the gears themselves.
+    fn args_all_gears(&self) -> response_commands::CarArgs<'_> {
+        response_commands::CarArgs { require_gear: false, ..self.args() }
+    }
+
     fn args(&self) -> response_commands::CarArgs<'_> {
         response_commands::CarArgs {
             vehicle: &self.vehicle,
@@ -200,6 +245,7 @@ impl CarOptions {
             gear: self.gear,
             load: self.load.as_deref(),
             cylinders: self.cylinders.as_deref(),
+            require_gear: true,
         }
     }
 }
@@ -298,6 +344,23 @@ fn main() -> ExitCode {
             json,
             &output::Outputs::new(csv, svg),
         ),
+        Command::SearchPattern { car, rpm, gears, band, threshold, orders, sensor, json, csv } => {
+            let s = tpms_commands::SearchArgs {
+                rpm: &rpm,
+                gears: gears.as_deref(),
+                band: &band,
+                threshold,
+                max_order: orders,
+            };
+            tpms_commands::search_pattern(
+                &car.args_all_gears(),
+                &s,
+                &sensor.args(),
+                json,
+                &output::Outputs::new(csv, None),
+            )
+        }
+        Command::Report { car, sensor, out } => tpms_commands::report(&car.args_all_gears(), &sensor.args(), &out),
         Command::Campbell { vehicle, rpm, gear, orders, sensor, json, svg } => response_commands::campbell(
             &vehicle,
             &rpm,

@@ -17,6 +17,8 @@ pub struct CarArgs<'a> {
     pub gear: Option<usize>,
     pub load: Option<&'a str>,
     pub cylinders: Option<&'a str>,
+    /// Whether the command works in one gear (then a gearbox needs `--gear`).
+    pub require_gear: bool,
 }
 
 /// The sensor options.
@@ -31,14 +33,16 @@ impl SensorArgs {
     }
 }
 
-struct Loaded {
-    vehicle: Vehicle,
-    car: Car,
-    load: Load,
-    engine_origin: String,
+/// A car resolved from the command line.
+pub struct Loaded {
+    pub vehicle: Vehicle,
+    pub car: Car,
+    pub load: Load,
+    pub engine_origin: String,
 }
 
-fn load_car(args: &CarArgs) -> Result<Loaded> {
+/// Resolves vehicle, engine (given or the vehicle's default), cylinder states and load.
+pub fn load_car(args: &CarArgs) -> Result<Loaded> {
     let vehicle = vehicle::load(args.vehicle)?;
     let t = vehicle.line.topology();
     let engine_name = match (args.engine, &t.vehicle) {
@@ -59,7 +63,9 @@ fn load_car(args: &CarArgs) -> Result<Loaded> {
         loaded.engine = loaded.engine.with_states(states).map_err(|e| anyhow!("{}: {e}", loaded.origin))?;
     }
     let car = Car::new(vehicle.line.clone(), loaded.engine).map_err(|e| anyhow!("{}: {e}", vehicle.origin))?;
-    vehicle.assemble(args.gear)?; // the CLI's wording for gear errors
+    if args.require_gear || args.gear.is_some() {
+        vehicle.assemble(args.gear)?; // the CLI's wording for gear errors
+    }
     let load = match args.load {
         Some(text) if text.trim().eq_ignore_ascii_case("road") => car.road(),
         Some(text) => match engines::parse_load(text)? {

@@ -288,3 +288,43 @@ fn bad_response_input_is_named() {
     let err = failure(&["spectrum", "rabeih-4wd", "--rpm", "1500", "--engine", "a4-2.0-tdi", "--teeth", "0"]);
     assert!(err.contains("tooth"), "{err}");
 }
+
+#[test]
+fn search_pattern_names_sources_and_free_bands() {
+    let v = json(&["search-pattern", "a4-tdi-quattro", "--rpm", "1200:2000:50", "--gears", "4", "--json"]);
+    assert_eq!(v["options"]["band_hz"][0], 30.0);
+    let d = v["disturbances"].as_array().unwrap();
+    assert!(!d.is_empty());
+    // The firing order crossing the ≈ 46 Hz mode is flagged and attributed to k6 / J12.
+    let hit = d
+        .iter()
+        .find(|x| x["order"] == 2.0 && x["resonance"] == true && x["in_band"] == true)
+        .expect("a resonant in-band firing order");
+    assert_eq!(hit["mode"]["elements"][0]["name"], "k6");
+    assert_eq!(hit["mode"]["bodies"][0]["name"], "J12");
+    assert!(hit["amplitude_rad_s"]["front_right"].as_f64().unwrap() > 0.0, "all four wheels");
+    assert!(v["free_bands"].is_array());
+    let err = failure(&["search-pattern", "a4-tdi-quattro", "--gears", "2-9"]);
+    assert!(err.contains("--gears"), "{err}");
+    let err = failure(&["search-pattern", "a4-tdi-quattro", "--band", "60:30"]);
+    assert!(err.contains("band"), "{err}");
+}
+
+#[test]
+fn report_is_one_self_contained_html_file() {
+    let dir = std::env::temp_dir().join(format!("wheelspeed-report-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = run(&["report", "a5-tfsi-quattro", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let html = std::fs::read_to_string(dir.join("a5-tfsi-quattro-report.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
+    assert_eq!(html.matches("<svg").count(), html.matches("</svg>").count());
+    assert!(html.matches("<svg").count() >= 1 + 3 + 6, "Campbell, three spectra, a map per gear");
+    assert!(
+        !html.contains("http://")
+            || html.matches("http://").count() == html.matches("http://www.w3.org/2000/svg").count(),
+        "no network resources"
+    );
+    assert!(html.contains("Assumed parameters") && html.contains("assumed"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -16,6 +16,9 @@
 //!   angle; [`Simulation::sensor`] turns the wheel motion into what a tone-ring sensor
 //!   reports at ~200 Hz, aliasing included.
 //! * [`Car::campbell`] — natural frequencies per gear against engine-order lines.
+//! * [`Car::search_pattern`] — what an indirect tyre-pressure monitor must expect: every
+//!   disturbance above a threshold per speed and gear, at the wheel and after the sensor,
+//!   with the mode it sits near and what that mode is made of, and the free speed bands.
 //!
 //! Wheel speeds are the real wheels' (the model's wheel bodies divided by the referred
 //! ratio); angles and torques inside the model are in its own coordinates.
@@ -36,11 +39,16 @@
 mod campbell;
 mod car;
 mod error;
+mod search;
 mod simulate;
 mod steady;
 
 pub use campbell::{Campbell, Crossing, GearModes};
 pub use car::{Car, DEFAULT_SLIP_STIFFNESS_N, default_vehicle_data};
 pub use error::{Error, Result};
+pub use search::{
+    DEFAULT_THRESHOLD_RAD_S, DEFAULT_TYRE_BAND_HZ, Disturbance, FreeBand, ModeMakeup, RESONANCE_RELATIVE_DISTANCE,
+    SearchOptions, SearchPattern, mode_makeup,
+};
 pub use simulate::{Simulation, SimulationOptions, SpeedProfile, Start, WheelSeries};
 pub use steady::{DEFAULT_MAX_ORDER, HARMONIC_GRID_SAMPLES, SteadyOptions, SteadyState, SteadyStateSolver, WheelState};

@@ -1,0 +1,231 @@
+//! The disturbance search pattern an indirect tyre-pressure monitor needs: where engine and
+//! driveline disturbances show in the sensor's wheel-speed spectrum, per engine speed and
+//! gear, what they come from, and which speed bands are free of them.
+
+use crate::car::Car;
+use crate::steady::SteadyOptions;
+use crate::{Error, Result};
+use engine::Load;
+use spectral::ToneRing;
+
+/// The tyre band searched by default \[Hz\]: where the torsional tyre resonance an indirect
+/// TPMS tracks usually lies (assumed; pass your own band).
+pub const DEFAULT_TYRE_BAND_HZ: (f64, f64) = (30.0, 60.0);
+
+/// Disturbances below this sensor-seen amplitude \[rad/s\] are not reported by default
+/// (assumed: about a tenth of the firing order of the bundled diesel car in 4th gear).
+pub const DEFAULT_THRESHOLD_RAD_S: f64 = 1e-4;
+
+/// An order within this relative distance of a natural frequency is flagged as amplified
+/// by a resonance crossing (assumed: the half-power width of a mode with ≈ 2.5 % damping).
+pub const RESONANCE_RELATIVE_DISTANCE: f64 = 0.05;
+
+/// Options of [`Car::search_pattern`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchOptions {
+    /// The tyre band \[Hz\] (in the sensor's spectrum).
+    pub band_hz: (f64, f64),
+    /// Smallest sensor-seen amplitude reported \[rad/s\].
+    pub threshold_rad_s: f64,
+    /// Highest engine order.
+    pub max_order: f64,
+    /// The wheel-speed sensor.
+    pub sensor: ToneRing,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        Self {
+            band_hz: DEFAULT_TYRE_BAND_HZ,
+            threshold_rad_s: DEFAULT_THRESHOLD_RAD_S,
+            max_order: crate::DEFAULT_MAX_ORDER,
+            sensor: ToneRing::default(),
+        }
+    }
+}
+
+/// A driveline mode and what it is made of.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeMakeup {
+    /// Mode number from 1.
+    pub mode: usize,
+    /// Natural frequency \[Hz\].
+    pub frequency_hz: f64,
+    /// Bodies holding most kinetic energy: (name, share), largest first, up to three.
+    pub bodies: Vec<(String, f64)>,
+    /// Elements holding most strain energy: (name, share), largest first, up to three.
+    pub springs: Vec<(String, f64)>,
+}
+
+/// One expected peak.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Disturbance {
+    /// Gear.
+    pub gear: Option<usize>,
+    /// Engine speed \[rpm\].
+    pub speed_rpm: f64,
+    /// Engine order.
+    pub order: f64,
+    /// Frequency at the wheel \[Hz\].
+    pub frequency_hz: f64,
+    /// Frequency in the sensor's output (aliased) \[Hz\].
+    pub sensor_frequency_hz: f64,
+    /// The sensor's averaging gain at the wheel frequency.
+    pub sensor_gain: f64,
+    /// Sensor-seen amplitude per wheel \[rad/s\] (wheel amplitude × gain), wheel order as the car's.
+    pub amplitudes_rad_s: Vec<(String, f64)>,
+    /// The nearest elastic driveline mode in this gear.
+    pub nearest_mode: usize,
+    /// Inside the tyre band (sensor frequency).
+    pub in_band: bool,
+    /// Within [`RESONANCE_RELATIVE_DISTANCE`] of the nearest mode.
+    pub resonance: bool,
+}
+
+impl Disturbance {
+    /// Largest sensor-seen amplitude over the wheels \[rad/s\].
+    pub fn max_amplitude_rad_s(&self) -> f64 {
+        self.amplitudes_rad_s.iter().map(|a| a.1).fold(0.0, f64::max)
+    }
+}
+
+/// A band of engine speed free of in-band disturbances above the threshold.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeBand {
+    /// Gear.
+    pub gear: Option<usize>,
+    /// Lowest free speed of the band \[rpm\].
+    pub from_rpm: f64,
+    /// Highest free speed of the band \[rpm\].
+    pub to_rpm: f64,
+}
+
+/// The search pattern of a car over gears and speeds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchPattern {
+    /// The options used.
+    pub options: SearchOptions,
+    /// The modes of each gear (elastic modes only).
+    pub modes: Vec<(Option<usize>, Vec<ModeMakeup>)>,
+    /// Every disturbance above the threshold, gear-major then speed then order.
+    pub disturbances: Vec<Disturbance>,
+    /// Per gear, the speed bands free of in-band disturbances.
+    pub free_bands: Vec<FreeBand>,
+}
+
+impl SearchPattern {
+    /// The make-up of mode `mode` (from 1) in `gear`.
+    pub fn mode(&self, gear: Option<usize>, mode: usize) -> Option<&ModeMakeup> {
+        self.modes.iter().find(|(g, _)| *g == gear)?.1.iter().find(|m| m.mode == mode)
+    }
+}
+
+fn top(names: &[String], shares: Vec<f64>) -> Vec<(String, f64)> {
+    let mut pairs: Vec<(String, f64)> = names.iter().cloned().zip(shares).collect();
+    pairs.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    pairs.truncate(3);
+    pairs
+}
+
+/// The elastic modes of the car's driveline in `gear` with their make-up.
+pub fn mode_makeup(car: &Car, gear: Option<usize>) -> Result<Vec<ModeMakeup>> {
+    let asm = car.driveline().assemble(gear)?;
+    let modes = modal::Modes::undamped(&asm)?;
+    Ok((0..modes.len())
+        .filter(|&i| modes.dominant_spring(i).is_some())
+        .enumerate()
+        .map(|(k, i)| ModeMakeup {
+            mode: k + 1,
+            frequency_hz: modes.frequency_hz(i),
+            bodies: top(modes.body_names(), modes.kinetic_energy_shares(i)),
+            springs: top(modes.spring_names(), modes.strain_energy_shares(i)),
+        })
+        .collect())
+}
+
+impl Car {
+    /// Expected disturbances over `gears` × `speeds_rpm` with the engine at `load`: per
+    /// operating point the orders whose sensor-seen amplitude reaches the threshold, with
+    /// their frequency at the wheel and after the sensor, the nearest mode and its make-up,
+    /// the tyre-band and resonance flags; and per gear the speed bands free of in-band
+    /// disturbances. Runs as a parallel sweep; deterministic.
+    pub fn search_pattern(
+        &self,
+        gears: &[Option<usize>],
+        speeds_rpm: &[f64],
+        load: &Load,
+        options: &SearchOptions,
+    ) -> Result<SearchPattern> {
+        let (lo, hi) = options.band_hz;
+        if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
+            return Err(Error::Parameter { field: "band_hz", value: hi, expected: "a band LO:HI with 0 ≤ LO < HI" });
+        }
+        if !(options.threshold_rad_s.is_finite() && options.threshold_rad_s >= 0.0) {
+            return Err(Error::Parameter {
+                field: "threshold_rad_s",
+                value: options.threshold_rad_s,
+                expected: "a non-negative amplitude",
+            });
+        }
+        let modes = gears.iter().map(|&g| Ok((g, mode_makeup(self, g)?))).collect::<Result<Vec<_>>>()?;
+        let states = self.sweep(
+            gears,
+            speeds_rpm,
+            load,
+            SteadyOptions { max_order: options.max_order, ..SteadyOptions::default() },
+        )?;
+        let fs = options.sensor.sample_rate_hz();
+        let mut disturbances = Vec::new();
+        let mut free_bands = Vec::new();
+        for (g, (gear, gear_modes)) in modes.iter().enumerate() {
+            let mut free_start: Option<f64> = None;
+            let mut last_free = f64::NAN;
+            for (r, &rpm) in speeds_rpm.iter().enumerate() {
+                let ss = &states[g * speeds_rpm.len() + r];
+                let mut disturbed = false;
+                for (k, &order) in ss.orders.iter().enumerate() {
+                    let f = ss.frequencies_hz[k];
+                    let gain = options.sensor.averaging_gain(f);
+                    let amplitudes: Vec<(String, f64)> =
+                        ss.wheels.iter().map(|w| (w.name.clone(), w.speed[k].norm() * gain)).collect();
+                    let max = amplitudes.iter().map(|a| a.1).fold(0.0, f64::max);
+                    if max < options.threshold_rad_s || max == 0.0 {
+                        continue;
+                    }
+                    let seen = spectral::alias_frequency_hz(f, fs);
+                    let nearest = gear_modes
+                        .iter()
+                        .min_by(|a, b| (a.frequency_hz - f).abs().total_cmp(&(b.frequency_hz - f).abs()))
+                        .expect("a driveline has elastic modes");
+                    let in_band = seen >= lo && seen <= hi;
+                    disturbed |= in_band;
+                    disturbances.push(Disturbance {
+                        gear: *gear,
+                        speed_rpm: rpm,
+                        order,
+                        frequency_hz: f,
+                        sensor_frequency_hz: seen,
+                        sensor_gain: gain,
+                        amplitudes_rad_s: amplitudes,
+                        nearest_mode: nearest.mode,
+                        in_band,
+                        resonance: (nearest.frequency_hz - f).abs()
+                            <= RESONANCE_RELATIVE_DISTANCE * nearest.frequency_hz,
+                    });
+                }
+                if disturbed {
+                    if let Some(start) = free_start.take() {
+                        free_bands.push(FreeBand { gear: *gear, from_rpm: start, to_rpm: last_free });
+                    }
+                } else {
+                    free_start.get_or_insert(rpm);
+                    last_free = rpm;
+                }
+            }
+            if let Some(start) = free_start {
+                free_bands.push(FreeBand { gear: *gear, from_rpm: start, to_rpm: last_free });
+            }
+        }
+        Ok(SearchPattern { options: options.clone(), modes, disturbances, free_bands })
+    }
+}
