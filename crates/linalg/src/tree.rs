@@ -32,8 +32,7 @@ pub struct Forest {
 
 impl Forest {
     /// The forest with the given undirected edges, or `None` if the edges contain a loop
-    /// (or a repeated edge). Self-loops are ignored. Each component is rooted at its
-    /// highest-numbered vertex.
+    /// (or a repeated edge). Self-loops are ignored. Each component is rooted at its centre.
     ///
     /// # Panics
     /// If an edge names a vertex `≥ n`.
@@ -61,28 +60,54 @@ impl Forest {
             adjacency[a].push(b);
             adjacency[b].push(a);
         }
-        let mut parent = vec![None; n];
-        let mut visited = vec![false; n];
-        let mut bfs = Vec::with_capacity(n);
-        for root in (0..n).rev() {
-            if visited[root] {
-                continue;
-            }
-            visited[root] = true;
-            let start = bfs.len();
-            bfs.push(root);
-            let mut head = start;
-            while head < bfs.len() {
-                let v = bfs[head];
+        // Breadth-first search from `start` over unvisited vertices: (order, parent, depth).
+        let bfs_from = |start: usize, seen: &mut [bool], parent: &mut [Option<usize>], out: &mut Vec<usize>| {
+            let mut depth = vec![0usize; 0];
+            seen[start] = true;
+            parent[start] = None;
+            let first = out.len();
+            out.push(start);
+            depth.push(0);
+            let mut head = first;
+            while head < out.len() {
+                let v = out[head];
+                let dv = depth[head - first];
                 head += 1;
                 for &w in &adjacency[v] {
-                    if !visited[w] {
-                        visited[w] = true;
+                    if !seen[w] {
+                        seen[w] = true;
                         parent[w] = Some(v);
-                        bfs.push(w);
+                        out.push(w);
+                        depth.push(dv + 1);
                     }
                 }
             }
+        };
+        let mut parent = vec![None; n];
+        let mut visited = vec![false; n];
+        let mut bfs = Vec::with_capacity(n);
+        for seed in (0..n).rev() {
+            if visited[seed] {
+                continue;
+            }
+            // Root each component at its centre (the middle of a longest path), which
+            // minimises the tree's height: the eliminations along independent branches then
+            // overlap and the dependent chain of a solve is as short as it can be.
+            let mut scratch_seen = visited.clone();
+            let mut scratch_parent = vec![None; n];
+            let mut comp = Vec::new();
+            bfs_from(seed, &mut scratch_seen, &mut scratch_parent, &mut comp);
+            let far = *comp.last().expect("component has its seed");
+            let mut scratch_seen = visited.clone();
+            let mut path_parent = vec![None; n];
+            let mut comp2 = Vec::new();
+            bfs_from(far, &mut scratch_seen, &mut path_parent, &mut comp2);
+            let mut path = vec![*comp2.last().expect("component has a vertex")];
+            while let Some(p) = path_parent[*path.last().expect("non-empty")] {
+                path.push(p);
+            }
+            let centre = path[path.len() / 2];
+            bfs_from(centre, &mut visited, &mut parent, &mut bfs);
         }
         bfs.reverse();
         Some(Self { parent, order: bfs })
@@ -333,6 +358,14 @@ mod tests {
     }
 
     #[test]
+    fn components_are_rooted_at_their_centre() {
+        // A path 0 – 1 – 2 – 3 – 4: the centre 2 is the root, so the height is 2, not 4.
+        let f = Forest::from_edges(5, &[(0, 1), (1, 2), (2, 3), (3, 4)]).unwrap();
+        assert_eq!(f.parent(2), None);
+        assert_eq!(*f.order().last().unwrap(), 2);
+    }
+
+    #[test]
     fn loops_are_detected() {
         assert!(Forest::from_edges(3, &[(0, 1), (1, 2), (2, 0)]).is_none());
         assert!(Forest::from_edges(2, &[(0, 1), (1, 0)]).is_none());
@@ -382,7 +415,8 @@ mod tests {
     fn zero_pivot_is_reported() {
         let forest = Forest::from_edges(2, &[(0, 1)]).unwrap();
         let mut sys = TreeSystem::<f64>::new(&forest);
-        sys.set_diagonal(&[0.0, 1.0]);
+        // [[1, 1], [1, 1]] is singular: whichever vertex goes first, the second pivot is 0.
+        sys.set_diagonal(&[1.0, 1.0]);
         sys.set_coupling(0, 1, 1.0);
         assert!(matches!(sys.factor(), Err(Error::ZeroPivot { .. })));
     }

@@ -45,12 +45,20 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * b.abs().max(f64::MIN_POSITIVE)
 }
 
+/// What a backward-stable symmetric eigensolver guarantees for frequency `f` of `modes`:
+/// |δλ| ≤ n ε ‖A‖ with ‖A‖ = λ_max, so |δf|/f ≤ ½ n ε λ_max/λ.
+fn eigen_tolerance(modes: &modal::Modes, f: f64) -> f64 {
+    let f_max = modes.frequency_hz(modes.len() - 1);
+    0.5 * modes.len() as f64 * f64::EPSILON * (f_max / f).powi(2)
+}
+
 #[test]
 fn wheel_mode_closed_form_9_42_hz() {
     let t = samples::rabeih_2wd();
     let want = ((5.0e3 + 2.0e3) / 2.0f64).sqrt() / (2.0 * PI);
     let modes = modal::Modes::new(&Driveline::new(t).unwrap().assemble(None).unwrap()).unwrap();
-    assert!(close(modes.frequency_hz(1), want, 1e-12), "{} vs {want}", modes.frequency_hz(1));
+    let tol = eigen_tolerance(&modes, want);
+    assert!(close(modes.frequency_hz(1), want, tol), "{} vs {want} (tolerance {tol:e})", modes.frequency_hz(1));
     // The differential (J12) is at rest: no kinetic energy there.
     let j12 = modes.body_names().iter().position(|b| b == "J12").unwrap();
     assert!(modes.kinetic_energy_shares(1)[j12] < 1e-20);
@@ -68,7 +76,7 @@ fn repeated_wheel_modes_of_the_4wd_car_are_separated_rear_and_front() {
     };
     let (rear, front) = (["J13", "J14"], ["J18", "J19"]);
     for mode in [2, 3] {
-        assert!(close(modes.frequency_hz(mode), want, 1e-12));
+        assert!(close(modes.frequency_hz(mode), want, eigen_tolerance(&modes, want)));
     }
     // One of the pair lives in the rear wheels, the other in the front wheels (to rounding).
     assert!(close(share(2, &rear), 1.0, 1e-9) && close(share(3, &front), 1.0, 1e-9));

@@ -1,6 +1,7 @@
 //! Issue 4's targets (one core unless said): a steady-state operating point (orders ≤ 12,
 //! cached torque) ≤ 20 µs; a 200-rpm × 6-gear sweep ≤ 30 ms with two threads; one simulated
-//! second of the 19-body model with engine torque at a 10 µs step ≤ 20 ms.
+//! second of the 19-body model with engine torque at a 10 µs step ≤ 20 ms; and (issue 6)
+//! a search pattern over 169 speeds × 6 gears (1014 operating points).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use engine::{HarmonicsCache, Load};
@@ -36,6 +37,12 @@ fn bench(c: &mut Criterion) {
     let opts = SimulationOptions { step_s: 1e-5, duration_s: 1.0, ..SimulationOptions::default() };
     group.bench_function("simulate_1s_step_10us", |b| {
         b.iter(|| black_box(car.simulate(Some(4), &profile, &Load::Preset, &opts, &mut |_| {}).unwrap()))
+    });
+    // Issue 6: thousands of operating points of the search pattern in well under a second.
+    let speeds_sp: Vec<f64> = (0..=168).map(|i| 800.0 + 25.0 * i as f64).collect();
+    let sp_opts = wheelspeed::SearchOptions::default();
+    group.bench_function("search_pattern_169rpm_x_6gears", |b| {
+        b.iter(|| black_box(car.search_pattern(&gears, &speeds_sp, &Load::Preset, &sp_opts).unwrap()))
     });
     group.finish();
 }

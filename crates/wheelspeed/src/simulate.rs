@@ -189,6 +189,7 @@ impl Simulation {
 /// Cylinder torque tables over one cycle of local angle, linearly interpolated.
 struct TorqueTables {
     samples: f64,
+    has_inertia: bool,
     shifts: Vec<Option<usize>>,
     gas: Vec<Vec<f64>>,
     inertia: Vec<f64>,
@@ -243,7 +244,7 @@ impl TorqueTables {
                 ((k - k.round()).abs() < 1e-9).then(|| k.round() as usize % samples)
             })
             .collect();
-        Self { samples: samples as f64, shifts, gas, inertia, table_of, offsets, bodies }
+        Self { samples: samples as f64, has_inertia: m_rec > 0.0, shifts, gas, inertia, table_of, offsets, bodies }
     }
 
     fn add_forces(&self, crank_angle: f64, omega: f64, force: &mut [f64]) {
@@ -251,13 +252,17 @@ impl TorqueTables {
         let samples = self.inertia.len() - 1;
         // Position of cylinder 1 (offset 0) in its table; the others are whole table steps
         // later when `shifts` holds them (even firing on a table of a multiple of N samples).
-        let cycles = (crank_angle + 2.0 * PI) / (4.0 * PI);
+        let cycles = (crank_angle + 2.0 * PI) * (0.25 / PI);
         let u0 = (cycles - cycles.floor()) * self.samples;
-        let i0 = (u0.floor() as usize).min(samples - 1);
+        let i0 = (u0 as usize).min(samples - 1);
         let s0 = u0 - i0 as f64;
         for (c, &offset) in self.offsets.iter().enumerate() {
             let (i, s) = match self.shifts[c] {
-                Some(shift) => ((i0 + samples - shift) % samples, s0),
+                // A conditional subtraction, not `%`: this runs four times per time step.
+                Some(shift) => {
+                    let j = i0 + samples - shift;
+                    (if j >= samples { j - samples } else { j }, s0)
+                }
                 None => {
                     // Local angle from −360°: (φ − δ + 2π) mod 4π, as a fraction of the cycle.
                     let cycles = (crank_angle - offset + 2.0 * PI) / (4.0 * PI);
@@ -267,9 +272,11 @@ impl TorqueTables {
                 }
             };
             let g = &self.gas[self.table_of[c]];
-            let gas = g[i] + s * (g[i + 1] - g[i]);
-            let inertia = self.inertia[i] + s * (self.inertia[i + 1] - self.inertia[i]);
-            force[self.bodies[c]] += gas + w2 * inertia;
+            let mut torque = g[i] + s * (g[i + 1] - g[i]);
+            if self.has_inertia {
+                torque += w2 * (self.inertia[i] + s * (self.inertia[i + 1] - self.inertia[i]));
+            }
+            force[self.bodies[c]] += torque;
         }
     }
 }
@@ -346,7 +353,10 @@ impl Car {
         };
         let mut force = vec![0.0; n];
         let forces_at = |t: f64, force: &mut [f64]| {
-            force.iter_mut().for_each(|f| *f = 0.0);
+            // Only the cylinder bodies carry a force: clear just those.
+            for &b in &tables.bodies {
+                force[b] = 0.0;
+            }
             tables.add_forces(profile.angle_at(t), units::rpm_to_rad_per_s(profile.rpm_at(t)), force);
         };
         forces_at(0.0, &mut force);
