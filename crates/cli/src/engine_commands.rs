@@ -43,6 +43,19 @@ fn load_json(e: &Engine) -> Value {
     json!({ "intake_pressure_pa": op.intake_pressure_pa, "lambda": op.lambda })
 }
 
+/// The fields every engine command's JSON starts with, then `rest`.
+fn engine_json(e: &Engine, rpm: f64, rest: Value) -> Value {
+    let mut out = serde_json::Map::new();
+    out.insert("engine".into(), json!(e.spec().name));
+    out.insert("fuel".into(), json!(e.spec().fuel.name()));
+    out.insert("speed_rpm".into(), json!(rpm));
+    out.insert("load".into(), load_json(e));
+    if let Value::Object(more) = rest {
+        out.extend(more);
+    }
+    Value::Object(out)
+}
+
 fn states_json(e: &Engine) -> Vec<&'static str> {
     e.states().iter().map(|s| s.name()).collect()
 }
@@ -98,26 +111,26 @@ pub fn pressure(args: &EngineArgs, as_json: bool, outputs: &Outputs) -> Result<S
     outputs.commit()?;
 
     if as_json {
-        let out = json!({
-            "engine": e.spec().name,
-            "fuel": e.spec().fuel.name(),
-            "speed_rpm": args.rpm,
-            "load": load_json(e),
-            "cylinder": 1,
-            "cylinder_state": c.inputs().state.name(),
-            "peak_pressure_pa": peak_pa,
-            "peak_angle_deg": peak_theta.to_degrees(),
-            "imep_pa": e.imep_pa(),
-            "mean_torque_nm": e.mean_torque_nm(),
-            "t_ivc_k": c.ivc_temperature_k(),
-            "t_residual_k": c.residual_temperature_k(),
-            "combustion_temperature_rise_k": c.combustion_temperature_rise_k(),
-            "combustion_position_deg": c.combustion_position().to_degrees(),
-            "compression_ratio": e.geometry().compression_ratio(),
-            "displacement_m3": e.displacement_m3(),
-            "angle_convention": "degrees from the cylinder's firing TDC, cycle [-360, 360)",
-            "phases": phases.iter().map(|(n, a, b)| json!({"phase": n, "start_deg": a, "end_deg": b})).collect::<Vec<_>>(),
-        });
+        let out = engine_json(
+            e,
+            args.rpm,
+            json!({
+                "cylinder": 1,
+                "cylinder_state": c.inputs().state.name(),
+                "peak_pressure_pa": peak_pa,
+                "peak_angle_deg": peak_theta.to_degrees(),
+                "imep_pa": e.imep_pa(),
+                "mean_torque_nm": e.mean_torque_nm(),
+                "t_ivc_k": c.ivc_temperature_k(),
+                "t_residual_k": c.residual_temperature_k(),
+                "combustion_temperature_rise_k": c.combustion_temperature_rise_k(),
+                "combustion_position_deg": c.combustion_position().to_degrees(),
+                "compression_ratio": e.geometry().compression_ratio(),
+                "displacement_m3": e.displacement_m3(),
+                "angle_convention": "degrees from the cylinder's firing TDC, cycle [-360, 360)",
+                "phases": phases.iter().map(|(n, a, b)| json!({"phase": n, "start_deg": a, "end_deg": b})).collect::<Vec<_>>(),
+            }),
+        );
         return Ok(format!("{}\n", serde_json::to_string_pretty(&out)?));
     }
     let mut out = String::new();
@@ -201,24 +214,24 @@ pub fn torque(args: &EngineArgs, as_json: bool, outputs: &Outputs) -> Result<Str
     outputs.commit()?;
 
     if as_json {
-        let out = json!({
-            "engine": e.spec().name,
-            "fuel": e.spec().fuel.name(),
-            "speed_rpm": args.rpm,
-            "load": load_json(e),
-            "firing_order": e.firing_order(),
-            "cylinder_states": states_json(e),
-            "mean_torque_nm": mean,
-            "min_torque_nm": min,
-            "max_torque_nm": max,
-            "peak_to_peak_nm": max - min,
-            "order_amplitudes_nm": orders.iter().map(|&(order, amplitude, f)| json!({
-                "order": order,
-                "amplitude_nm": amplitude,
-                "frequency_hz": f,
-            })).collect::<Vec<_>>(),
-            "order_convention": "engine order = multiple of crank speed; half orders are the 4-stroke cycle's harmonics",
-        });
+        let out = engine_json(
+            e,
+            args.rpm,
+            json!({
+                "firing_order": e.firing_order(),
+                "cylinder_states": states_json(e),
+                "mean_torque_nm": mean,
+                "min_torque_nm": min,
+                "max_torque_nm": max,
+                "peak_to_peak_nm": max - min,
+                "order_amplitudes_nm": orders.iter().map(|&(order, amplitude, f)| json!({
+                    "order": order,
+                    "amplitude_nm": amplitude,
+                    "frequency_hz": f,
+                })).collect::<Vec<_>>(),
+                "order_convention": "engine order = multiple of crank speed; half orders are the 4-stroke cycle's harmonics",
+            }),
+        );
         return Ok(format!("{}\n", serde_json::to_string_pretty(&out)?));
     }
     let mut out = String::new();

@@ -119,26 +119,33 @@ pub const A4_GEAR_RATIOS: [f64; 6] = [3.778, 2.118, 1.360, 0.971, 0.756, 0.625];
 /// (Table 4.4's rule, x = 0.28) as an equivalent system whose wheel side is already
 /// referred through the final drive (final drive 1), with the gear on `k8` (MODEL.md §5.3).
 pub fn a4_tdi_quattro() -> Topology {
+    audi_quattro(
+        "a4-tdi-quattro",
+        "Audi A4 2.0 TDI quattro (thesis Tests 1, 3b, 4): the 19-body 4WD driveline of Tables 4.1-4.2 \
+         with x = 0.28 and Table 4.4's inertia rule, as Rabeih's equivalent system referred through the \
+         final drive (final drive 1), gear ratio on k8. Gear ratios ASSUMED (not in the thesis, MODEL.md §5.3).",
+        &A4_GEAR_RATIOS,
+        "assumed: typical six-speed ratios for this gearbox, not given in the thesis (MODEL.md §5.3)",
+        quattro_estate("a4-2.0-tdi", 1600.0),
+    )
+}
+
+/// The Audi quattro presets: the 4WD driveline with Table 4.4's rule and x = 0.28, the gear
+/// on `k8`, a unit final drive (equivalent system) and the car's data.
+fn audi_quattro(name: &str, description: &str, gears: &[f64], gear_source: &str, vehicle: VehicleData) -> Topology {
     rabeih(&RabeihOptions {
-        name: "a4-tdi-quattro".into(),
-        description: "Audi A4 2.0 TDI quattro (thesis Tests 1, 3b, 4): the 19-body 4WD driveline of \
-                      Tables 4.1-4.2 with x = 0.28 and Table 4.4's inertia rule, as Rabeih's \
-                      equivalent system referred through the final drive (final drive 1), gear \
-                      ratio on k8. Gear ratios ASSUMED (not in the thesis, MODEL.md §5.3)."
-            .into(),
+        name: name.into(),
+        description: description.into(),
         cylinders: 4,
         front: Some(FrontBranch { length_ratio: THESIS_LENGTH_RATIO, inertia_rule: InertiaRule::Table }),
-        gear_ratios: Some((
-            A4_GEAR_RATIOS.to_vec(),
-            "assumed: typical six-speed ratios for this gearbox, not given in the thesis (MODEL.md §5.3)".into(),
-        )),
+        gear_ratios: Some((gears.to_vec(), gear_source.into())),
         final_drive: Some((
             1.0,
             "equivalent system: the thesis's parameters are already referred through the final drive \
              (MODEL.md §5.3)"
                 .into(),
         )),
-        vehicle: Some(quattro_estate("a4-2.0-tdi", 1600.0)),
+        vehicle: Some(vehicle),
     })
 }
 
@@ -172,25 +179,14 @@ fn quattro_estate(engine: &str, mass_kg: f64) -> VehicleData {
 /// The Audi A5 2.0 TFSI quattro of the thesis's Test2: the A4's driveline (the thesis uses
 /// Rabeih's parameters for both cars) with the A5's gear ratios and petrol engine.
 pub fn a5_tfsi_quattro() -> Topology {
-    rabeih(&RabeihOptions {
-        name: "a5-tfsi-quattro".into(),
-        description: "Audi A5 2.0 TFSI quattro (thesis Test2): the driveline of a4-tdi-quattro with \
-                      4th gear equal to the A4's 3rd (thesis §5.1.3); other ratios ASSUMED."
-            .into(),
-        cylinders: 4,
-        front: Some(FrontBranch { length_ratio: THESIS_LENGTH_RATIO, inertia_rule: InertiaRule::Table }),
-        gear_ratios: Some((
-            A5_GEAR_RATIOS.to_vec(),
-            "4th = the A4's 3rd (thesis §5.1.3); the others assumed (MODEL.md §5.3)".into(),
-        )),
-        final_drive: Some((
-            1.0,
-            "equivalent system: the thesis's parameters are already referred through the final drive \
-             (MODEL.md §5.3)"
-                .into(),
-        )),
-        vehicle: Some(quattro_estate("a5-2.0-tfsi", 1550.0)),
-    })
+    audi_quattro(
+        "a5-tfsi-quattro",
+        "Audi A5 2.0 TFSI quattro (thesis Test2): the driveline of a4-tdi-quattro with 4th gear equal to \
+         the A4's 3rd (thesis §5.1.3); other ratios ASSUMED.",
+        &A5_GEAR_RATIOS,
+        "4th = the A4's 3rd (thesis §5.1.3); the others assumed (MODEL.md §5.3)",
+        quattro_estate("a5-2.0-tfsi", 1550.0),
+    )
 }
 
 /// Generates the thesis driveline for any number of crank throws, 2WD or 4WD.

@@ -51,6 +51,22 @@ fn err<E: std::fmt::Debug>(e: E) -> Error {
     Error(format!("{e:?}"))
 }
 
+/// The legend every chart uses: boxed, on a translucent white ground, at `position`.
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_size: u32,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FONT, font_size))
+        .draw()
+        .map_err(err)
+}
+
 fn range(values: impl Iterator<Item = f64>, pad_fraction: f64) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     let pad = ((hi - lo) * pad_fraction).max(1e-9);
@@ -128,14 +144,7 @@ pub fn pressure_svg(fig: &PressureFigure) -> Result<String> {
             .map_err(err)?
             .label(format!("peak {pp:.1} bar at {pa:.1}°"))
             .legend(|(x, y)| Circle::new((x + 12, y), 4, SERIES[3].filled()));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::MiddleLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::MiddleLeft, 14)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -201,14 +210,7 @@ pub fn torque_svg<'a>(fig: &TorqueFigure<'a>) -> Result<String> {
             .map_err(err)?
             .label(format!("mean {:.1} N m", fig.mean))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
 
         let top = fig.orders.iter().map(|o| o.1).fold(0.0, f64::max) * 1.15;
         let last = fig.orders.last().map_or(1.0, |o| o.0) + 0.5;
@@ -307,14 +309,7 @@ pub fn order_spectrum_svg(title: &str, series: &[Curve], nyquist_hz: f64) -> Res
             .map_err(err)?
             .label(format!("sensor Nyquist {nyquist_hz} Hz: above it orders alias"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], SERIES[3]));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 14)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -360,14 +355,7 @@ pub fn time_series_svg(
                 .label(name.clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
         if let Some(spectra) = spectra {
             let f_max = spectra.iter().flat_map(|s| s.1.last().map(|p| p.0)).fold(1.0, f64::max);
             let (lo, hi) = log_range(spectra.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
@@ -477,14 +465,7 @@ pub fn campbell_svg(title: &str, c: &wheelspeed::Campbell, nyquist_hz: f64) -> R
             .map_err(err)?
             .label(format!("sensor Nyquist {nyquist_hz} Hz"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], SERIES[3].stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -574,14 +555,7 @@ pub fn line_chart_svg(chart_spec: &LineChart) -> Result<String> {
                         )))
                         .map_err(err)?;
                 }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.9))
-                    .border_style(BLACK)
-                    .label_font((FONT, 13))
-                    .draw()
-                    .map_err(err)?;
+                draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
             }};
         }
         if chart_spec.log_y {
