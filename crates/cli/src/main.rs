@@ -255,8 +255,8 @@ struct SensorOptions {
     /// Teeth of the wheel-speed sensor's tone ring.
     #[arg(long, default_value_t = spectral::DEFAULT_TEETH)]
     teeth: usize,
-    /// Rate at which the ECU reports wheel speed, in Hz.
-    #[arg(long, default_value_t = spectral::DEFAULT_SAMPLE_RATE_HZ)]
+    /// Rate at which the ECU reports wheel speed, in Hz (alias --fs).
+    #[arg(long, alias = "fs", default_value_t = spectral::DEFAULT_SAMPLE_RATE_HZ)]
     sample_rate: f64,
 }
 

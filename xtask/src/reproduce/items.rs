@@ -133,6 +133,24 @@ fn csv_of(header: &str, rows: impl IntoIterator<Item = Vec<f64>>) -> String {
     s
 }
 
+/// Our natural frequencies as points against the thesis's printed values as marked crosses.
+fn frequencies_svg(title: &str, curves: &[Curve], thesis: &[f64]) -> Result<String> {
+    let markers: Vec<Marker> = thesis
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| Marker { label: format!("thesis {f}"), x: (i + 1) as f64, y: f })
+        .collect();
+    Ok(figures::line_chart_svg(&LineChart {
+        title,
+        x_desc: "mode number",
+        y_desc: "natural frequency [Hz]",
+        curves,
+        log_y: true,
+        markers: &markers,
+        points: true,
+    })?)
+}
+
 fn table_4_3() -> Result<Outcome> {
     const THESIS: [(&str, f64, f64); 6] = [
         ("4,03", 4.03, 0.01),
@@ -160,7 +178,18 @@ fn table_4_3() -> Result<Outcome> {
         verdict: if ok { Verdict::Reproduced } else { Verdict::Differs },
         rows,
         notes: "Every frequency agrees within one unit of the thesis's last printed digit; 50,856 and 12,59 look truncated/double-rounded rather than rounded.".into(),
-        files: vec![json_file(json!({"frequencies_hz": f})), ("frequencies.csv".into(), csv)],
+        files: vec![
+            json_file(json!({"frequencies_hz": f})),
+            ("frequencies.csv".into(), csv),
+            (
+                "table-4-3.svg".into(),
+                frequencies_svg(
+                    "Table 4.3: 2WD natural frequencies, ours (points) and the thesis's (crosses)",
+                    &[("ours".to_owned(), f.iter().take(6).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect())],
+                    &THESIS.map(|t| t.1),
+                )?,
+            ),
+        ],
     })
 }
 
@@ -188,7 +217,21 @@ fn table_4_4() -> Result<Outcome> {
         verdict: if ok { Verdict::Reproduced } else { Verdict::Differs },
         rows,
         notes: "Table 4.4 is reproduced within 0.1 % only with J15 = J10/x, J16 = J11/x (the table's rule); the rule the text and Table 4.2 state (J15 = J10·x) gives the second set — the published table was evidently computed with the other rule (MODEL.md §5.2).".into(),
-        files: vec![json_file(json!({"table_rule_hz": table, "text_rule_hz": text})), ("frequencies.csv".into(), csv)],
+        files: vec![
+            json_file(json!({"table_rule_hz": table, "text_rule_hz": text})),
+            ("frequencies.csv".into(), csv),
+            (
+                "table-4-4.svg".into(),
+                frequencies_svg(
+                    "Table 4.4: 4WD natural frequencies with both inertia rules (points) and the thesis's (crosses)",
+                    &[
+                        ("table rule J15 = J10/x".to_owned(), table.iter().take(9).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect()),
+                        ("text rule J15 = J10·x".to_owned(), text.iter().take(9).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect()),
+                    ],
+                    &THESIS,
+                )?,
+            ),
+        ],
     })
 }
 
@@ -197,6 +240,7 @@ fn a4_gears() -> Result<Outcome> {
     let mut rows = Vec::new();
     let mut csv = String::from("gear,ratio,mode,frequency_hz,dominant_spring\n");
     let mut per_gear = Vec::new();
+    let mut gear_curves: Vec<Curve> = Vec::new();
     let ratios = samples::A4_GEAR_RATIOS;
     for g in 1..=line.gear_count() {
         let asm = line.assemble(Some(g))?;
@@ -206,6 +250,8 @@ fn a4_gears() -> Result<Outcome> {
             let spring = modes.dominant_spring(i).map_or("-".to_owned(), |s| s.0.to_owned());
             writeln!(csv, "{g},{},{},{},{spring}", ratios[g - 1], i + 1, f[i])?;
         }
+        gear_curves
+            .push((format!("gear {g}"), f.iter().take(9).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect()));
         let m6 = f[5];
         rows.push(Row::new(
             format!("gear {g} (ratio {}, assumed): mode 6", ratios[g - 1]),
@@ -219,7 +265,22 @@ fn a4_gears() -> Result<Outcome> {
         verdict: Verdict::Reproduced,
         rows,
         notes: "With the gear on k8 the ≈ 46 Hz mode moves from 60 Hz in 1st to 40 Hz in 6th; in 4th (ratio ≈ 1, close to the thesis's unit-ratio system) it is 45.9 Hz, within 0.5 % of the road measurement. The rig's 43 Hz had no tyres, which the model always has.".into(),
-        files: vec![json_file(json!({"gears": per_gear})), ("modes_per_gear.csv".into(), csv)],
+        files: vec![
+            json_file(json!({"gears": per_gear})),
+            ("modes_per_gear.csv".into(), csv),
+            (
+                "a4-gears.svg".into(),
+                figures::line_chart_svg(&LineChart {
+                    title: "a4-tdi-quattro: natural frequencies per gear (assumed ratios); road resonance 46.1 Hz marked",
+                    x_desc: "mode number",
+                    y_desc: "natural frequency [Hz]",
+                    curves: &gear_curves,
+                    log_y: true,
+                    markers: &[Marker { label: "thesis: 46.1 Hz on the road (4th gear)".into(), x: 6.0, y: 46.1 }],
+                    points: true,
+                })?,
+            ),
+        ],
     })
 }
 
@@ -272,6 +333,13 @@ fn fig_6_8() -> Result<Outcome> {
     })
 }
 
+/// Engine torque amplitude per half order 1..=48.
+fn torque_orders(spec: EngineSpec) -> Result<Vec<f64>> {
+    let e = Engine::new(spec)?;
+    let h = e.torque_harmonics(&crank::CycleGrid::new(1440));
+    Ok((1..=48).map(|n| h.total(n, 0.0).norm()).collect())
+}
+
 fn lowest_order_hz(spec: EngineSpec, rpm: f64) -> Result<f64> {
     let e = Engine::new(spec)?;
     let h = e.torque_harmonics(&crank::CycleGrid::new(1440));
@@ -286,13 +354,37 @@ fn example_2_1() -> Result<Outcome> {
     let mut spec = engine::samples::a5_2_0_tfsi();
     spec.cylinders = 8;
     let all = lowest_order_hz(spec.clone(), 1200.0)?;
+    let all_orders = torque_orders(spec.clone())?;
     let order = crank::default_firing_order(8);
     let mut states = vec![CylinderState::Firing; 8];
     for &c in order.iter().skip(1).step_by(2) {
         states[c - 1] = CylinderState::Deactivated;
     }
     spec.cylinder_states = Some(states);
+    let half_orders = torque_orders(spec.clone())?;
     let half = lowest_order_hz(spec, 1200.0)?;
+    let to_curve = |name: &str, a: &[f64]| -> Curve {
+        (
+            name.to_owned(),
+            a.iter()
+                .enumerate()
+                .filter(|&(_, &v)| v > 1e-9 * a[7])
+                .map(|(n, &v)| (crank::engine_order_frequency_hz(1200.0, (n + 1) as f64), v))
+                .collect(),
+        )
+    };
+    let svg = figures::line_chart_svg(&LineChart {
+        title: "Example 2.1: engine torque harmonics at 1200 rpm, 8 cylinders (points above rounding level)",
+        x_desc: "frequency [Hz]",
+        y_desc: "torque amplitude [N m]",
+        curves: &[to_curve("8 of 8 firing", &all_orders), to_curve("4 of 8 firing", &half_orders)],
+        log_y: true,
+        markers: &[
+            Marker { label: "80 Hz".into(), x: 80.0, y: all_orders[7] },
+            Marker { label: "40 Hz".into(), x: 40.0, y: half_orders[3] },
+        ],
+        points: true,
+    })?;
     let ok = (all - 80.0).abs() < 1e-9 && (half - 40.0).abs() < 1e-9;
     Ok(Outcome {
         verdict: if ok { Verdict::Reproduced } else { Verdict::Differs },
@@ -301,7 +393,7 @@ fn example_2_1() -> Result<Outcome> {
             Row::new("4 of 8 firing (every second deactivated)", "40 Hz", format!("{half} Hz"), pct(half, 40.0)),
         ],
         notes: "The lowest order in the computed torque spectrum is the firing order; deactivated cylinders (trapped charge, no net work) still add torque, but only at multiples of the remaining firing order because they are evenly spaced too.".into(),
-        files: vec![json_file(json!({"all_firing_hz": all, "four_of_eight_hz": half}))],
+        files: vec![json_file(json!({"all_firing_hz": all, "four_of_eight_hz": half})), ("example-2-1.svg".into(), svg)],
     })
 }
 
@@ -444,6 +536,7 @@ fn fig_6_11_12() -> Result<Outcome> {
     let mut rows = Vec::new();
     let mut csv = String::from("engine,wheel,speed_rpm,change_minus10_percent,change_plus10_percent\n");
     let mut all = Vec::new();
+    let mut curves: Vec<Curve> = Vec::new();
     for (name, spec) in [("diesel", engine::samples::a4_2_0_tdi()), ("petrol", engine::samples::a5_2_0_tfsi())] {
         let base = a4_car(spec.clone())?;
         let lo = base.with_engine(scaled_cr(&spec, 0.9)?)?;
@@ -461,6 +554,12 @@ fn fig_6_11_12() -> Result<Outcome> {
                 .collect();
             for (i, c) in changes.iter().enumerate() {
                 writeln!(csv, "{name},{wheel},{},{},{}", rpm[i], c.0, c.1)?;
+            }
+            if wheel == "rear_left" {
+                curves
+                    .push((format!("{name}, ε −10 %"), rpm.iter().copied().zip(changes.iter().map(|c| c.0)).collect()));
+                curves
+                    .push((format!("{name}, ε +10 %"), rpm.iter().copied().zip(changes.iter().map(|c| c.1)).collect()));
             }
             let (m_lo, m_hi) = changes
                 .iter()
@@ -481,7 +580,22 @@ fn fig_6_11_12() -> Result<Outcome> {
         verdict: Verdict::Differs,
         rows,
         notes: "A higher compression ratio raises the compression and combustion peaks and the firing-order torque. With p_im, λ and the combustion phasing fixed and only the clearance volume changed, the model gives about ±4 % (diesel) and ±6 % (petrol), a third to a half of the thesis's ≈ 12 %; the change is the same on front and rear wheels and at every speed because only the torque amplitude changes, not the driveline. The thesis does not say what else it held fixed; like it, this ignores the thermal effects of a real change of ε.".into(),
-        files: vec![json_file(json!({"cases": all})), ("changes.csv".into(), csv)],
+        files: vec![
+            json_file(json!({"cases": all})),
+            ("changes.csv".into(), csv),
+            (
+                "fig-6-11-12.svg".into(),
+                figures::line_chart_svg(&LineChart {
+                    title: "Figs. 6.11–6.12: change of the rear firing-order amplitude with ε ± 10 % (thesis ≈ ± 12 %)",
+                    x_desc: "engine speed [rpm]",
+                    y_desc: "amplitude change [%]",
+                    curves: &curves,
+                    log_y: false,
+                    markers: &[Marker { label: "thesis ≈ +12 %".into(), x: 2000.0, y: 12.0 }, Marker { label: "thesis ≈ −12 %".into(), x: 2000.0, y: -12.0 }],
+                    points: false,
+                })?,
+            ),
+        ],
     })
 }
 
