@@ -320,6 +320,9 @@ pub fn simulate(
     let result = l.car.simulate(args.gear, &profile, &l.load, &options, &mut |f| bar.set_position((100.0 * f) as u64));
     bar.finish_and_clear();
     let result = result.map_err(engine_failure(&l.vehicle.origin))?;
+    if result.times_s.len() < 2 {
+        bail!("--duration {} s records fewer than two samples: simulate for longer", sim.duration_s);
+    }
     // The series the user asked for: sensor reports, or the integration output.
     let (rate, times, series): (f64, Vec<f64>, Vec<Series>) = if sim.sensor {
         let measured = result.sensor(&ring).map_err(engine_failure(&l.vehicle.origin))?;

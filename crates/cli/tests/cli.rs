@@ -283,6 +283,21 @@ fn bad_response_input_is_named() {
     assert!(err.contains("FROM_RPM:TO_RPM:SECONDS"), "{err}");
     let err = failure(&["simulate", "a4-tdi-quattro", "--gear", "4", "--rpm", "2000", "--start", "warm"]);
     assert!(err.contains("rest, static or steady"), "{err}");
+    let err = failure(&["simulate", "a4-tdi-quattro", "--gear", "4", "--rpm", "2000", "--duration", "0.00005"]);
+    assert!(err.contains("fewer than two samples"), "{err}");
+    let err = failure(&[
+        "simulate",
+        "a4-tdi-quattro",
+        "--gear",
+        "4",
+        "--rpm",
+        "2000",
+        "--duration",
+        "0.002",
+        "--sensor",
+        "--psd",
+    ]);
+    assert!(err.contains("PSD") && err.contains("samples"), "{err}");
     let err = failure(&["campbell", "a4-tdi-quattro", "--rpm", "3000:1000"]);
     assert!(err.contains("rpm"), "{err}");
     let err = failure(&["spectrum", "rabeih-4wd", "--rpm", "1500", "--engine", "a4-2.0-tdi", "--teeth", "0"]);
