@@ -76,8 +76,22 @@ pub fn parse_load(text: &str) -> Result<Load> {
 }
 
 /// Parses `--cylinders`: one letter per cylinder number, cylinder 1 first: `F` firing,
-/// `M` misfire, `D` deactivated (e.g. `FFMF`).
+/// `M` misfire, `D` deactivated (e.g. `FFMF`); or the active set as cylinder numbers
+/// (`1,4,6,7`: those fire, the others are deactivated).
 pub fn parse_cylinders(text: &str, count: usize) -> Result<Vec<CylinderState>> {
+    if text.chars().any(|c| c.is_ascii_digit()) {
+        let mut states = vec![CylinderState::Deactivated; count];
+        for part in text.split(',') {
+            let n: usize = part.trim().parse().map_err(|_| {
+                anyhow!("--cylinders `{text}`: `{part}` is not a cylinder number; list active cylinders like 1,4,6,7")
+            })?;
+            if n == 0 || n > count {
+                bail!("--cylinders `{text}`: cylinder {n} does not exist (1..={count})");
+            }
+            states[n - 1] = CylinderState::Firing;
+        }
+        return Ok(states);
+    }
     let states = text
         .trim()
         .chars()
@@ -133,5 +147,11 @@ mod tests {
         assert_eq!(parse_cylinders("FfMD", 4).unwrap()[2], CylinderState::Misfire);
         assert!(parse_cylinders("FFX", 3).is_err());
         assert!(parse_cylinders("FFF", 4).unwrap_err().to_string().contains("3 letters for 4 cylinders"));
+        let active = parse_cylinders("1,4", 4).unwrap();
+        assert_eq!(
+            active,
+            vec![CylinderState::Firing, CylinderState::Deactivated, CylinderState::Deactivated, CylinderState::Firing]
+        );
+        assert!(parse_cylinders("1,9", 4).is_err());
     }
 }

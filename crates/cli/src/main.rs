@@ -227,7 +227,8 @@ struct CarOptions {
     /// `road:RATIO`, or `preset` (default).
     #[arg(long, allow_hyphen_values = true)]
     load: Option<String>,
-    /// State per cylinder, cylinder 1 first: F firing, M misfire, D deactivated (e.g. FFMF).
+    /// State per cylinder, cylinder 1 first: F firing, M misfire, D deactivated (e.g. FFMF);
+    /// or the active set as numbers (e.g. 1,4,6,7: the others deactivated).
     #[arg(long)]
     cylinders: Option<String>,
 }
