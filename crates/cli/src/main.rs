@@ -346,6 +346,8 @@ fn main() -> ExitCode {
             &output::Outputs::new(csv, svg),
         ),
         Command::SearchPattern { car, rpm, gears, band, threshold, orders, sensor, json, csv } => {
+            // `--gear G` alone means that one gear.
+            let gears = gears.or(car.gear.map(|g| g.to_string()));
             let s = tpms_commands::SearchArgs {
                 rpm: &rpm,
                 gears: gears.as_deref(),
