@@ -21,32 +21,55 @@ fn sources(entries: &[(&str, &str)]) -> BTreeMap<String, String> {
     map
 }
 
+/// A four-cylinder preset with the defaults every bundled engine shares: default firing
+/// order (1-3-4-2), ambient crankcase pressure, no reciprocating mass (as in the thesis), all
+/// cylinders firing with equal charge.
+#[allow(clippy::too_many_arguments)]
+fn four_cylinder(
+    name: &str,
+    description: &str,
+    fuel: Fuel,
+    geometry: Geometry,
+    rod_length_m: f64,
+    combustion: Combustion,
+    thermo: Thermo,
+    operating_point: OperatingPoint,
+    sources: BTreeMap<String, String>,
+) -> EngineSpec {
+    EngineSpec {
+        name: name.into(),
+        description: description.into(),
+        fuel,
+        geometry,
+        rod_length_m,
+        cylinders: 4,
+        firing_order: None,
+        combustion,
+        thermo,
+        operating_point,
+        crankcase_pressure_pa: STANDARD_ATMOSPHERE_PA,
+        reciprocating_mass_kg: 0.0,
+        cylinder_states: None,
+        charge_scale: None,
+        sources,
+    }
+}
+
 /// GM Family II 2.2 L SI lab engine of the thesis's §5.2 (Tables 5.4–5.5, RPM1): R 45 mm,
 /// A_p 52.8 cm², V_cl 6.29e-5 m³ (ε ≈ 8.55), l 147 mm, x_r 0.1, λ 1, SOC 35° BTDC,
 /// Δθ_d 10°, Δθ_b 20°, q_HV 45 MJ/kg. Four cylinders (the Family II is an inline four).
 /// The intake pressure of Fig. 5.2 is not tabulated: 0.5 bar (assumed).
 pub fn gm_family2_si() -> EngineSpec {
-    EngineSpec {
-        name: "gm-family2-si".into(),
-        description: "GM Family II SI lab engine, thesis Tables 5.4-5.5 (RPM1)".into(),
-        fuel: Fuel::Petrol,
-        geometry: Geometry::RadiusArea { crank_radius_m: 0.045, piston_area_m2: 52.8e-4, clearance_volume_m3: 6.29e-5 },
-        rod_length_m: 0.147,
-        cylinders: 4,
-        firing_order: None,
-        combustion: Combustion {
-            start_deg: -35.0,
-            flame_development_deg: 10.0,
-            rapid_burn_deg: 20.0,
-            mfb50_optimum_deg: 8.0,
-        },
-        thermo: Thermo { heating_value_j_per_kg: 45.0e6, ..Thermo::defaults(Fuel::Petrol, 0.1) },
-        operating_point: OperatingPoint { intake_pressure_pa: 0.5e5, lambda: 1.0 },
-        crankcase_pressure_pa: STANDARD_ATMOSPHERE_PA,
-        reciprocating_mass_kg: 0.0,
-        cylinder_states: None,
-        charge_scale: None,
-        sources: sources(&[
+    four_cylinder(
+        "gm-family2-si",
+        "GM Family II SI lab engine, thesis Tables 5.4-5.5 (RPM1)",
+        Fuel::Petrol,
+        Geometry::RadiusArea { crank_radius_m: 0.045, piston_area_m2: 52.8e-4, clearance_volume_m3: 6.29e-5 },
+        0.147,
+        Combustion { start_deg: -35.0, flame_development_deg: 10.0, rapid_burn_deg: 20.0, mfb50_optimum_deg: 8.0 },
+        Thermo { heating_value_j_per_kg: 45.0e6, ..Thermo::defaults(Fuel::Petrol, 0.1) },
+        OperatingPoint { intake_pressure_pa: 0.5e5, lambda: 1.0 },
+        sources(&[
             ("geometry", "thesis Table 5.4"),
             ("rod_length_m", "thesis Table 5.4"),
             ("cylinders", "GM Family II is an inline four"),
@@ -56,7 +79,7 @@ pub fn gm_family2_si() -> EngineSpec {
             ("operating_point.lambda", "thesis Table 5.4"),
             ("operating_point.intake_pressure_pa", "assumed (Fig. 5.2 is not tabulated)"),
         ]),
-    }
+    )
 }
 
 /// The same engine with the RPM2 parameters of Table 5.6 (rapid burn angle 18°).
@@ -73,27 +96,16 @@ pub fn gm_family2_si_rpm2() -> EngineSpec {
 /// 1968 cm³. Rod 144 mm, p_im 1.0 bar, λ 2.0, SOC 5° BTDC, Δθ_d 6°, Δθ_b 24°, x_r 0.05:
 /// MODEL.md §3's assumed defaults for a diesel.
 pub fn a4_2_0_tdi() -> EngineSpec {
-    EngineSpec {
-        name: "a4-2.0-tdi".into(),
-        description: "Audi A4 2.0 TDI diesel, thesis Tables 5.7/6.1".into(),
-        fuel: Fuel::Diesel,
-        geometry: Geometry::BoreStroke { bore_m: 0.081, stroke_m: 0.0955, compression_ratio: 16.5 },
-        rod_length_m: 0.144,
-        cylinders: 4,
-        firing_order: None,
-        combustion: Combustion {
-            start_deg: -5.0,
-            flame_development_deg: 6.0,
-            rapid_burn_deg: 24.0,
-            mfb50_optimum_deg: 8.0,
-        },
-        thermo: Thermo::defaults(Fuel::Diesel, 0.05),
-        operating_point: OperatingPoint { intake_pressure_pa: 1.0e5, lambda: 2.0 },
-        crankcase_pressure_pa: STANDARD_ATMOSPHERE_PA,
-        reciprocating_mass_kg: 0.0,
-        cylinder_states: None,
-        charge_scale: None,
-        sources: sources(&[
+    four_cylinder(
+        "a4-2.0-tdi",
+        "Audi A4 2.0 TDI diesel, thesis Tables 5.7/6.1",
+        Fuel::Diesel,
+        Geometry::BoreStroke { bore_m: 0.081, stroke_m: 0.0955, compression_ratio: 16.5 },
+        0.144,
+        Combustion { start_deg: -5.0, flame_development_deg: 6.0, rapid_burn_deg: 24.0, mfb50_optimum_deg: 8.0 },
+        Thermo::defaults(Fuel::Diesel, 0.05),
+        OperatingPoint { intake_pressure_pa: 1.0e5, lambda: 2.0 },
+        sources(&[
             ("geometry", "thesis Tables 5.7 and 6.1"),
             ("rod_length_m", "assumed (MODEL.md §3)"),
             ("cylinders", "1968 cm³ inline four (thesis Table 5.7)"),
@@ -102,34 +114,23 @@ pub fn a4_2_0_tdi() -> EngineSpec {
             ("thermo.heating_value_j_per_kg", "assumed (MODEL.md §3)"),
             ("operating_point", "assumed (MODEL.md §3)"),
         ]),
-    }
+    )
 }
 
 /// Audi A5 2.0 TFSI petrol (thesis Table 6.2): bore 82.5 mm, stroke 92.8 mm, ε 9.6,
 /// 1984 cm³. Rod 144 mm, p_im 0.5 bar, λ 1, SOC 25° BTDC, Δθ_d 10°, Δθ_b 20°, x_r 0.1:
 /// MODEL.md §3's assumed defaults.
 pub fn a5_2_0_tfsi() -> EngineSpec {
-    EngineSpec {
-        name: "a5-2.0-tfsi".into(),
-        description: "Audi A5 2.0 TFSI petrol, thesis Table 6.2".into(),
-        fuel: Fuel::Petrol,
-        geometry: Geometry::BoreStroke { bore_m: 0.0825, stroke_m: 0.0928, compression_ratio: 9.6 },
-        rod_length_m: 0.144,
-        cylinders: 4,
-        firing_order: None,
-        combustion: Combustion {
-            start_deg: -25.0,
-            flame_development_deg: 10.0,
-            rapid_burn_deg: 20.0,
-            mfb50_optimum_deg: 8.0,
-        },
-        thermo: Thermo::defaults(Fuel::Petrol, 0.1),
-        operating_point: OperatingPoint { intake_pressure_pa: 0.5e5, lambda: 1.0 },
-        crankcase_pressure_pa: STANDARD_ATMOSPHERE_PA,
-        reciprocating_mass_kg: 0.0,
-        cylinder_states: None,
-        charge_scale: None,
-        sources: sources(&[
+    four_cylinder(
+        "a5-2.0-tfsi",
+        "Audi A5 2.0 TFSI petrol, thesis Table 6.2",
+        Fuel::Petrol,
+        Geometry::BoreStroke { bore_m: 0.0825, stroke_m: 0.0928, compression_ratio: 9.6 },
+        0.144,
+        Combustion { start_deg: -25.0, flame_development_deg: 10.0, rapid_burn_deg: 20.0, mfb50_optimum_deg: 8.0 },
+        Thermo::defaults(Fuel::Petrol, 0.1),
+        OperatingPoint { intake_pressure_pa: 0.5e5, lambda: 1.0 },
+        sources(&[
             ("geometry", "thesis Table 6.2"),
             ("rod_length_m", "assumed (MODEL.md §3)"),
             ("cylinders", "1984 cm³ inline four (thesis Table 6.2)"),
@@ -138,7 +139,7 @@ pub fn a5_2_0_tfsi() -> EngineSpec {
             ("thermo.heating_value_j_per_kg", "assumed (MODEL.md §3)"),
             ("operating_point", "assumed (MODEL.md §3)"),
         ]),
-    }
+    )
 }
 
 /// Every bundled engine, in listing order.

@@ -320,12 +320,14 @@ impl Car {
         }
         let rpm0 = profile.start_rpm();
         let engine = self.engine_at(load, gear, rpm0)?;
+        // All 720 half orders of the harmonic grid, for a start on the steady-state orbit.
+        let all_orders = (HARMONIC_GRID_SAMPLES / 2) as f64 / 2.0;
         let solver =
-            SteadyStateSolver::new(self, gear, SteadyOptions { max_order: 360.0, ..SteadyOptions::default() })?;
+            SteadyStateSolver::new(self, gear, SteadyOptions { max_order: all_orders, ..SteadyOptions::default() })?;
         let system = solver.system();
         let n = system.len();
-        let asm = self.driveline().assemble(gear)?;
-        let factors = self.wheel_factors(&asm)?;
+        // The solver has already assembled this gear: reuse its wheel speed factors.
+        let factors = solver.wheel_factors().to_vec();
         let referred = self.data().referred_ratio;
         let tables = TorqueTables::new(self, &engine, options.table_samples);
 

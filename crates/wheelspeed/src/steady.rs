@@ -128,6 +128,12 @@ impl<'a> SteadyStateSolver<'a> {
         &self.system
     }
 
+    /// Mean speed of each wheel relative to the crank in this gear (model coordinates),
+    /// in the order of [`Car::wheels`].
+    pub fn wheel_factors(&self) -> &[f64] {
+        &self.wheel_factors
+    }
+
     /// Number of half orders listed.
     pub fn half_orders(&self) -> usize {
         (2.0 * self.options.max_order).floor() as usize
@@ -237,7 +243,8 @@ impl Car {
 
     /// Steady states over every (gear, speed) pair, in parallel with rayon (faer runs
     /// sequentially inside), returned in input order — gear-major — whatever the thread
-    /// count. A load that does not depend on speed is resolved once per gear.
+    /// count. A load that depends on neither speed nor gear (all but a road load) is resolved
+    /// once; a road load once per operating point.
     pub fn sweep(
         &self,
         gears: &[Option<usize>],

@@ -133,6 +133,19 @@ fn csv_of(header: &str, rows: impl IntoIterator<Item = Vec<f64>>) -> String {
     s
 }
 
+/// Amplitudes over engine speed on a log scale: the shape of most studies here.
+fn speed_chart(title: &str, y_desc: &str, curves: &[Curve]) -> Result<String> {
+    Ok(figures::line_chart_svg(&LineChart {
+        title,
+        x_desc: "engine speed [rpm]",
+        y_desc,
+        curves,
+        log_y: true,
+        markers: &[],
+        points: false,
+    })?)
+}
+
 /// Our natural frequencies as points against the thesis's printed values as marked crosses.
 fn frequencies_svg(title: &str, curves: &[Curve], thesis: &[f64]) -> Result<String> {
     let markers: Vec<Marker> = thesis
@@ -502,15 +515,11 @@ fn fig_6_9_10() -> Result<Outcome> {
             sp.iter().map(|s| (s.speed_rpm, amp(s, "rear_left", 2.0))).collect(),
         ),
     ];
-    let svg = figures::line_chart_svg(&LineChart {
-        title: "Figs. 6.9–6.10: rear wheel firing order, 4th gear, 50 N m",
-        x_desc: "engine speed [rpm]",
-        y_desc: "wheel-speed amplitude [rad/s]",
-        curves: &curves,
-        log_y: true,
-        markers: &[],
-        points: false,
-    })?;
+    let svg = speed_chart(
+        "Figs. 6.9–6.10: rear wheel firing order, 4th gear, 50 N m",
+        "wheel-speed amplitude [rad/s]",
+        &curves,
+    )?;
     let csv = csv_of(
         "speed_rpm,diesel_rad_s,petrol_rad_s",
         sd.iter().zip(&sp).map(|(d, p)| vec![d.speed_rpm, amp(d, "rear_left", 2.0), amp(p, "rear_left", 2.0)]),
@@ -654,15 +663,11 @@ fn fig_6_13() -> Result<Outcome> {
             })
         })
         .collect();
-    let svg = figures::line_chart_svg(&LineChart {
-        title: "Fig. 6.13: firing order with the flywheel inertia ± 10 %, 4th gear",
-        x_desc: "engine speed [rpm]",
-        y_desc: "wheel-speed amplitude [rad/s]",
-        curves: &curves,
-        log_y: true,
-        markers: &[],
-        points: false,
-    })?;
+    let svg = speed_chart(
+        "Fig. 6.13: firing order with the flywheel inertia ± 10 %, 4th gear",
+        "wheel-speed amplitude [rad/s]",
+        &curves,
+    )?;
     Ok(Outcome {
         verdict: Verdict::Differs,
         rows,
@@ -726,15 +731,11 @@ fn fig_6_14() -> Result<Outcome> {
             ));
         }
     }
-    let svg = figures::line_chart_svg(&LineChart {
-        title: "Fig. 6.14: front vs rear disturbance level (orders 0.5–12), 4th gear, x = 0.28",
-        x_desc: "engine speed [rpm]",
-        y_desc: "root-sum-square wheel-speed amplitude [rad/s]",
-        curves: &curves,
-        log_y: true,
-        markers: &[],
-        points: false,
-    })?;
+    let svg = speed_chart(
+        "Fig. 6.14: front vs rear disturbance level (orders 0.5–12), 4th gear, x = 0.28",
+        "root-sum-square wheel-speed amplitude [rad/s]",
+        &curves,
+    )?;
     Ok(Outcome {
         verdict: if all_below_text { Verdict::Reproduced } else { Verdict::Differs },
         rows,
@@ -773,15 +774,11 @@ fn fig_5_8_10() -> Result<Outcome> {
     let curves: Vec<Curve> = (0..gears.len())
         .map(|g| (format!("gear {}", g + 2), rpm.iter().copied().zip(per_gear[g].iter().copied()).collect()))
         .collect();
-    let svg = figures::line_chart_svg(&LineChart {
-        title: "Figs. 5.8–5.10 (Test4): rear wheel firing order at 50 N m per gear",
-        x_desc: "engine speed [rpm]",
-        y_desc: "wheel-speed amplitude [rad/s]",
-        curves: &curves,
-        log_y: true,
-        markers: &[],
-        points: false,
-    })?;
+    let svg = speed_chart(
+        "Figs. 5.8–5.10 (Test4): rear wheel firing order at 50 N m per gear",
+        "wheel-speed amplitude [rad/s]",
+        &curves,
+    )?;
     let csv = csv_of(
         "speed_rpm,gear2,gear3,gear4,gear5,gear6",
         (0..rpm.len()).map(|i| {
@@ -896,15 +893,7 @@ fn test3() -> Result<Outcome> {
             ));
             files.push((
                 "order-track.svg".into(),
-                figures::line_chart_svg(&LineChart {
-                    title: "Test3: order track of the rear wheel speed (sensor)",
-                    x_desc: "engine speed [rpm]",
-                    y_desc: "amplitude [rad/s]",
-                    curves: &curves,
-                    log_y: true,
-                    markers: &[],
-                    points: false,
-                })?,
+                speed_chart("Test3: order track of the rear wheel speed (sensor)", "amplitude [rad/s]", &curves)?,
             ));
             let mut csv = String::from("frequency_hz,psd_rad2_s2_per_hz\n");
             for (f, v) in psd.frequencies_hz.iter().zip(&psd.values) {
