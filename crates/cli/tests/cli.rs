@@ -65,7 +65,9 @@ fn sensitivity_json_ranks_k6_and_j12_first() {
         assert!(entries[0][key].is_number(), "{key}");
     }
     let changes: Vec<f64> = entries.iter().map(|e| e["change_percent"].as_f64().unwrap().abs()).collect();
-    assert!(changes.windows(2).all(|w| w[0] >= w[1]), "ranked by |change_percent|");
+    // Ranked by |change_percent|; changes within the ranking resolution are ties (symmetric
+    // twins such as the two rear half shafts), ordered by name.
+    assert!(changes.windows(2).all(|w| w[0] >= w[1] - modal::RANK_RESOLUTION_PERCENT), "ranked by |change_percent|");
 }
 
 #[test]

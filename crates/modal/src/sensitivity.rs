@@ -13,6 +13,11 @@ use crate::{Error, Modes, Result, mac};
 use driveline::{Driveline, ParameterKind};
 use std::f64::consts::PI;
 
+/// Frequency changes closer than this \[%\] rank as ties, ordered by parameter name
+/// (numerical choice: far above the ~1e-12 % rounding of a changed frequency, far below any
+/// printed digit), so the ranking does not depend on which eigensolver ran.
+pub const RANK_RESOLUTION_PERCENT: f64 = 1e-10;
+
 /// One parameter's effect on the studied mode.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SensitivityEntry {
@@ -100,8 +105,9 @@ pub fn sensitivity(line: &Driveline, gear: Option<usize>, mode: usize, change: f
             mac: best_mac,
         });
     }
-    entries.sort_by(|a, b| {
-        b.change_percent.abs().total_cmp(&a.change_percent.abs()).then_with(|| a.parameter.cmp(&b.parameter))
-    });
+    // Rank on the change rounded to RANK_RESOLUTION_PERCENT, so that symmetric twins (left
+    // and right half shafts) tie exactly and fall back to name order whatever the rounding.
+    let key = |e: &SensitivityEntry| (e.change_percent.abs() / RANK_RESOLUTION_PERCENT).round();
+    entries.sort_by(|a, b| key(b).total_cmp(&key(a)).then_with(|| a.parameter.cmp(&b.parameter)));
     Ok(Sensitivity { mode, base_frequency_hz: f0, change, entries })
 }
