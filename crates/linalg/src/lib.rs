@@ -9,7 +9,10 @@
 //!   standard symmetric one: `M^{-1/2} K M^{-1/2}` when `M` is diagonal (lumped
 //!   inertias, the usual case), `L^{-1} K L^{-ᵀ}` with the Cholesky factor `M = L Lᵀ`
 //!   otherwise. Eigenvalues come sorted in nondecreasing order and the vectors are
-//!   `M`-orthonormal: `Φᵀ M Φ = I`, `Φᵀ K Φ = diag(λ)`.
+//!   `M`-orthonormal: `Φᵀ M Φ = I`, `Φᵀ K Φ = diag(λ)`. With a diagonal `M` and a forest-
+//!   patterned `K` (every bundled driveline) the solve takes an `O(n²)` route built on
+//!   that structure instead of faer's dense `O(n³)` one; [`SymmetricDefiniteEigen::method`]
+//!   says which ran and [`SymmetricDefiniteEigen::dense`] forces the dense one.
 //! * [`general_eigen`] — eigenvalues and vectors of a real non-symmetric matrix
 //!   (the first-order form of a damped system).
 //! * [`ComplexLu`] — a partial-pivoting LU of a complex matrix, reused for many
@@ -37,6 +40,7 @@
 
 use faer::Side;
 
+mod forest_eigen;
 pub mod tree;
 pub use faer::{Mat, MatMut, MatRef, c64};
 
@@ -81,17 +85,28 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 fn check_finite(a: MatRef<'_, f64>, matrix: &'static str) -> Result<()> {
     for j in 0..a.ncols() {
-        for i in 0..a.nrows() {
-            if !a[(i, j)].is_finite() {
-                return Err(Error::NonFinite { matrix, row: i, col: j });
-            }
+        let column = a.col(j);
+        let bad = match column.try_as_col_major() {
+            // A branch-free scan first (it vectorises); the position only when something is wrong.
+            Some(c) if c.as_slice().iter().fold(true, |ok, x| ok & x.is_finite()) => None,
+            Some(c) => c.as_slice().iter().position(|x| !x.is_finite()),
+            None => (0..a.nrows()).position(|i| !column[i].is_finite()),
+        };
+        if let Some(row) = bad {
+            return Err(Error::NonFinite { matrix, row, col: j });
         }
     }
     Ok(())
 }
 
 fn is_diagonal(a: MatRef<'_, f64>) -> bool {
-    (0..a.ncols()).all(|j| (0..a.nrows()).all(|i| i == j || a[(i, j)] == 0.0))
+    (0..a.ncols()).all(|j| {
+        let column = a.col(j);
+        match column.try_as_col_major() {
+            Some(c) => c.as_slice().iter().enumerate().fold(true, |zero, (i, &x)| zero & (i == j || x == 0.0)),
+            None => (0..a.nrows()).all(|i| i == j || column[i] == 0.0),
+        }
+    })
 }
 
 /// Solution of the symmetric-definite generalized eigenproblem `K φ = λ M φ`.
@@ -102,6 +117,18 @@ fn is_diagonal(a: MatRef<'_, f64>) -> bool {
 pub struct SymmetricDefiniteEigen {
     values: Vec<f64>,
     vectors: Mat<f64>,
+    method: EigenMethod,
+}
+
+/// Which algorithm produced a [`SymmetricDefiniteEigen`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum EigenMethod {
+    /// Diagonal `M`, forest-patterned `K`: tridiagonal eigenvalues and `O(n)` inverse
+    /// iteration along the forest.
+    Forest,
+    /// Reduction to a standard problem and faer's dense symmetric eigensolver.
+    Dense,
 }
 
 impl SymmetricDefiniteEigen {
@@ -109,8 +136,31 @@ impl SymmetricDefiniteEigen {
     ///
     /// # Panics
     /// If `k` and `m` are not square matrices of the same size.
+    ///
+    /// With a diagonal `M` and a `K` whose off-diagonal pattern is a forest (every bundled
+    /// driveline) the solve exploits that structure: Householder tridiagonalisation without
+    /// accumulated transformations, root-free QL for the eigenvalues and `O(n)` inverse
+    /// iteration along the forest for the vectors, each vector checked by its residual. Any
+    /// other problem, or a check that fails, takes the dense route of [`Self::dense`]. Both
+    /// are backward stable; their results agree to rounding (eigenvector signs aside).
     #[track_caller]
     pub fn new(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Result<Self> {
+        Self::solve(k, m, true)
+    }
+
+    /// Solves `K φ = λ M φ` by the dense route only: reduction to a standard problem and
+    /// faer's symmetric eigensolver, whatever the sparsity. For cross-checks and benchmarks;
+    /// [`Self::new`] is never less accurate.
+    ///
+    /// # Panics
+    /// If `k` and `m` are not square matrices of the same size.
+    #[track_caller]
+    pub fn dense(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Result<Self> {
+        Self::solve(k, m, false)
+    }
+
+    #[track_caller]
+    fn solve(k: MatRef<'_, f64>, m: MatRef<'_, f64>, structured: bool) -> Result<Self> {
         let n = k.nrows();
         assert!(k.ncols() == n && m.nrows() == n && m.ncols() == n, "K and M must be square and of the same size");
         check_finite(k, "K")?;
@@ -124,6 +174,9 @@ impl SymmetricDefiniteEigen {
                 }
                 scale.push(1.0 / mi.sqrt());
             }
+            if structured && let Some((values, vectors)) = forest_eigen::solve(k, &scale) {
+                return Ok(Self { values, vectors, method: EigenMethod::Forest });
+            }
             let a = Mat::from_fn(n, n, |i, j| {
                 let (r, c) = if i >= j { (i, j) } else { (j, i) };
                 k[(r, c)] * scale[i] * scale[j]
@@ -132,7 +185,7 @@ impl SymmetricDefiniteEigen {
             let values = eig.S().column_vector().iter().copied().collect();
             let u = eig.U();
             let vectors = Mat::from_fn(n, n, |i, j| scale[i] * u[(i, j)]);
-            Ok(Self { values, vectors })
+            Ok(Self { values, vectors, method: EigenMethod::Dense })
         } else {
             let llt = m.llt(Side::Lower).map_err(|e| match e {
                 faer::linalg::solvers::LltError::NonPositivePivot { index } => {
@@ -154,7 +207,7 @@ impl SymmetricDefiniteEigen {
                 vectors.as_mut(),
                 faer::Par::Seq,
             );
-            Ok(Self { values, vectors })
+            Ok(Self { values, vectors, method: EigenMethod::Dense })
         }
     }
 
@@ -166,6 +219,11 @@ impl SymmetricDefiniteEigen {
     /// `M`-orthonormal eigenvectors, one column per eigenvalue.
     pub fn vectors(&self) -> MatRef<'_, f64> {
         self.vectors.as_ref()
+    }
+
+    /// The algorithm that produced this solution.
+    pub fn method(&self) -> EigenMethod {
+        self.method
     }
 
     /// Consumes the solution, returning `(values, vectors)`.

@@ -1,7 +1,9 @@
 //! Benchmarks of the modal solve (targets live here, never in timed tests).
 //!
 //! Issue #2 target: modes of the 19-body 4WD model, with vectors, ≤ 10 µs on one core.
-//! `eigen_19` is the bare symmetric-definite solve (values and M-normalised vectors);
+//! `eigen_19` is the bare symmetric-definite solve (values and M-normalised vectors), which
+//! takes the forest route for every bundled driveline; `eigen_19_dense` is the same problem
+//! on the dense faer route, for comparison;
 //! `undamped_19` adds rigid-mode clamping, repeated-mode localisation and energy shares;
 //! `damped_19` adds the 38 × 38 first-order eigenproblem.
 
@@ -16,6 +18,11 @@ fn bench(c: &mut Criterion) {
     c.bench_function("eigen_19", |b| {
         b.iter(|| {
             linalg::SymmetricDefiniteEigen::new(black_box(asm4.stiffness().as_ref()), asm4.mass().as_ref()).unwrap()
+        })
+    });
+    c.bench_function("eigen_19_dense", |b| {
+        b.iter(|| {
+            linalg::SymmetricDefiniteEigen::dense(black_box(asm4.stiffness().as_ref()), asm4.mass().as_ref()).unwrap()
         })
     });
     c.bench_function("eigen_14", |b| {

@@ -1,0 +1,753 @@
+//! Eigenvalues and eigenvectors of a symmetric matrix whose off-diagonal pattern is a forest.
+//!
+//! Every bundled driveline hangs from ground as a tree, so `A = M^{-1/2} K M^{-1/2}` has
+//! `n − 1` or fewer couplings. The dense route (faer's Householder reduction with the
+//! transformations accumulated, then implicit QR on the vectors) spends almost all of its
+//! time on `O(n³)` work that this structure makes unnecessary:
+//!
+//! 1. **Eigenvalues.** Householder tridiagonalisation of `A` *without* accumulating the
+//!    transformations; a column whose part below the subdiagonal is already zero (every
+//!    vertex of a chain, when the degrees of freedom are numbered along it) costs nothing.
+//!    Then the root-free QL iteration of Pal, Walker and Kahan (EISPACK `tqlrat`), `O(n²)`.
+//!    Both are backward stable: each eigenvalue is exact for a matrix within
+//!    `O(n ε ‖A‖)` of `A`, the same guarantee as the dense route.
+//! 2. **Eigenvectors.** Inverse iteration on `A − λI` for every eigenvalue at once, each
+//!    solve an `O(n)` elimination along the forest (leaves first, no fill-in), the `n`
+//!    shifts interleaved so that their divisions pipeline. Vectors of eigenvalues closer
+//!    than [`CLUSTER_RELATIVE_GAP`]` · ‖A‖` are orthogonalised against each other (LAPACK
+//!    `dstein`'s rule), which also separates exactly repeated eigenvalues (two identical
+//!    wheels). Each solve starts from the unit vector at the vertex where the diagonal of
+//!    `(A − λI)⁻¹` peaks (one `O(n)` sweep on a tree), which holds a large share of the
+//!    wanted vector, so one solve suffices. Every vector must pass a residual test
+//!    ([`RESIDUAL_FACTOR`]); if one does not after [`MAX_SWEEPS`] solves, or anything is
+//!    non-finite, the caller falls back to the dense route.
+//!
+//! The cost is `O(n²)` plus the Householder work on the part of `A` that is not a chain.
+
+use faer::{Mat, MatRef};
+
+/// Eigenvalues closer than this fraction of `‖A‖∞` form a cluster whose inverse-iteration
+/// vectors are Gram–Schmidt orthogonalised against each other (LAPACK `dstein` uses the same
+/// 1e-3). Outside a cluster, inverse iteration alone leaves the vectors orthogonal to within
+/// `ε ‖A‖ / gap ≤ ε / 1e-3 ≈ 2e-13`.
+pub(crate) const CLUSTER_RELATIVE_GAP: f64 = 1e-3;
+
+/// A unit eigenvector `y` of eigenvalue `λ` is accepted when
+/// `‖A y − λ y‖₂ ≤ RESIDUAL_FACTOR · n · ε · ‖A‖∞`: a backward error of a few rounding
+/// units per entry, the kind of bound a backward-stable dense solver guarantees (numerical
+/// choice). Measured on every bundled preset and gear, in units of `n ε ‖A‖∞`: ≤ 0.1 for
+/// vectors from the twisted start, ≤ 3.1 for the second vector of an exactly repeated pair
+/// (random start); faer's dense route 0.17–0.42.
+pub(crate) const RESIDUAL_FACTOR: f64 = 8.0;
+
+/// Inverse-iteration sweeps before giving up on the fast route (one suffices when the shift
+/// is an eigenvalue to working precision; the second is for clusters and bad starts).
+const MAX_SWEEPS: usize = 3;
+
+/// QL iterations allowed per eigenvalue (EISPACK's limit).
+const MAX_QL_ITERATIONS: usize = 30;
+
+/// Eigen-decomposition of `A = S K S` with `S = diag(scale)`, `K` read from its lower
+/// triangle. Returns ascending eigenvalues and `S`-scaled eigenvectors (`φ = S y`, so
+/// `Φᵀ S⁻² Φ = I`), or `None` when `K`'s pattern is not a forest or a check fails.
+pub(crate) fn solve(k: MatRef<'_, f64>, scale: &[f64]) -> Option<(Vec<f64>, Mat<f64>)> {
+    let n = k.nrows();
+    if n == 0 {
+        return Some((Vec::new(), Mat::zeros(0, 0)));
+    }
+    let tree = ScaledForest::new(k, scale)?;
+    let values = eigenvalues(&tree)?;
+    // Node-major: row v holds vertex v of every eigenvector.
+    let y = eigenvectors(&tree, &values)?;
+    let mut vectors = Mat::zeros(n, n);
+    for j in 0..n {
+        for (v, (phi, s)) in vectors.col_as_slice_mut(j).iter_mut().zip(scale).enumerate() {
+            *phi = s * y[v * n + j];
+        }
+    }
+    Some((values, vectors))
+}
+
+/// `A = S K S` stored along its forest.
+struct ScaledForest {
+    n: usize,
+    diagonal: Vec<f64>,
+    /// `(vertex, parent)` in elimination order (children first); a root is its own parent.
+    steps: Vec<(usize, usize)>,
+    /// `A[v, parent(v)]`, 0 for roots.
+    coupling: Vec<f64>,
+    /// `‖A‖∞`.
+    norm: f64,
+}
+
+impl ScaledForest {
+    /// `A = S K S` along the forest of `K`'s off-diagonal pattern, or `None` if the pattern
+    /// has a loop.
+    ///
+    /// The elimination order comes from peeling leaves: a vertex with one remaining
+    /// neighbour is eliminated into it (its parent), a vertex with none is a root. Each
+    /// vertex keeps its degree and the XOR of its remaining neighbours' indices, so the
+    /// last neighbour of a leaf is read off directly. Vertices on a loop never become
+    /// leaves, which is how a loop is detected.
+    fn new(k: MatRef<'_, f64>, scale: &[f64]) -> Option<Self> {
+        let n = k.nrows();
+        let mut diagonal = Vec::with_capacity(n);
+        let mut degree = vec![0usize; n];
+        let mut neighbours_xor = vec![0usize; n];
+        let mut row_sums = vec![0.0; n];
+        let mut edges = 0;
+        for j in 0..n {
+            diagonal.push(k[(j, j)] * scale[j] * scale[j]);
+            row_sums[j] += diagonal[j].abs();
+            for i in j + 1..n {
+                let kij = k[(i, j)];
+                if kij != 0.0 {
+                    edges += 1;
+                    if edges == n {
+                        return None; // n edges on n vertices: there is a loop
+                    }
+                    degree[i] += 1;
+                    degree[j] += 1;
+                    neighbours_xor[i] ^= j;
+                    neighbours_xor[j] ^= i;
+                    let w = (kij * scale[i] * scale[j]).abs();
+                    row_sums[i] += w;
+                    row_sums[j] += w;
+                }
+            }
+        }
+        let mut steps = Vec::with_capacity(n);
+        let mut coupling = vec![0.0; n];
+        // Every vertex is pushed once: at the start if it is a leaf or isolated, else when
+        // its degree drops to one.
+        let mut leaves: Vec<usize> = (0..n).filter(|&v| degree[v] <= 1).collect();
+        while let Some(v) = leaves.pop() {
+            if degree[v] == 0 {
+                steps.push((v, v));
+                continue;
+            }
+            let p = neighbours_xor[v];
+            let (r, c) = if v > p { (v, p) } else { (p, v) };
+            coupling[v] = k[(r, c)] * scale[v] * scale[p];
+            steps.push((v, p));
+            degree[v] = 0;
+            neighbours_xor[p] ^= v;
+            degree[p] -= 1;
+            if degree[p] == 1 {
+                leaves.push(p);
+            }
+        }
+        if steps.len() < n {
+            return None;
+        }
+        let norm = row_sums.iter().copied().fold(0.0, f64::max);
+        Some(Self { n, diagonal, steps, coupling, norm })
+    }
+
+    /// `A` as a dense column-major array.
+    fn dense(&self) -> Vec<f64> {
+        let n = self.n;
+        let mut a = vec![0.0; n * n];
+        for (v, &d) in self.diagonal.iter().enumerate() {
+            a[v * n + v] = d;
+        }
+        for &(v, p) in &self.steps {
+            if v != p {
+                a[p * n + v] = self.coupling[v];
+                a[v * n + p] = self.coupling[v];
+            }
+        }
+        a
+    }
+}
+
+/// Ascending eigenvalues: Householder tridiagonalisation, then root-free QL.
+fn eigenvalues(tree: &ScaledForest) -> Option<Vec<f64>> {
+    let n = tree.n;
+    let mut a = tree.dense();
+    let mut d = vec![0.0; n];
+    let mut e2 = vec![0.0; n];
+    tridiagonalize(&mut a, n, &mut d, &mut e2);
+    // QL deflates at the top: start from the end with the smaller diagonal entry, as LAPACK
+    // `dsterf` chooses between QL and QR (for a driveline numbered from the engine, the soft
+    // wheel end; about a fifth fewer sweeps on the bundled 4WD car). Reversing the order is a
+    // similarity transformation: the eigenvalues are unchanged.
+    if d[n - 1].abs() < d[0].abs() {
+        d.reverse();
+        e2[..n - 1].reverse();
+    }
+    tql_rational(&mut d, &mut e2)?;
+    d.iter().all(|x| x.is_finite()).then_some(d)
+}
+
+/// Reduces the symmetric matrix `a` (full storage, column-major, overwritten) to tridiagonal
+/// form by Householder reflections, without keeping them. On return `d` is the diagonal and
+/// `e2[i]` the squared coupling of `i` and `i + 1` (`e2[n − 1] = 0`).
+fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e2: &mut [f64]) {
+    let mut v = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    for k in 0..n.saturating_sub(2) {
+        let off = k + 1;
+        let m = n - off;
+        d[k] = a[k * n + k];
+        let column = &a[k * n + off..(k + 1) * n];
+        let alpha = column[0];
+        let sigma: f64 = column[1..].iter().map(|x| x * x).sum();
+        if sigma == 0.0 {
+            // Already tridiagonal in this column (a chain vertex): nothing to annihilate.
+            e2[k] = alpha * alpha;
+            continue;
+        }
+        // x = column, v = x − βe₁ with β = −sign(α)‖x‖, so that (I − τvvᵀ)x = βe₁.
+        let norm = (alpha * alpha + sigma).sqrt();
+        e2[k] = norm * norm;
+        let tau = 1.0 / (norm * (norm + alpha.abs()));
+        let v = &mut v[..m];
+        v.copy_from_slice(column);
+        v[0] = alpha + norm.copysign(alpha);
+        // p = τ B v for the trailing block B, then w = p − (τ/2)(vᵀp) v.
+        let p = &mut w[..m];
+        p.fill(0.0);
+        for (j, &vj) in v.iter().enumerate() {
+            let c = tau * vj;
+            let bj = &a[(off + j) * n + off..(off + j + 1) * n];
+            for (pi, bij) in p.iter_mut().zip(bj) {
+                *pi += c * bij;
+            }
+        }
+        let half = 0.5 * tau * v.iter().zip(p.iter()).map(|(x, y)| x * y).sum::<f64>();
+        for (pi, vi) in p.iter_mut().zip(v.iter()) {
+            *pi -= half * vi;
+        }
+        // B ← B − v wᵀ − w vᵀ
+        for j in 0..m {
+            let (vj, wj) = (v[j], p[j]);
+            let bj = &mut a[(off + j) * n + off..(off + j + 1) * n];
+            for ((bij, vi), wi) in bj.iter_mut().zip(v.iter()).zip(p.iter()) {
+                *bij -= vi * wj + wi * vj;
+            }
+        }
+    }
+    if n >= 2 {
+        d[n - 2] = a[(n - 2) * n + n - 2];
+        let c = a[(n - 2) * n + n - 1];
+        e2[n - 2] = c * c;
+    }
+    d[n - 1] = a[n * n - 1];
+    e2[n - 1] = 0.0;
+}
+
+/// Eigenvalues of the symmetric tridiagonal matrix with diagonal `d` and squared couplings
+/// `e2` (`e2[i]` couples `i` and `i + 1`), by the root-free QL iteration of Pal, Walker and
+/// Kahan: EISPACK `tqlrat` (Reinsch's rational variant), rewritten for zero-based indices.
+/// On return `d` holds the eigenvalues in ascending order; `None` if an eigenvalue needs
+/// more than [`MAX_QL_ITERATIONS`].
+fn tql_rational(d: &mut [f64], e2: &mut [f64]) -> Option<()> {
+    let n = d.len();
+    let (mut f, mut t, mut b, mut c) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    e2[n - 1] = 0.0;
+    for l in 0..n {
+        let h = d[l].abs() + e2[l].sqrt();
+        if t < h {
+            t = h;
+            b = f64::EPSILON * t;
+            c = b * b;
+        }
+        // Look for a negligible squared coupling; e2[n − 1] = 0 ends the search.
+        let mut m = l;
+        while e2[m] > c {
+            m += 1;
+        }
+        let mut converged = m == l;
+        for _ in 0..MAX_QL_ITERATIONS {
+            if converged {
+                break;
+            }
+            // Shift: the eigenvalue of the leading 2 × 2 block nearer d[l].
+            let s = e2[l].sqrt();
+            let g = d[l];
+            let p = (d[l + 1] - g) / (2.0 * s);
+            let r = (p * p + 1.0).sqrt();
+            d[l] = s / (p + r.copysign(p));
+            let h = g - d[l];
+            for di in &mut d[l + 1..] {
+                *di -= h;
+            }
+            f += h;
+            // Rational QL sweep from m − 1 up to l.
+            let mut g = d[m];
+            if g == 0.0 {
+                g = b;
+            }
+            let mut h = g;
+            let mut s = 0.0;
+            for i in (l..m).rev() {
+                let p = g * h;
+                let r = p + e2[i];
+                let inv = 1.0 / r;
+                e2[i + 1] = s * r;
+                s = e2[i] * inv;
+                d[i + 1] = h + s * (h + d[i]);
+                g = d[i] - e2[i] / g;
+                if g == 0.0 {
+                    g = b;
+                }
+                // (g·p)·(1/r): the product overlaps the division on the critical path.
+                h = (g * p) * inv;
+            }
+            e2[l] = s * g;
+            d[l] = h;
+            // Convergence, guarding against underflow in the test.
+            if h == 0.0 || e2[l].abs() <= (c / h).abs() {
+                converged = true;
+                continue;
+            }
+            e2[l] *= h;
+            converged = e2[l] == 0.0;
+        }
+        if !converged {
+            return None;
+        }
+        // Insert d[l] + f among the sorted eigenvalues found so far.
+        let p = d[l] + f;
+        let mut i = l;
+        while i > 0 && p < d[i - 1] {
+            d[i] = d[i - 1];
+            i -= 1;
+        }
+        d[i] = p;
+    }
+    Some(())
+}
+
+/// Unit eigenvectors by inverse iteration along the forest, all shifts at once; node-major
+/// (`[v * n + j]` is vertex `v` of the vector of `values[j]`).
+fn eigenvectors(tree: &ScaledForest, values: &[f64]) -> Option<Vec<f64>> {
+    let n = tree.n;
+    // Node-major work arrays: row v holds vertex v for every shift (lane), so the
+    // elimination's inner loops run over independent shifts.
+    let lanes = n;
+    let pivot_floor = f64::EPSILON * tree.norm.max(f64::MIN_POSITIVE);
+    let mut inverse_pivot = vec![0.0; n * lanes];
+    let mut multiplier = vec![0.0; n * lanes];
+    for (v, &dv) in tree.diagonal.iter().enumerate() {
+        for (x, &lambda) in inverse_pivot[v * lanes..(v + 1) * lanes].iter_mut().zip(values) {
+            *x = dv - lambda;
+        }
+    }
+    // A pivot below ε‖A‖ is raised to it: the shift is then an eigenvalue of the subtree
+    // below v, and the resulting growth is what inverse iteration wants.
+    let guard = |x: f64| if x.abs() < pivot_floor { pivot_floor.copysign(x) } else { x };
+    for &(v, p) in &tree.steps {
+        if v == p {
+            for x in &mut inverse_pivot[v * lanes..(v + 1) * lanes] {
+                *x = 1.0 / guard(*x);
+            }
+            continue;
+        }
+        let b = tree.coupling[v];
+        let (row, parent) = rows(&mut inverse_pivot, lanes, v, p);
+        let mult = &mut multiplier[v * lanes..(v + 1) * lanes];
+        for ((x, l), pp) in row.iter_mut().zip(mult.iter_mut()).zip(parent.iter_mut()) {
+            let inv = 1.0 / guard(*x);
+            *l = b * inv;
+            *x = inv;
+            *pp -= *l * b;
+        }
+    }
+
+    let tolerance = RESIDUAL_FACTOR * n as f64 * f64::EPSILON * tree.norm;
+    let rhs = &mut start_vectors(tree, &inverse_pivot, &multiplier, values, tolerance);
+    let cluster_gap = CLUSTER_RELATIVE_GAP * tree.norm;
+    let mut scratch = vec![0.0; n * lanes];
+    let mut norms = vec![0.0; lanes];
+    for _ in 0..MAX_SWEEPS {
+        solve_lanes(tree, &inverse_pivot, &multiplier, rhs, lanes);
+        let x = &mut *rhs;
+        scale_lanes(x, lanes, &mut norms)?;
+        // Modified Gram–Schmidt of each vector against its cluster's earlier ones, a second
+        // pass if the first cancelled most of it ("twice is enough").
+        let mut cluster_start = 0;
+        for j in 1..n {
+            if values[j] - values[j - 1] > cluster_gap {
+                cluster_start = j;
+                continue;
+            }
+            for _ in 0..2 {
+                for q in cluster_start..j {
+                    let dot: f64 = x.chunks_exact(lanes).map(|row| row[q] * row[j]).sum();
+                    x.chunks_exact_mut(lanes).for_each(|row| row[j] -= dot * row[q]);
+                }
+                let norm = x.chunks_exact(lanes).map(|row| row[j] * row[j]).sum::<f64>().sqrt();
+                if !(norm.is_finite() && norm > 0.0) {
+                    return None;
+                }
+                x.chunks_exact_mut(lanes).for_each(|row| row[j] /= norm);
+                if norm > std::f64::consts::FRAC_1_SQRT_2 {
+                    break;
+                }
+            }
+        }
+        if residuals_within(tree, x, values, &mut scratch, &mut norms, tolerance) {
+            return Some(std::mem::take(x));
+        }
+    }
+    None
+}
+
+/// Node-major start vectors for inverse iteration, one lane per shift.
+///
+/// Lane `j` starts from the unit vector `e_r` at the vertex `r` where the diagonal of
+/// `(A − λ_j I)⁻¹` is largest: that diagonal is ≈ `y_r² / (λ − λ_j)` for the wanted
+/// eigenvector `y`, so `e_r` carries at least the component `1/√n` of it and one solve
+/// leaves a residual as small as a dense solver's (the idea of the twisted factorisations
+/// of the MRRR algorithm; on a tree the diagonal of the inverse is one `O(n)` sweep from the
+/// roots, `Σ_vv = 1/d_v + l_v² Σ_pp`). A shift equal to the previous one to within the
+/// acceptance tolerance (an exactly repeated eigenvalue) would pick the same `r`; such a lane
+/// starts instead from a fixed pseudo-random vector (SplitMix64, shifted by the lane
+/// number), which Gram–Schmidt then makes orthogonal to its twin. Structured starts would
+/// fail there: all ones is orthogonal to every antisymmetric wheel mode, and a Weyl
+/// sequence's constant increments give two identical wheels equal differences.
+fn start_vectors(
+    tree: &ScaledForest,
+    inverse_pivot: &[f64],
+    multiplier: &[f64],
+    values: &[f64],
+    tolerance: f64,
+) -> Vec<f64> {
+    let lanes = values.len();
+    let n = tree.n;
+    let mut sigma = vec![0.0; n * lanes];
+    for &(v, p) in tree.steps.iter().rev() {
+        let inv = &inverse_pivot[v * lanes..(v + 1) * lanes];
+        if v == p {
+            sigma[v * lanes..(v + 1) * lanes].copy_from_slice(inv);
+        } else {
+            let (row, parent) = rows(&mut sigma, lanes, v, p);
+            let mult = &multiplier[v * lanes..(v + 1) * lanes];
+            for (((s, i), l), sp) in row.iter_mut().zip(inv).zip(mult).zip(parent.iter()) {
+                *s = i + l * l * sp;
+            }
+        }
+    }
+    // Arg-max per lane, branch-free so that it vectorises across lanes.
+    let mut largest = vec![0.0f64; lanes];
+    let mut at = vec![0.0f64; lanes];
+    for (v, row) in sigma.chunks_exact(lanes).enumerate() {
+        for ((m, a), s) in largest.iter_mut().zip(at.iter_mut()).zip(row) {
+            let bigger = s.abs() > *m;
+            *m = if bigger { s.abs() } else { *m };
+            *a = if bigger { v as f64 } else { *a };
+        }
+    }
+    // Reuse the buffer for the start vectors.
+    let mut start = sigma;
+    start.fill(0.0);
+    for j in 0..lanes {
+        if j > 0 && values[j] - values[j - 1] <= tolerance {
+            for v in 0..n {
+                start[v * lanes + j] = splitmix64((v + j) as u64);
+            }
+        } else {
+            start[at[j] as usize * lanes + j] = 1.0;
+        }
+    }
+    start
+}
+
+/// Scales every lane (column) of the node-major `x` to unit 2-norm; `None` if one is zero
+/// or not finite.
+fn scale_lanes(x: &mut [f64], lanes: usize, norms: &mut [f64]) -> Option<()> {
+    norms.fill(0.0);
+    for row in x.chunks_exact(lanes) {
+        for (s, v) in norms.iter_mut().zip(row) {
+            *s += v * v;
+        }
+    }
+    for s in norms.iter_mut() {
+        let norm = s.sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        *s = 1.0 / norm;
+    }
+    for row in x.chunks_exact_mut(lanes) {
+        for (v, s) in row.iter_mut().zip(norms.iter()) {
+            *v *= s;
+        }
+    }
+    Some(())
+}
+
+/// Whether `‖A x_j − λ_j x_j‖₂ ≤ tolerance` for every lane `j` of the node-major `x`.
+fn residuals_within(
+    tree: &ScaledForest,
+    x: &[f64],
+    values: &[f64],
+    r: &mut [f64],
+    sums: &mut [f64],
+    tolerance: f64,
+) -> bool {
+    let lanes = values.len();
+    for ((rrow, xrow), d) in r.chunks_exact_mut(lanes).zip(x.chunks_exact(lanes)).zip(&tree.diagonal) {
+        for ((ri, xi), lambda) in rrow.iter_mut().zip(xrow).zip(values) {
+            *ri = (d - lambda) * xi;
+        }
+    }
+    for &(v, p) in &tree.steps {
+        if v != p {
+            let b = tree.coupling[v];
+            let (rv, rp) = rows(r, lanes, v, p);
+            let (xv, xp) = (&x[v * lanes..(v + 1) * lanes], &x[p * lanes..(p + 1) * lanes]);
+            for (((a, c), xa), xc) in rv.iter_mut().zip(rp.iter_mut()).zip(xv).zip(xp) {
+                *a += b * xc;
+                *c += b * xa;
+            }
+        }
+    }
+    sums.fill(0.0);
+    for row in r.chunks_exact(lanes) {
+        for (s, v) in sums.iter_mut().zip(row) {
+            *s += v * v;
+        }
+    }
+    sums.iter().all(|&s| s <= tolerance * tolerance)
+}
+
+/// Solves `(A − λ_j I) x_j = b_j` for every lane `j` with the factors from [`eigenvectors`].
+fn solve_lanes(tree: &ScaledForest, inverse_pivot: &[f64], multiplier: &[f64], b: &mut [f64], lanes: usize) {
+    for &(v, p) in &tree.steps {
+        if v != p {
+            let (row, parent) = rows(b, lanes, v, p);
+            let mult = &multiplier[v * lanes..(v + 1) * lanes];
+            for ((pp, x), l) in parent.iter_mut().zip(row.iter()).zip(mult) {
+                *pp -= l * x;
+            }
+        }
+    }
+    for &(v, p) in tree.steps.iter().rev() {
+        let inv = &inverse_pivot[v * lanes..(v + 1) * lanes];
+        if v == p {
+            for (x, i) in b[v * lanes..(v + 1) * lanes].iter_mut().zip(inv) {
+                *x *= i;
+            }
+        } else {
+            let (row, parent) = rows(b, lanes, v, p);
+            let mult = &multiplier[v * lanes..(v + 1) * lanes];
+            for (((x, i), l), pp) in row.iter_mut().zip(inv).zip(mult).zip(parent.iter()) {
+                *x = *x * i - l * pp;
+            }
+        }
+    }
+}
+
+/// SplitMix64 (Steele, Lea and Flood 2014) of `i`, mapped to `[−1, 1)`.
+fn splitmix64(i: u64) -> f64 {
+    let mut z = i.wrapping_add(1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    (z >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0
+}
+
+/// Rows `v` and `p ≠ v` of a row-major array with `lanes` columns, both mutable.
+fn rows(buf: &mut [f64], lanes: usize, v: usize, p: usize) -> (&mut [f64], &mut [f64]) {
+    if v < p {
+        let (lo, hi) = buf.split_at_mut(p * lanes);
+        (&mut lo[v * lanes..(v + 1) * lanes], &mut hi[..lanes])
+    } else {
+        let (lo, hi) = buf.split_at_mut(v * lanes);
+        (&mut hi[..lanes], &mut lo[p * lanes..(p + 1) * lanes])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{EigenMethod, SymmetricDefiniteEigen};
+    use faer::Mat;
+
+    /// A driveline-like problem: `K` assembled from springs `(a, b, k)` (`b = None`:
+    /// to ground) and a diagonal `M`.
+    fn problem(masses: &[f64], springs: &[(usize, Option<usize>, f64)]) -> (Mat<f64>, Mat<f64>) {
+        let n = masses.len();
+        let mut k = Mat::<f64>::zeros(n, n);
+        for &(a, b, s) in springs {
+            k[(a, a)] += s;
+            if let Some(b) = b {
+                k[(b, b)] += s;
+                k[(a, b)] -= s;
+                k[(b, a)] -= s;
+            }
+        }
+        let m = Mat::from_fn(n, n, |i, j| if i == j { masses[i] } else { 0.0 });
+        (k, m)
+    }
+
+    /// `‖M^{-1/2} K M^{-1/2}‖∞`, the scale of every rounding bound below.
+    fn scaled_norm(k: &Mat<f64>, m: &Mat<f64>) -> f64 {
+        let n = k.nrows();
+        (0..n)
+            .map(|i| (0..n).map(|j| (k[(i, j)] / (m[(i, i)] * m[(j, j)]).sqrt()).abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+
+    /// Checks the forest route against the dense route and against its own guarantees:
+    /// eigenvalues within both routes' backward errors, residuals within the acceptance
+    /// test, and orthogonality within the inverse-iteration bound
+    /// `|yᵢᵀ yⱼ| ≤ (‖rᵢ‖ + ‖rⱼ‖) / gap` with `gap ≥ CLUSTER_RELATIVE_GAP ‖A‖` outside clusters
+    /// (inside a cluster Gram–Schmidt leaves rounding only).
+    fn check(k: &Mat<f64>, m: &Mat<f64>) -> SymmetricDefiniteEigen {
+        let n = k.nrows();
+        let fast = SymmetricDefiniteEigen::new(k.as_ref(), m.as_ref()).unwrap();
+        assert_eq!(fast.method(), EigenMethod::Forest);
+        let dense = SymmetricDefiniteEigen::dense(k.as_ref(), m.as_ref()).unwrap();
+        assert_eq!(dense.method(), EigenMethod::Dense);
+        let norm = scaled_norm(k, m);
+        let eps = f64::EPSILON;
+        let residual_bound = super::RESIDUAL_FACTOR * n as f64 * eps * norm;
+        for (a, b) in fast.values().iter().zip(dense.values()) {
+            assert!((a - b).abs() <= 2.0 * residual_bound, "eigenvalues {a} vs {b}");
+        }
+        let phi = fast.vectors();
+        for j in 0..n {
+            // ‖M^{-1/2}(K − λM)φ‖ = ‖(A − λ)y‖, the quantity the acceptance test bounds.
+            let r: f64 = (0..n)
+                .map(|i| {
+                    let ki: f64 = (0..n).map(|c| k[(i, c)] * phi[(c, j)]).sum();
+                    ((ki - fast.values()[j] * m[(i, i)] * phi[(i, j)]) / m[(i, i)].sqrt()).powi(2)
+                })
+                .sum::<f64>()
+                .sqrt();
+            assert!(r <= residual_bound * 1.01, "residual {r:e} > {residual_bound:e}");
+        }
+        let orthogonality_bound = 2.0 * residual_bound / (super::CLUSTER_RELATIVE_GAP * norm) + 8.0 * n as f64 * eps;
+        for i in 0..n {
+            for j in 0..n {
+                let g: f64 = (0..n).map(|r| phi[(r, i)] * m[(r, r)] * phi[(r, j)]).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((g - want).abs() <= orthogonality_bound, "ΦᵀMΦ[{i},{j}] = {g}");
+            }
+        }
+        fast
+    }
+
+    struct Rng(u64);
+    impl Rng {
+        fn unit(&mut self) -> f64 {
+            self.0 += 1;
+            (super::splitmix64(self.0) + 1.0) / 2.0
+        }
+        /// Log-uniform in [lo, hi].
+        fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+            lo * (hi / lo).powf(self.unit())
+        }
+    }
+
+    #[test]
+    fn random_graded_trees_agree_with_the_dense_route() {
+        // Seeded trees of 1 … 40 bodies; inertias over 3 and stiffnesses over 6 decades,
+        // about a third of the bodies also tied to ground.
+        let mut rng = Rng(7);
+        for n in (1..=40).chain([19, 19, 19, 14, 14]) {
+            let masses: Vec<f64> = (0..n).map(|_| rng.log_uniform(0.01, 10.0)).collect();
+            let mut springs = vec![(0, None, rng.log_uniform(1e2, 1e5))];
+            for v in 1..n {
+                let parent = ((rng.unit() * v as f64) as usize).min(v - 1);
+                springs.push((v, Some(parent), rng.log_uniform(1e2, 1e8)));
+                if rng.unit() < 0.3 {
+                    springs.push((v, None, rng.log_uniform(1e2, 1e6)));
+                }
+            }
+            let (k, m) = problem(&masses, &springs);
+            check(&k, &m);
+        }
+    }
+
+    #[test]
+    fn identical_branches_give_an_orthonormal_repeated_eigenspace() {
+        // A hub with four identical grounded leaves: the leaves' three antisymmetric
+        // combinations share the eigenvalue (k_leaf + k_ground)/m_leaf exactly.
+        let mut springs = vec![(0, None, 50.0)];
+        for leaf in 1..=4 {
+            springs.push((leaf, Some(0), 400.0));
+            springs.push((leaf, None, 100.0));
+        }
+        let (k, m) = problem(&[2.0, 0.5, 0.5, 0.5, 0.5], &springs);
+        let eig = check(&k, &m);
+        let repeated = eig.values().iter().filter(|&&l| (l - 1000.0).abs() <= 1e-12 * 1000.0).count();
+        assert_eq!(repeated, 3, "{:?}", eig.values());
+    }
+
+    #[test]
+    fn two_identical_components_double_every_eigenvalue() {
+        let chain = [(0, None, 10.0), (1, Some(0), 30.0), (2, Some(1), 20.0)];
+        let mut springs: Vec<_> = chain.to_vec();
+        springs.extend(chain.iter().map(|&(a, b, s)| (a + 3, b.map(|b| b + 3), s)));
+        let (k, m) = problem(&[1.0, 2.0, 3.0, 1.0, 2.0, 3.0], &springs);
+        let eig = check(&k, &m);
+        for pair in eig.values().chunks_exact(2) {
+            assert!((pair[0] - pair[1]).abs() <= 1e-13 * pair[1]);
+        }
+    }
+
+    #[test]
+    fn free_free_chain_has_a_rigid_mode() {
+        // No ground: λ₀ = 0 to rounding and φ₀ = 1/√(Σm) on every body.
+        let springs: Vec<_> = (1..6).map(|v| (v, Some(v - 1), 1e4 * v as f64)).collect();
+        let masses = [1.0, 0.2, 3.0, 0.5, 0.7, 2.0];
+        let (k, m) = problem(&masses, &springs);
+        let eig = check(&k, &m);
+        let norm = scaled_norm(&k, &m);
+        assert!(eig.values()[0].abs() <= 6.0 * f64::EPSILON * norm);
+        let want = 1.0 / masses.iter().sum::<f64>().sqrt();
+        let sign = eig.vectors()[(0, 0)].signum();
+        for i in 0..6 {
+            assert!((sign * eig.vectors()[(i, 0)] - want).abs() <= 1e-9 * want);
+        }
+    }
+
+    #[test]
+    fn chain_matches_the_toeplitz_closed_form() {
+        // Unit masses, unit springs, both ends grounded: λ_j = 2 − 2 cos(jπ/(n + 1)).
+        let n = 25;
+        let mut springs: Vec<_> = (1..n).map(|v| (v, Some(v - 1), 1.0)).collect();
+        springs.push((0, None, 1.0));
+        springs.push((n - 1, None, 1.0));
+        let (k, m) = problem(&vec![1.0; n], &springs);
+        let eig = check(&k, &m);
+        for (j, l) in eig.values().iter().enumerate() {
+            let want = 2.0 - 2.0 * ((j + 1) as f64 * std::f64::consts::PI / (n + 1) as f64).cos();
+            // Backward stable: |Δλ| ≤ c n ε ‖A‖ with ‖A‖∞ = 4.
+            assert!((l - want).abs() <= super::RESIDUAL_FACTOR * n as f64 * f64::EPSILON * 4.0);
+        }
+    }
+
+    #[test]
+    fn a_failed_check_falls_back_to_the_dense_route() {
+        // Stiffnesses near 1e160 overflow the squared couplings of the root-free QL: the
+        // forest route reports failure and faer (which scales) solves it.
+        let springs = [(0, None, 3e160), (1, Some(0), 1e160), (2, Some(1), 2e160)];
+        let (k, m) = problem(&[1.0, 1.0, 1.0], &springs);
+        let eig = SymmetricDefiniteEigen::new(k.as_ref(), m.as_ref()).unwrap();
+        assert_eq!(eig.method(), EigenMethod::Dense);
+        let (k1, _) = problem(&[1.0, 1.0, 1.0], &springs.map(|(a, b, s)| (a, b, s / 1e160)));
+        let unit = SymmetricDefiniteEigen::new(k1.as_ref(), m.as_ref()).unwrap();
+        for (a, b) in eig.values().iter().zip(unit.values()) {
+            assert!((a / 1e160 - b).abs() <= 1e-14 * b.abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn loops_and_coupled_masses_take_the_dense_route() {
+        // A ring is not a forest; a non-diagonal M is not a scaled forest either.
+        let springs = [(0, None, 5.0), (1, Some(0), 10.0), (2, Some(1), 10.0), (0, Some(2), 10.0)];
+        let (k, m) = problem(&[1.0, 2.0, 3.0], &springs);
+        let ring = SymmetricDefiniteEigen::new(k.as_ref(), m.as_ref()).unwrap();
+        assert_eq!(ring.method(), EigenMethod::Dense);
+        let (k, mut m) = problem(&[1.0, 2.0, 3.0], &springs[..3]);
+        m[(0, 1)] = 0.1;
+        m[(1, 0)] = 0.1;
+        let coupled = SymmetricDefiniteEigen::new(k.as_ref(), m.as_ref()).unwrap();
+        assert_eq!(coupled.method(), EigenMethod::Dense);
+    }
+}
