@@ -124,14 +124,18 @@ impl Modes {
         let inertias = asm.inertias();
         let kinetic = Mat::from_fn(asm.len(), n, |b, m| inertias[b] * shapes[(b, m)].powi(2));
         let springs = asm.springs();
-        let strain = Mat::from_fn(springs.len(), n, |e, m| {
+        let mut strain = Mat::zeros(springs.len(), n);
+        let mut phi = vec![0.0; asm.len()];
+        for m in 0..n {
             let lambda = eigenvalues[m];
             if lambda == 0.0 {
-                return 0.0;
+                continue;
             }
-            let phi: Vec<f64> = shapes.col(m).iter().copied().collect();
-            springs[e].coefficient * springs[e].strain(&phi).powi(2) / lambda
-        });
+            phi.iter_mut().zip(shapes.col(m).iter()).for_each(|(p, s)| *p = *s);
+            for (e, spring) in springs.iter().enumerate() {
+                strain[(e, m)] = spring.coefficient * spring.strain(&phi).powi(2) / lambda;
+            }
+        }
         Self {
             eigenvalues,
             shapes,
