@@ -723,6 +723,30 @@ mod tests {
     }
 
     #[test]
+    fn degenerate_sizes_and_a_zero_matrix() {
+        // One body on a spring: λ = k/m.
+        let (k, m) = problem(&[2.0], &[(0, None, 8.0)]);
+        // (1/√2)² rounds: two ulps.
+        assert!((check(&k, &m).values()[0] - 4.0).abs() <= 2.0 * f64::EPSILON * 4.0);
+        // Two free bodies on a spring: λ = 0 and k (1/m₁ + 1/m₂).
+        let (k, m) = problem(&[1.0, 3.0], &[(1, Some(0), 3.0)]);
+        let eig = check(&k, &m);
+        assert!(eig.values()[0].abs() <= 1e-15 * 4.0 && (eig.values()[1] - 4.0).abs() <= 1e-14 * 4.0);
+        // No springs at all: every eigenvalue is 0 and any M-orthonormal basis will do;
+        // whichever route answers, the answer must be exact and finite.
+        let (k, m) = problem(&[1.0, 2.0, 4.0], &[]);
+        let eig = SymmetricDefiniteEigen::new(k.as_ref(), m.as_ref()).unwrap();
+        assert!(eig.values().iter().all(|&l| l == 0.0));
+        let phi = eig.vectors();
+        for i in 0..3 {
+            for j in 0..3 {
+                let g: f64 = (0..3).map(|r| phi[(r, i)] * m[(r, r)] * phi[(r, j)]).sum();
+                assert!((g - f64::from(u8::from(i == j))).abs() <= 1e-15);
+            }
+        }
+    }
+
+    #[test]
     fn a_failed_check_falls_back_to_the_dense_route() {
         // Stiffnesses near 1e160 overflow the squared couplings of the root-free QL: the
         // forest route reports failure and faer (which scales) solves it.
