@@ -41,6 +41,7 @@ pub use linalg::Mat;
 pub use topology::{Body, Damper, Element, FinalDrive, Gearbox, Ground, Port, Topology, VehicleData};
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
@@ -129,7 +130,8 @@ impl Spring {
 /// diagonal and positive; `K` is positive semi-definite (definite when grounded).
 #[derive(Debug, Clone)]
 pub struct Assembly {
-    body_names: Vec<String>,
+    body_names: Arc<[String]>,
+    spring_names: Arc<[String]>,
     inertias: Vec<f64>,
     springs: Vec<Spring>,
     dampers: Vec<Spring>,
@@ -153,6 +155,17 @@ impl Assembly {
     /// Body names in degree-of-freedom order.
     pub fn body_names(&self) -> &[String] {
         &self.body_names
+    }
+
+    /// The body names as a shared list, for results that keep them (modal analyses
+    /// repeated over many perturbed drivelines copy a pointer, not the strings).
+    pub fn shared_body_names(&self) -> Arc<[String]> {
+        Arc::clone(&self.body_names)
+    }
+
+    /// The names of [`Assembly::springs`], in that order, as a shared list.
+    pub fn shared_spring_names(&self) -> Arc<[String]> {
+        Arc::clone(&self.spring_names)
     }
 
     /// Body inertias [kg m²] in degree-of-freedom order.
@@ -438,6 +451,7 @@ impl Driveline {
         let grounded = springs.iter().any(|s| s.second.is_none());
         Ok(Assembly {
             body_names: t.bodies.iter().map(|b| b.name.clone()).collect(),
+            spring_names: springs.iter().map(|s| s.name.clone()).collect(),
             inertias,
             springs,
             dampers,

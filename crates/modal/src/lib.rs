@@ -36,6 +36,7 @@ pub use sensitivity::{RANK_RESOLUTION_PERCENT, Sensitivity, SensitivityEntry, se
 use driveline::Assembly;
 use linalg::{Mat, MatRef, SymmetricDefiniteEigen, c64};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// Errors of the modal analysis.
 #[derive(Debug, thiserror::Error)]
@@ -92,8 +93,8 @@ pub struct Modes {
     damped: Vec<DampedMode>,
     kinetic: Mat<f64>,
     strain: Mat<f64>,
-    body_names: Vec<String>,
-    spring_names: Vec<String>,
+    body_names: Arc<[String]>,
+    spring_names: Arc<[String]>,
 }
 
 impl Modes {
@@ -142,8 +143,8 @@ impl Modes {
             damped,
             kinetic,
             strain,
-            body_names: asm.body_names().to_vec(),
-            spring_names: springs.iter().map(|s| s.name.clone()).collect(),
+            body_names: asm.shared_body_names(),
+            spring_names: asm.shared_spring_names(),
         }
     }
 
