@@ -57,14 +57,7 @@ pub(crate) fn solve(k: MatRef<'_, f64>, scale: &[f64]) -> Option<(Vec<f64>, Mat<
     }
     let tree = ScaledForest::new(k, scale)?;
     let values = eigenvalues(&tree)?;
-    // Node-major: row v holds vertex v of every eigenvector.
-    let y = eigenvectors(&tree, &values)?;
-    let mut vectors = Mat::zeros(n, n);
-    for j in 0..n {
-        for (v, (phi, s)) in vectors.col_as_slice_mut(j).iter_mut().zip(scale).enumerate() {
-            *phi = s * y[v * n + j];
-        }
-    }
+    let vectors = eigenvectors(&tree, &values, scale)?;
     Some((values, vectors))
 }
 
@@ -144,10 +137,9 @@ impl ScaledForest {
         Some(Self { n, diagonal, steps, coupling, norm })
     }
 
-    /// `A` as a dense column-major array.
-    fn dense(&self) -> Vec<f64> {
+    /// Writes `A` into `a` (dense, column-major, zero on entry).
+    fn fill_dense(&self, a: &mut [f64]) {
         let n = self.n;
-        let mut a = vec![0.0; n * n];
         for (v, &d) in self.diagonal.iter().enumerate() {
             a[v * n + v] = d;
         }
@@ -157,17 +149,19 @@ impl ScaledForest {
                 a[v * n + p] = self.coupling[v];
             }
         }
-        a
     }
 }
 
 /// Ascending eigenvalues: Householder tridiagonalisation, then root-free QL.
 fn eigenvalues(tree: &ScaledForest) -> Option<Vec<f64>> {
     let n = tree.n;
-    let mut a = tree.dense();
+    // One allocation for the dense copy of A, the squared couplings and two work vectors.
+    let mut work = vec![0.0; n * n + 3 * n];
+    let (a, rest) = work.split_at_mut(n * n);
+    let (e2, v_w) = rest.split_at_mut(n);
+    tree.fill_dense(a);
     let mut d = vec![0.0; n];
-    let mut e2 = vec![0.0; n];
-    tridiagonalize(&mut a, n, &mut d, &mut e2);
+    tridiagonalize(a, n, &mut d, e2, v_w);
     // QL deflates at the top: start from the end with the smaller diagonal entry, as LAPACK
     // `dsterf` chooses between QL and QR (for a driveline numbered from the engine, the soft
     // wheel end; about a fifth fewer sweeps on the bundled 4WD car). Reversing the order is a
@@ -176,16 +170,16 @@ fn eigenvalues(tree: &ScaledForest) -> Option<Vec<f64>> {
         d.reverse();
         e2[..n - 1].reverse();
     }
-    tql_rational(&mut d, &mut e2)?;
+    tql_rational(&mut d, e2)?;
     d.iter().all(|x| x.is_finite()).then_some(d)
 }
 
 /// Reduces the symmetric matrix `a` (full storage, column-major, overwritten) to tridiagonal
 /// form by Householder reflections, without keeping them. On return `d` is the diagonal and
 /// `e2[i]` the squared coupling of `i` and `i + 1` (`e2[n − 1] = 0`).
-fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e2: &mut [f64]) {
-    let mut v = vec![0.0; n];
-    let mut w = vec![0.0; n];
+/// `work` holds `2n` scratch values.
+fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e2: &mut [f64], work: &mut [f64]) {
+    let (v, w) = work.split_at_mut(n);
     for k in 0..n.saturating_sub(2) {
         let off = k + 1;
         let m = n - off;
@@ -320,16 +314,20 @@ fn tql_rational(d: &mut [f64], e2: &mut [f64]) -> Option<()> {
     Some(())
 }
 
-/// Unit eigenvectors by inverse iteration along the forest, all shifts at once; node-major
-/// (`[v * n + j]` is vertex `v` of the vector of `values[j]`).
-fn eigenvectors(tree: &ScaledForest, values: &[f64]) -> Option<Vec<f64>> {
+/// Eigenvectors by inverse iteration along the forest, all shifts at once: unit vectors `y`
+/// of `A`, returned scaled as `φ = S y` (column `j` for `values[j]`).
+fn eigenvectors(tree: &ScaledForest, values: &[f64], scale: &[f64]) -> Option<Mat<f64>> {
     let n = tree.n;
     // Node-major work arrays: row v holds vertex v for every shift (lane), so the
-    // elimination's inner loops run over independent shifts.
+    // elimination's inner loops run over independent shifts. One allocation for all.
     let lanes = n;
+    let mut work = vec![0.0; 4 * n * lanes + lanes];
+    let (inverse_pivot, rest) = work.split_at_mut(n * lanes);
+    let (multiplier, rest) = rest.split_at_mut(n * lanes);
+    let (rhs, rest) = rest.split_at_mut(n * lanes);
+    let (scratch, rest) = rest.split_at_mut(n * lanes);
+    let norms = rest;
     let pivot_floor = f64::EPSILON * tree.norm.max(f64::MIN_POSITIVE);
-    let mut inverse_pivot = vec![0.0; n * lanes];
-    let mut multiplier = vec![0.0; n * lanes];
     for (v, &dv) in tree.diagonal.iter().enumerate() {
         for (x, &lambda) in inverse_pivot[v * lanes..(v + 1) * lanes].iter_mut().zip(values) {
             *x = dv - lambda;
@@ -346,7 +344,7 @@ fn eigenvectors(tree: &ScaledForest, values: &[f64]) -> Option<Vec<f64>> {
             continue;
         }
         let b = tree.coupling[v];
-        let (row, parent) = rows(&mut inverse_pivot, lanes, v, p);
+        let (row, parent) = rows(inverse_pivot, lanes, v, p);
         let mult = &mut multiplier[v * lanes..(v + 1) * lanes];
         for ((x, l), pp) in row.iter_mut().zip(mult.iter_mut()).zip(parent.iter_mut()) {
             let inv = 1.0 / guard(*x);
@@ -357,14 +355,12 @@ fn eigenvectors(tree: &ScaledForest, values: &[f64]) -> Option<Vec<f64>> {
     }
 
     let tolerance = RESIDUAL_FACTOR * n as f64 * f64::EPSILON * tree.norm;
-    let rhs = &mut start_vectors(tree, &inverse_pivot, &multiplier, values, tolerance);
+    start_vectors(tree, inverse_pivot, multiplier, values, tolerance, rhs, scratch);
     let cluster_gap = CLUSTER_RELATIVE_GAP * tree.norm;
-    let mut scratch = vec![0.0; n * lanes];
-    let mut norms = vec![0.0; lanes];
     for _ in 0..MAX_SWEEPS {
-        solve_lanes(tree, &inverse_pivot, &multiplier, rhs, lanes);
+        solve_lanes(tree, inverse_pivot, multiplier, rhs, lanes);
         let x = &mut *rhs;
-        scale_lanes(x, lanes, &mut norms)?;
+        scale_lanes(x, lanes, norms)?;
         // Modified Gram–Schmidt of each vector against its cluster's earlier ones, a second
         // pass if the first cancelled most of it ("twice is enough").
         let mut cluster_start = 0;
@@ -388,8 +384,14 @@ fn eigenvectors(tree: &ScaledForest, values: &[f64]) -> Option<Vec<f64>> {
                 }
             }
         }
-        if residuals_within(tree, x, values, &mut scratch, &mut norms, tolerance) {
-            return Some(std::mem::take(x));
+        if residuals_within(tree, x, values, scratch, norms, tolerance) {
+            let mut vectors = Mat::zeros(n, n);
+            for j in 0..n {
+                for (v, (phi, s)) in vectors.col_as_slice_mut(j).iter_mut().zip(scale).enumerate() {
+                    *phi = s * x[v * lanes + j];
+                }
+            }
+            return Some(vectors);
         }
     }
     None
@@ -408,22 +410,25 @@ fn eigenvectors(tree: &ScaledForest, values: &[f64]) -> Option<Vec<f64>> {
 /// number), which Gram–Schmidt then makes orthogonal to its twin. Structured starts would
 /// fail there: all ones is orthogonal to every antisymmetric wheel mode, and a Weyl
 /// sequence's constant increments give two identical wheels equal differences.
+///
+/// Writes the start vectors into `start`; `sigma` (same size) is scratch.
 fn start_vectors(
     tree: &ScaledForest,
     inverse_pivot: &[f64],
     multiplier: &[f64],
     values: &[f64],
     tolerance: f64,
-) -> Vec<f64> {
+    start: &mut [f64],
+    sigma: &mut [f64],
+) {
     let lanes = values.len();
     let n = tree.n;
-    let mut sigma = vec![0.0; n * lanes];
     for &(v, p) in tree.steps.iter().rev() {
         let inv = &inverse_pivot[v * lanes..(v + 1) * lanes];
         if v == p {
             sigma[v * lanes..(v + 1) * lanes].copy_from_slice(inv);
         } else {
-            let (row, parent) = rows(&mut sigma, lanes, v, p);
+            let (row, parent) = rows(sigma, lanes, v, p);
             let mult = &multiplier[v * lanes..(v + 1) * lanes];
             for (((s, i), l), sp) in row.iter_mut().zip(inv).zip(mult).zip(parent.iter()) {
                 *s = i + l * l * sp;
@@ -432,16 +437,14 @@ fn start_vectors(
     }
     // Arg-max per lane, branch-free so that it vectorises across lanes.
     let mut largest = vec![0.0f64; lanes];
-    let mut at = vec![0.0f64; lanes];
+    let mut at = vec![0usize; lanes];
     for (v, row) in sigma.chunks_exact(lanes).enumerate() {
         for ((m, a), s) in largest.iter_mut().zip(at.iter_mut()).zip(row) {
             let bigger = s.abs() > *m;
             *m = if bigger { s.abs() } else { *m };
-            *a = if bigger { v as f64 } else { *a };
+            *a = if bigger { v } else { *a };
         }
     }
-    // Reuse the buffer for the start vectors.
-    let mut start = sigma;
     start.fill(0.0);
     for j in 0..lanes {
         if j > 0 && values[j] - values[j - 1] <= tolerance {
@@ -449,10 +452,9 @@ fn start_vectors(
                 start[v * lanes + j] = splitmix64((v + j) as u64);
             }
         } else {
-            start[at[j] as usize * lanes + j] = 1.0;
+            start[at[j] * lanes + j] = 1.0;
         }
     }
-    start
 }
 
 /// Scales every lane (column) of the node-major `x` to unit 2-norm; `None` if one is zero
