@@ -28,17 +28,17 @@ use faer::{Mat, MatRef};
 
 /// Eigenvalues closer than this fraction of `‖A‖∞` form a cluster whose inverse-iteration
 /// vectors are Gram–Schmidt orthogonalised against each other (LAPACK `dstein` uses the same
-/// 1e-3). Outside a cluster, inverse iteration alone leaves the vectors orthogonal to within
-/// `ε ‖A‖ / gap ≤ ε / 1e-3 ≈ 2e-13`.
+/// 1e-3). Outside a cluster, inverse iteration alone leaves two vectors orthogonal to within
+/// `(‖rᵢ‖ + ‖rⱼ‖) / gap` for residuals `r`, at most `2 · RESIDUAL_FACTOR · n ε / 1e-3`;
+/// measured on the bundled presets: ≤ 4.4e-14 (faer's dense route ≤ 4e-15).
 pub(crate) const CLUSTER_RELATIVE_GAP: f64 = 1e-3;
 
 /// A unit eigenvector `y` of eigenvalue `λ` is accepted when
 /// `‖A y − λ y‖₂ ≤ RESIDUAL_FACTOR · n · ε · ‖A‖∞`: a backward error of a few rounding
 /// units per entry, the kind of bound a backward-stable dense solver guarantees (numerical
-/// choice). Measured on every bundled preset and gear, in units of `n ε ‖A‖∞`: ≤ 0.1 for
-/// vectors from the twisted start, ≤ 3.1 for the second vector of an exactly repeated pair
-/// (random start); faer's dense route 0.17–0.42.
-pub(crate) const RESIDUAL_FACTOR: f64 = 8.0;
+/// choice). Measured on every bundled preset and gear, in units of `n ε ‖A‖∞`: ≤ 0.23
+/// (faer's dense route: 0.17–0.42), so the bound leaves a factor of 17.
+pub(crate) const RESIDUAL_FACTOR: f64 = 4.0;
 
 /// Inverse-iteration sweeps before giving up on the fast route (one suffices when the shift
 /// is an eigenvalue to working precision; the second is for clusters and bad starts).
@@ -358,30 +358,22 @@ fn eigenvectors(tree: &ScaledForest, values: &[f64], scale: &[f64]) -> Option<Ma
     start_vectors(tree, inverse_pivot, multiplier, values, tolerance, rhs, scratch);
     let cluster_gap = CLUSTER_RELATIVE_GAP * tree.norm;
     for _ in 0..MAX_SWEEPS {
-        solve_lanes(tree, inverse_pivot, multiplier, rhs, lanes);
+        solve_lanes(tree, inverse_pivot, multiplier, rhs, lanes, 0..lanes);
         let x = &mut *rhs;
         scale_lanes(x, lanes, norms)?;
-        // Modified Gram–Schmidt of each vector against its cluster's earlier ones, a second
-        // pass if the first cancelled most of it ("twice is enough").
         let mut cluster_start = 0;
         for j in 1..n {
             if values[j] - values[j - 1] > cluster_gap {
                 cluster_start = j;
                 continue;
             }
-            for _ in 0..2 {
-                for q in cluster_start..j {
-                    let dot: f64 = x.chunks_exact(lanes).map(|row| row[q] * row[j]).sum();
-                    x.chunks_exact_mut(lanes).for_each(|row| row[j] -= dot * row[q]);
-                }
-                let norm = x.chunks_exact(lanes).map(|row| row[j] * row[j]).sum::<f64>().sqrt();
-                if !(norm.is_finite() && norm > 0.0) {
-                    return None;
-                }
-                x.chunks_exact_mut(lanes).for_each(|row| row[j] /= norm);
-                if norm > std::f64::consts::FRAC_1_SQRT_2 {
-                    break;
-                }
+            orthogonalize(x, lanes, cluster_start, j)?;
+            if values[j] - values[j - 1] <= tolerance {
+                // The twin of a repeated eigenvalue started from noise: once made orthogonal
+                // to its twin, one more solve of this lane alone brings its residual down to
+                // that of a twisted start (and with it its orthogonality to everything else).
+                solve_lanes(tree, inverse_pivot, multiplier, x, lanes, j..j + 1);
+                orthogonalize(x, lanes, cluster_start, j)?;
             }
         }
         if residuals_within(tree, x, values, scratch, norms, tolerance) {
@@ -407,7 +399,7 @@ fn eigenvectors(tree: &ScaledForest, values: &[f64], scale: &[f64]) -> Option<Ma
 /// roots, `Σ_vv = 1/d_v + l_v² Σ_pp`). A shift equal to the previous one to within the
 /// acceptance tolerance (an exactly repeated eigenvalue) would pick the same `r`; such a lane
 /// starts instead from a fixed pseudo-random vector (SplitMix64, shifted by the lane
-/// number), which Gram–Schmidt then makes orthogonal to its twin. Structured starts would
+/// number), which Gram–Schmidt then makes orthogonal to its twin before one more solve. Structured starts would
 /// fail there: all ones is orthogonal to every antisymmetric wheel mode, and a Weyl
 /// sequence's constant increments give two identical wheels equal differences.
 ///
@@ -455,6 +447,27 @@ fn start_vectors(
             start[at[j] * lanes + j] = 1.0;
         }
     }
+}
+
+/// Modified Gram–Schmidt of lane `j` of the node-major `x` against lanes `from..j` (unit
+/// vectors), then normalisation; a second pass if the first cancelled most of the vector
+/// ("twice is enough"). `None` if nothing is left.
+fn orthogonalize(x: &mut [f64], lanes: usize, from: usize, j: usize) -> Option<()> {
+    for _ in 0..2 {
+        for q in from..j {
+            let dot: f64 = x.chunks_exact(lanes).map(|row| row[q] * row[j]).sum();
+            x.chunks_exact_mut(lanes).for_each(|row| row[j] -= dot * row[q]);
+        }
+        let norm = x.chunks_exact(lanes).map(|row| row[j] * row[j]).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        x.chunks_exact_mut(lanes).for_each(|row| row[j] /= norm);
+        if norm > std::f64::consts::FRAC_1_SQRT_2 {
+            break;
+        }
+    }
+    Some(())
 }
 
 /// Scales every lane (column) of the node-major `x` to unit 2-norm; `None` if one is zero
@@ -516,26 +529,38 @@ fn residuals_within(
     sums.iter().all(|&s| s <= tolerance * tolerance)
 }
 
-/// Solves `(A − λ_j I) x_j = b_j` for every lane `j` with the factors from [`eigenvectors`].
-fn solve_lanes(tree: &ScaledForest, inverse_pivot: &[f64], multiplier: &[f64], b: &mut [f64], lanes: usize) {
+/// Solves `(A − λ_j I) x_j = b_j` for the lanes `j` in `range` with the factors from
+/// [`eigenvectors`].
+fn solve_lanes(
+    tree: &ScaledForest,
+    inverse_pivot: &[f64],
+    multiplier: &[f64],
+    b: &mut [f64],
+    lanes: usize,
+    range: std::ops::Range<usize>,
+) {
+    let lane_rows = |v: usize| (v * lanes + range.start)..(v * lanes + range.end);
     for &(v, p) in &tree.steps {
         if v != p {
+            let mult = &multiplier[lane_rows(v)];
             let (row, parent) = rows(b, lanes, v, p);
-            let mult = &multiplier[v * lanes..(v + 1) * lanes];
+            let (row, parent) = (&row[range.clone()], &mut parent[range.clone()]);
             for ((pp, x), l) in parent.iter_mut().zip(row.iter()).zip(mult) {
                 *pp -= l * x;
             }
         }
     }
     for &(v, p) in tree.steps.iter().rev() {
-        let inv = &inverse_pivot[v * lanes..(v + 1) * lanes];
+        let inv = &inverse_pivot[lane_rows(v)];
         if v == p {
-            for (x, i) in b[v * lanes..(v + 1) * lanes].iter_mut().zip(inv) {
+            let row = lane_rows(v);
+            for (x, i) in b[row].iter_mut().zip(inv) {
                 *x *= i;
             }
         } else {
+            let mult = &multiplier[lane_rows(v)];
             let (row, parent) = rows(b, lanes, v, p);
-            let mult = &multiplier[v * lanes..(v + 1) * lanes];
+            let (row, parent) = (&mut row[range.clone()], &parent[range.clone()]);
             for (((x, i), l), pp) in row.iter_mut().zip(inv).zip(mult).zip(parent.iter()) {
                 *x = *x * i - l * pp;
             }
