@@ -133,8 +133,8 @@ impl Modes {
                 continue;
             }
             phi.iter_mut().zip(shapes.col(m).iter()).for_each(|(p, s)| *p = *s);
-            for (e, spring) in springs.iter().enumerate() {
-                strain[(e, m)] = spring.coefficient * spring.strain(&phi).powi(2) / lambda;
+            for (share, spring) in strain.col_as_slice_mut(m).iter_mut().zip(springs) {
+                *share = spring.coefficient * spring.strain(&phi).powi(2) / lambda;
             }
         }
         Self {
@@ -266,17 +266,16 @@ fn undamped(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64
         start = end;
     }
     for c in 0..n {
+        let column = vectors.col_as_slice_mut(c);
         let (mut best, mut arg) = (0.0f64, 0);
-        for r in 0..n {
-            if vectors[(r, c)].abs() > best + 1e-12 * best {
-                best = vectors[(r, c)].abs();
+        for (r, x) in column.iter().enumerate() {
+            if x.abs() > best + 1e-12 * best {
+                best = x.abs();
                 arg = r;
             }
         }
-        if vectors[(arg, c)] < 0.0 {
-            for r in 0..n {
-                vectors[(r, c)] = -vectors[(r, c)];
-            }
+        if column[arg] < 0.0 {
+            column.iter_mut().for_each(|x| *x = -*x);
         }
     }
     Ok((values, vectors))
