@@ -38,7 +38,6 @@ impl Forest {
     /// If an edge names a vertex `≥ n`.
     #[track_caller]
     pub fn from_edges(n: usize, edges: &[(usize, usize)]) -> Option<Self> {
-        let mut adjacency = vec![Vec::new(); n];
         let mut union = (0..n).collect::<Vec<_>>();
         fn find(u: &mut [usize], mut x: usize) -> usize {
             while u[x] != x {
@@ -47,6 +46,7 @@ impl Forest {
             }
             x
         }
+        let mut degree = vec![0usize; n + 1];
         for &(a, b) in edges {
             assert!(a < n && b < n, "edge ({a}, {b}) out of range for {n} vertices");
             if a == b {
@@ -57,28 +57,37 @@ impl Forest {
                 return None;
             }
             union[ra] = rb;
-            adjacency[a].push(b);
-            adjacency[b].push(a);
+            degree[a] += 1;
+            degree[b] += 1;
         }
-        // Breadth-first search from `start` over unvisited vertices: (order, parent, depth).
-        let bfs_from = |start: usize, seen: &mut [bool], parent: &mut [Option<usize>], out: &mut Vec<usize>| {
-            let mut depth = vec![0usize; 0];
-            seen[start] = true;
-            parent[start] = None;
-            let first = out.len();
-            out.push(start);
-            depth.push(0);
-            let mut head = first;
+        // Compressed adjacency, each vertex's neighbours in edge order.
+        let mut start = vec![0usize; n + 1];
+        for v in 0..n {
+            start[v + 1] = start[v] + degree[v];
+        }
+        let mut next = start.clone();
+        let mut neighbours = vec![0usize; start[n]];
+        for &(a, b) in edges.iter().filter(|(a, b)| a != b) {
+            neighbours[next[a]] = b;
+            next[a] += 1;
+            neighbours[next[b]] = a;
+            next[b] += 1;
+        }
+        let adjacency = |v: usize| &neighbours[start[v]..start[v + 1]];
+        // Breadth-first search from `root` over vertices not yet `seen`, appending to `out`.
+        let bfs_from = |root: usize, seen: &mut [bool], parent: &mut [Option<usize>], out: &mut Vec<usize>| {
+            seen[root] = true;
+            parent[root] = None;
+            let mut head = out.len();
+            out.push(root);
             while head < out.len() {
                 let v = out[head];
-                let dv = depth[head - first];
                 head += 1;
-                for &w in &adjacency[v] {
+                for &w in adjacency(v) {
                     if !seen[w] {
                         seen[w] = true;
                         parent[w] = Some(v);
                         out.push(w);
-                        depth.push(dv + 1);
                     }
                 }
             }
@@ -86,6 +95,10 @@ impl Forest {
         let mut parent = vec![None; n];
         let mut visited = vec![false; n];
         let mut bfs = Vec::with_capacity(n);
+        // Scratch for the two searches that find a component's centre, reset after each.
+        let mut seen = vec![false; n];
+        let mut path_parent = vec![None; n];
+        let mut component = Vec::with_capacity(n);
         for seed in (0..n).rev() {
             if visited[seed] {
                 continue;
@@ -93,16 +106,14 @@ impl Forest {
             // Root each component at its centre (the middle of a longest path), which
             // minimises the tree's height: the eliminations along independent branches then
             // overlap and the dependent chain of a solve is as short as it can be.
-            let mut scratch_seen = visited.clone();
-            let mut scratch_parent = vec![None; n];
-            let mut comp = Vec::new();
-            bfs_from(seed, &mut scratch_seen, &mut scratch_parent, &mut comp);
-            let far = *comp.last().expect("component has its seed");
-            let mut scratch_seen = visited.clone();
-            let mut path_parent = vec![None; n];
-            let mut comp2 = Vec::new();
-            bfs_from(far, &mut scratch_seen, &mut path_parent, &mut comp2);
-            let mut path = vec![*comp2.last().expect("component has a vertex")];
+            component.clear();
+            bfs_from(seed, &mut seen, &mut path_parent, &mut component);
+            let far = *component.last().expect("component has its seed");
+            component.iter().for_each(|&v| seen[v] = false);
+            component.clear();
+            bfs_from(far, &mut seen, &mut path_parent, &mut component);
+            component.iter().for_each(|&v| seen[v] = false);
+            let mut path = vec![*component.last().expect("component has a vertex")];
             while let Some(p) = path_parent[*path.last().expect("non-empty")] {
                 path.push(p);
             }
