@@ -131,6 +131,7 @@ impl Spring {
 #[derive(Debug, Clone)]
 pub struct Assembly {
     body_names: Arc<[String]>,
+    /// `springs[i].name` for every `i`, kept as one shared list for `Modes`.
     spring_names: Arc<[String]>,
     inertias: Vec<f64>,
     springs: Vec<Spring>,

@@ -134,23 +134,24 @@ pub enum EigenMethod {
 impl SymmetricDefiniteEigen {
     /// Solves `K φ = λ M φ`. Only the lower triangles of `k` and `m` are read.
     ///
-    /// # Panics
-    /// If `k` and `m` are not square matrices of the same size.
-    ///
     /// With a diagonal `M` and a `K` whose off-diagonal pattern is a forest (every bundled
     /// driveline) the solve exploits that structure: Householder tridiagonalisation without
     /// accumulated transformations, root-free QL for the eigenvalues and `O(n)` inverse
     /// iteration along the forest for the vectors, each vector checked by its residual. Any
     /// other problem, or a check that fails, takes the dense route of [`Self::dense`]. Both
     /// are backward stable; their results agree to rounding (eigenvector signs aside).
+    ///
+    /// # Panics
+    /// If `k` and `m` are not square matrices of the same size.
     #[track_caller]
     pub fn new(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Result<Self> {
         Self::solve(k, m, true)
     }
 
     /// Solves `K φ = λ M φ` by the dense route only: reduction to a standard problem and
-    /// faer's symmetric eigensolver, whatever the sparsity. For cross-checks and benchmarks;
-    /// [`Self::new`] is never less accurate.
+    /// faer's symmetric eigensolver, whatever the sparsity. For cross-checks and benchmarks.
+    /// Its residuals are as small as the forest route's; its vectors are orthogonal to a few
+    /// ε, the forest route's to a few 1e-14 (measured on the bundled drivelines).
     ///
     /// # Panics
     /// If `k` and `m` are not square matrices of the same size.

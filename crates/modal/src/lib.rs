@@ -126,15 +126,14 @@ impl Modes {
         let kinetic = Mat::from_fn(asm.len(), n, |b, m| inertias[b] * shapes[(b, m)].powi(2));
         let springs = asm.springs();
         let mut strain = Mat::zeros(springs.len(), n);
-        let mut phi = vec![0.0; asm.len()];
         for m in 0..n {
             let lambda = eigenvalues[m];
             if lambda == 0.0 {
                 continue;
             }
-            phi.iter_mut().zip(shapes.col(m).iter()).for_each(|(p, s)| *p = *s);
+            let phi = shapes.col_as_slice(m);
             for (share, spring) in strain.col_as_slice_mut(m).iter_mut().zip(springs) {
-                *share = spring.coefficient * spring.strain(&phi).powi(2) / lambda;
+                *share = spring.coefficient * spring.strain(phi).powi(2) / lambda;
             }
         }
         Self {
