@@ -41,6 +41,7 @@ fn note_of<'a>(v: &'a Vehicle, name: &str) -> &'a str {
         .map(|b| b.note.as_str())
         .or_else(|| t.elements.iter().find(|e| e.name == name).map(|e| e.note.as_str()))
         .or_else(|| t.grounds.iter().find(|g| g.name == name).map(|g| g.note.as_str()))
+        .or_else(|| t.parameter_sets.iter().flat_map(|s| &s.scalars).find(|s| s.name == name).map(|s| s.note.as_str()))
         .unwrap_or("");
     short_note(note)
 }
@@ -123,16 +124,25 @@ pub fn parse_percent(text: &str) -> Result<f64> {
     Ok(value / 100.0)
 }
 
-/// `wheelspeed sensitivity VEHICLE --mode K [--change -20%] [--gear N] [--json]`
-pub fn sensitivity(arg: &str, mode: usize, change: &str, gear: Option<usize>, as_json: bool) -> Result<String> {
+/// `wheelspeed sensitivity VEHICLE --mode K [--change -20%] [--gear N] [--parameter-set S] [--json]`
+pub fn sensitivity(
+    arg: &str,
+    mode: usize,
+    change: &str,
+    gear: Option<usize>,
+    parameter_set: &str,
+    as_json: bool,
+) -> Result<String> {
     let change = parse_percent(change)?;
     let v = vehicle::load(arg)?;
     v.assemble(gear)?; // the CLI's wording for gear errors
-    let s = modal::sensitivity(&v.line, gear, mode, change).map_err(|e| anyhow!("{}: {e}", v.origin))?;
-    let kind = |k: driveline::ParameterKind| match k {
-        driveline::ParameterKind::Inertia => "inertia",
-        driveline::ParameterKind::Stiffness => "stiffness",
-    };
+    let s = modal::sensitivity_in_set(&v.line, gear, mode, change, parameter_set).map_err(|e| match e {
+        modal::Error::Driveline(driveline::Error::UnknownParameterSet { name, known }) => {
+            anyhow!("{}: --parameter-set {name}: no such set; choose one of {}", v.origin, known.join(", "))
+        }
+        other => anyhow!("{}: {other}", v.origin),
+    })?;
+    let kind = |k: driveline::ParameterKind| k.label();
     if as_json {
         let entries: Vec<Value> = s
             .entries
@@ -147,6 +157,7 @@ pub fn sensitivity(arg: &str, mode: usize, change: &str, gear: Option<usize>, as
                     "derivative_hz_per_unit": e.derivative_hz_per_unit,
                     "elasticity": e.elasticity,
                     "mac": e.mac,
+                    "moves": e.moves,
                 })
             })
             .collect();
@@ -155,6 +166,7 @@ pub fn sensitivity(arg: &str, mode: usize, change: &str, gear: Option<usize>, as
             "gear": gear,
             "gear_description": v.gear_label(gear),
             "mode": s.mode,
+            "parameter_set": s.parameter_set,
             "applied_change_percent": 100.0 * s.change,
             "base_frequency_hz": s.base_frequency_hz,
             "entries": entries,
@@ -170,11 +182,21 @@ pub fn sensitivity(arg: &str, mode: usize, change: &str, gear: Option<usize>, as
         s.base_frequency_hz,
         v.gear_label(gear)
     )?;
-    writeln!(
-        out,
-        "each inertia and stiffness changed by {:+.1} % one at a time; modes tracked by MAC\n",
-        100.0 * s.change
-    )?;
+    if s.parameter_set == driveline::ELEMENT_SET {
+        writeln!(
+            out,
+            "each inertia and stiffness changed by {:+.1} % one at a time; modes tracked by MAC\n",
+            100.0 * s.change
+        )?;
+    } else {
+        writeln!(
+            out,
+            "each parameter of the set `{}` changed by {:+.1} % one at a time, the values derived from it \
+             following (column `moves`); modes tracked by MAC\n",
+            s.parameter_set,
+            100.0 * s.change
+        )?;
+    }
     writeln!(
         out,
         "{:>4}  {:<9}  {:<9}  {:>12}  {:>10}  {:>9}  {:>11}  {:>6}  what",
@@ -192,7 +214,11 @@ pub fn sensitivity(arg: &str, mode: usize, change: &str, gear: Option<usize>, as
             e.change_percent,
             e.elasticity,
             e.mac,
-            note_of(&v, &e.parameter)
+            if e.moves.len() > 1 || e.moves.first() != Some(&e.parameter) {
+                format!("moves {}; {}", e.moves.join(", "), note_of(&v, &e.parameter))
+            } else {
+                note_of(&v, &e.parameter).to_owned()
+            }
         )?;
     }
     writeln!(

@@ -50,6 +50,11 @@ enum Command {
         /// Gear (1 = first) for a driveline with a gearbox.
         #[arg(long)]
         gear: Option<usize>,
+        /// Which parameters to vary: `elements` (every inertia and stiffness on its own) or a
+        /// set the driveline defines, e.g. `thesis` (J1…J14, k1…k15 and x, the front branch
+        /// following them as in the thesis's Table 4.2).
+        #[arg(long, default_value = driveline::ELEMENT_SET)]
+        parameter_set: String,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -301,8 +306,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Presets => commands::presets(),
         Command::Modes { vehicle, gear, json } => commands::modes(&vehicle, gear, json),
-        Command::Sensitivity { vehicle, mode, change, gear, json } => {
-            commands::sensitivity(&vehicle, mode, &change, gear, json)
+        Command::Sensitivity { vehicle, mode, change, gear, parameter_set, json } => {
+            commands::sensitivity(&vehicle, mode, &change, gear, &parameter_set, json)
         }
         Command::Pressure { engine, json, csv, svg } => {
             engine_commands::pressure(&engine.args(), json, &output::Outputs::new(csv, svg))

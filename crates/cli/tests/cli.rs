@@ -70,6 +70,29 @@ fn sensitivity_json_ranks_k6_and_j12_first() {
     assert!(changes.windows(2).all(|w| w[0] >= w[1] - modal::RANK_RESOLUTION_PERCENT), "ranked by |change_percent|");
 }
 
+/// `--parameter-set thesis`: the same schema, the thesis's independent parameters (Table 4.2:
+/// J1…J14, k1…k15 and x), each with the derived values it moves.
+#[test]
+fn sensitivity_in_the_thesis_parameter_set() {
+    let v =
+        json(&["sensitivity", "rabeih-4wd", "--mode", "6", "--change", "-20%", "--parameter-set", "thesis", "--json"]);
+    assert_eq!(v["parameter_set"], "thesis");
+    let entries = v["entries"].as_array().unwrap();
+    assert_eq!(entries.len(), 30);
+    let names: Vec<&str> = entries.iter().map(|e| e["parameter"].as_str().unwrap()).collect();
+    assert!(names.contains(&"x") && !names.contains(&"J17"));
+    let j12 = entries.iter().find(|e| e["parameter"] == "J12").unwrap();
+    assert_eq!(j12["moves"], serde_json::json!(["J12", "J17"]));
+    for key in ["kind", "value", "frequency_hz", "change_percent", "derivative_hz_per_unit", "elasticity", "mac"] {
+        assert!(!j12[key].is_null(), "{key}");
+    }
+    let default = json(&["sensitivity", "rabeih-4wd", "--mode", "6", "--json"]);
+    assert_eq!(default["parameter_set"], "elements");
+    assert_eq!(default["entries"].as_array().unwrap().len(), 41);
+    let err = failure(&["sensitivity", "rabeih-4wd", "--mode", "6", "--parameter-set", "rabeih"]);
+    assert!(err.contains("--parameter-set rabeih") && err.contains("elements, thesis"), "{err}");
+}
+
 #[test]
 fn presets_lists_every_preset() {
     let out = String::from_utf8(run(&["presets"]).stdout).unwrap();

@@ -146,6 +146,39 @@ pub enum Error {
         /// The inertias and stiffnesses that exist.
         known: Vec<String>,
     },
+    /// No parameter set of that name.
+    #[error("no parameter set `{name}`; this driveline has: {}", known.join(", "))]
+    UnknownParameterSet {
+        /// The name asked for.
+        name: String,
+        /// The sets that exist (`elements` first).
+        known: Vec<String>,
+    },
+    /// A parameter set is malformed.
+    #[error("parameter set `{set}`: {reason}")]
+    InvalidParameterSet {
+        /// The set.
+        set: String,
+        /// What is wrong, and the fix.
+        reason: String,
+    },
+    /// A derived value stored in the topology differs from its rule's value.
+    #[error(
+        "parameter set `{set}` derives `{target}` = {rule} = {expected}, but the driveline has {value}: \
+         set `{target}` to the derived value, or remove its rule from the set"
+    )]
+    DerivedMismatch {
+        /// The set.
+        set: String,
+        /// The derived component.
+        target: String,
+        /// Its value in the topology.
+        value: f64,
+        /// The rule's value.
+        expected: f64,
+        /// The rule, e.g. `J10/x`.
+        rule: String,
+    },
 }
 
 impl Error {

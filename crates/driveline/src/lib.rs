@@ -33,12 +33,17 @@
 //! [`Driveline::from_ron_str`], which reports parse errors with line and column.
 
 mod error;
+mod parameters;
 pub mod samples;
 mod topology;
 
 pub use error::Error;
 pub use linalg::Mat;
-pub use topology::{Body, Damper, Element, FinalDrive, Gearbox, Ground, Port, Topology, VehicleData};
+pub use parameters::{DERIVED_VALUE_RELATIVE_TOLERANCE, ELEMENT_SET, Parameter, ParameterKind};
+pub use topology::{
+    Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, Power, Scalar, Topology,
+    VehicleData,
+};
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -62,26 +67,6 @@ pub fn topology_to_ron_string(topology: &Topology) -> String {
         .escape_strings(false)
         .extensions(ron::extensions::Extensions::IMPLICIT_SOME);
     ron::ser::to_string_pretty(topology, config).expect("a topology always serializes")
-}
-
-/// Which kind of parameter a [`Parameter`] is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ParameterKind {
-    /// A body's inertia [kg m²].
-    Inertia,
-    /// An element's or ground spring's stiffness [N m/rad].
-    Stiffness,
-}
-
-/// A physical parameter that a sensitivity study can vary.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Parameter {
-    /// The component's name (`J12`, `k6`, …).
-    pub name: String,
-    /// Inertia or stiffness.
-    pub kind: ParameterKind,
-    /// Its value in SI units.
-    pub value: f64,
 }
 
 /// A validated driveline. Construction checks everything that can be checked without
@@ -355,6 +340,7 @@ impl Driveline {
         }
 
         check_connected(t, &body_index)?;
+        parameters::validate_sets(t)?;
         Ok(Self { topology, body_index })
     }
 
@@ -464,40 +450,46 @@ impl Driveline {
     }
 
     /// Every inertia and stiffness, in file order (bodies, then elements, then ground
-    /// springs), for sensitivity studies. Components with zero stiffness are left out.
+    /// springs): the built-in [`ELEMENT_SET`]. Components with zero stiffness are left out.
     pub fn parameters(&self) -> Vec<Parameter> {
-        let t = &self.topology;
-        let inertias = t.bodies.iter().map(|b| Parameter {
-            name: b.name.clone(),
-            kind: ParameterKind::Inertia,
-            value: b.inertia_kg_m2,
-        });
-        let elements = t.elements.iter().map(|e| (e.name.clone(), e.stiffness_nm_per_rad));
-        let grounds = t.grounds.iter().map(|g| (g.name.clone(), g.stiffness_nm_per_rad));
-        let stiffnesses = elements.chain(grounds).filter(|(_, k)| *k > 0.0).map(|(name, value)| Parameter {
-            name,
-            kind: ParameterKind::Stiffness,
-            value,
-        });
-        inertias.chain(stiffnesses).collect()
+        parameters::element_parameters(&self.topology)
     }
 
-    /// A copy with one inertia or stiffness multiplied by `factor` (> 0).
+    /// The names of the parameter sets: [`ELEMENT_SET`] first, then the topology's own.
+    pub fn parameter_set_names(&self) -> Vec<&str> {
+        std::iter::once(ELEMENT_SET).chain(self.topology.parameter_sets.iter().map(|s| s.name.as_str())).collect()
+    }
+
+    /// The independent parameters of the set `name`: for [`ELEMENT_SET`] every inertia and
+    /// stiffness ([`Driveline::parameters`]); for a [`ParameterSet`] every inertia and
+    /// stiffness that none of its rules derives (in file order), then its scalars, each
+    /// with the derived values it moves. Checks first that every derived value stored in
+    /// the topology equals its rule's value ([`DERIVED_VALUE_RELATIVE_TOLERANCE`]).
+    pub fn parameter_set(&self, name: &str) -> Result<Vec<Parameter>> {
+        parameters::set_parameters(&self.topology, name)
+    }
+
+    /// A copy with one inertia or stiffness multiplied by `factor` (> 0), nothing else
+    /// changed (the [`ELEMENT_SET`] view: a derived value that followed it no longer does).
     pub fn with_scaled_parameter(&self, name: &str, factor: f64) -> Result<Self> {
+        let p = self.parameters().into_iter().find(|p| p.name == name).ok_or_else(|| Error::UnknownParameter {
+            name: name.to_owned(),
+            known: self.parameters().into_iter().map(|p| p.name).collect(),
+        })?;
+        self.with_scaled(&p, factor)
+    }
+
+    /// A copy with parameter `p` (of any set, see [`Driveline::parameter_set`]) multiplied
+    /// by `factor` (> 0): every value it moves is multiplied by `factor^exponent`, so the
+    /// derived values of its set follow.
+    ///
+    /// # Panics
+    /// If `factor` is not positive and finite (a programmer error).
+    #[track_caller]
+    pub fn with_scaled(&self, p: &Parameter, factor: f64) -> Result<Self> {
         assert!(factor.is_finite() && factor > 0.0, "scale factor must be positive and finite");
         let mut t = self.topology.clone();
-        if let Some(b) = t.bodies.iter_mut().find(|b| b.name == name) {
-            b.inertia_kg_m2 *= factor;
-        } else if let Some(e) = t.elements.iter_mut().find(|e| e.name == name) {
-            e.stiffness_nm_per_rad *= factor;
-        } else if let Some(g) = t.grounds.iter_mut().find(|g| g.name == name) {
-            g.stiffness_nm_per_rad *= factor;
-        } else {
-            return Err(Error::UnknownParameter {
-                name: name.to_owned(),
-                known: self.parameters().into_iter().map(|p| p.name).collect(),
-            });
-        }
+        parameters::scale(&mut t, p, factor)?;
         Ok(Self { topology: t, body_index: self.body_index.clone() })
     }
 
@@ -578,6 +570,7 @@ mod tests {
             gearbox: None,
             final_drive: None,
             vehicle: None,
+            parameter_sets: vec![],
         }
     }
 

@@ -10,7 +10,10 @@
 //! dampers `c1…c19`. With `N` cylinders the crank throws are `J2…J(N+1)` and every later
 //! index shifts by `N − 4`.
 
-use crate::topology::{Body, Damper, Element, FinalDrive, Gearbox, Ground, Port, Topology, VehicleData};
+use crate::topology::{
+    Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, Power, Scalar, Topology,
+    VehicleData,
+};
 
 /// Per-throw inertia of a crank throw [kg m²] (thesis Table 4.1, J2…J5).
 pub const CRANK_THROW_INERTIA_KG_M2: f64 = 0.03;
@@ -34,9 +37,14 @@ pub enum InertiaRule {
 
 impl InertiaRule {
     fn apply(self, rear: f64, x: f64) -> f64 {
+        rear * x.powi(self.exponent())
+    }
+
+    /// The power of `x` in `J_front = J_rear·xᵉ`.
+    fn exponent(self) -> i32 {
         match self {
-            InertiaRule::Text => rear * x,
-            InertiaRule::Table => rear / x,
+            InertiaRule::Text => 1,
+            InertiaRule::Table => -1,
         }
     }
 
@@ -119,7 +127,13 @@ pub const A4_GEAR_RATIOS: [f64; 6] = [3.778, 2.118, 1.360, 0.971, 0.756, 0.625];
 /// (Table 4.4's rule, x = 0.28) as an equivalent system whose wheel side is already
 /// referred through the final drive (final drive 1), with the gear on `k8` (MODEL.md §5.3).
 pub fn a4_tdi_quattro() -> Topology {
-    audi_quattro(
+    a4_tdi_quattro_with(InertiaRule::Table)
+}
+
+/// [`a4_tdi_quattro`] with either 4WD inertia rule: [`InertiaRule::Text`] gives the lighter
+/// front shaft that §4.4 and Fig. 6.14 describe (`J15 = J10·x`); the name gains `-text`.
+pub fn a4_tdi_quattro_with(rule: InertiaRule) -> Topology {
+    let mut t = audi_quattro_with(
         "a4-tdi-quattro",
         "Audi A4 2.0 TDI quattro (thesis Tests 1, 3b, 4): the 19-body 4WD driveline of Tables 4.1-4.2 \
          with x = 0.28 and Table 4.4's inertia rule, as Rabeih's equivalent system referred through the \
@@ -127,17 +141,34 @@ pub fn a4_tdi_quattro() -> Topology {
         &A4_GEAR_RATIOS,
         "assumed: typical six-speed ratios for this gearbox, not given in the thesis (MODEL.md §5.3)",
         quattro_estate("a4-2.0-tdi", 1600.0),
-    )
+        rule,
+    );
+    if rule == InertiaRule::Text {
+        t.name.push_str("-text");
+        t.description = t.description.replace("Table 4.4's inertia rule", "the text's inertia rule (4.6) J15 = J10·x");
+    }
+    t
 }
 
 /// The Audi quattro presets: the 4WD driveline with Table 4.4's rule and x = 0.28, the gear
 /// on `k8`, a unit final drive (equivalent system) and the car's data.
 fn audi_quattro(name: &str, description: &str, gears: &[f64], gear_source: &str, vehicle: VehicleData) -> Topology {
+    audi_quattro_with(name, description, gears, gear_source, vehicle, InertiaRule::Table)
+}
+
+fn audi_quattro_with(
+    name: &str,
+    description: &str,
+    gears: &[f64],
+    gear_source: &str,
+    vehicle: VehicleData,
+    inertia_rule: InertiaRule,
+) -> Topology {
     rabeih(&RabeihOptions {
         name: name.into(),
         description: description.into(),
         cylinders: 4,
-        front: Some(FrontBranch { length_ratio: THESIS_LENGTH_RATIO, inertia_rule: InertiaRule::Table }),
+        front: Some(FrontBranch { length_ratio: THESIS_LENGTH_RATIO, inertia_rule }),
         gear_ratios: Some((gears.to_vec(), gear_source.into())),
         final_drive: Some((
             1.0,
@@ -342,6 +373,7 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
         ratio: *ratio,
         source: source.clone(),
     });
+    let parameter_sets = vec![thesis_parameter_set(opts, &k, &j)];
     Topology {
         name: opts.name.clone(),
         description: opts.description.clone(),
@@ -354,6 +386,51 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
         gearbox,
         final_drive,
         vehicle: opts.vehicle.clone(),
+        parameter_sets,
+    }
+}
+
+/// The name of the generator's parameter set (thesis §4.4, Table 4.2, §6.3).
+pub const THESIS_PARAMETER_SET: &str = "thesis";
+
+/// The thesis's independent parameters: J1…J14 and k1…k15 (Table 4.1) and, for 4WD, the
+/// length ratio `x`, from which Table 4.2 derives the front branch: `J15, J16` from `J10,
+/// J11` and `x` (by the chosen rule), `J17…J19 = J12…J14`, `k16…k18 = k9…k11/x`,
+/// `k19…k22 = k12…k15`. §6.3 reads J12 as "the equivalent mass of the differential gears on
+/// the rear *and the front* axle": changing J12 changes J17 too. The dampers c15…c19 =
+/// c10…c14 are not sensitivity parameters and are left out.
+fn thesis_parameter_set(
+    opts: &RabeihOptions,
+    k: &dyn Fn(usize) -> String,
+    j: &dyn Fn(usize) -> String,
+) -> ParameterSet {
+    let mut scalars = Vec::new();
+    let mut derived = Vec::new();
+    if let Some(front) = &opts.front {
+        scalars.push(Scalar {
+            name: "x".into(),
+            value: front.length_ratio,
+            note: "front/rear propeller-shaft length ratio (thesis §4.4)".into(),
+        });
+        let by_x = |target: String, from: String, exponent: i32| Derived {
+            target,
+            from,
+            powers: vec![Power { scalar: "x".into(), exponent }],
+        };
+        let same = |target: String, from: String| Derived { target, from, powers: vec![] };
+        let rule = front.inertia_rule.exponent();
+        derived.extend([by_x(j(15), j(10), rule), by_x(j(16), j(11), rule)]);
+        derived.extend((17..=19).map(|i| same(j(i), j(i - 5))));
+        derived.extend((16..=18).map(|i| by_x(k(i), k(i - 7), -1)));
+        derived.extend((19..=22).map(|i| same(k(i), k(i - 7))));
+    }
+    ParameterSet {
+        name: THESIS_PARAMETER_SET.into(),
+        source: "thesis Tables 4.1-4.2 and §6.3: J1-J14, k1-k15 (and x for 4WD) are independent, \
+                 the front branch follows them"
+            .into(),
+        scalars,
+        derived,
     }
 }
 

@@ -42,6 +42,69 @@ pub struct Topology {
     /// whole-vehicle crate; the driveline itself never reads it).
     #[serde(default)]
     pub vehicle: Option<VehicleData>,
+    /// Named parameter sets beside the built-in `elements` set (every inertia and stiffness
+    /// on its own): a generator's independent parameters, from which some component values
+    /// follow (the thesis's J1…J14, k1…k15 and x for its 4WD car, Table 4.2).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parameter_sets: Vec<ParameterSet>,
+}
+
+/// A named set of independent parameters. Its parameters are every inertia and stiffness
+/// that is not the `target` of a [`Derived`] rule, plus its [`Scalar`]s; changing one of
+/// them changes every component value derived from it, as a generator would.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParameterSet {
+    /// The set's name (`thesis`); `elements` is reserved for the built-in set.
+    pub name: String,
+    /// Where the rules come from.
+    #[serde(default)]
+    pub source: String,
+    /// Named numbers that are no component's value (the length ratio `x`), each positive.
+    #[serde(default)]
+    pub scalars: Vec<Scalar>,
+    /// Component values that follow from others.
+    #[serde(default)]
+    pub derived: Vec<Derived>,
+}
+
+/// A named positive number of a [`ParameterSet`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scalar {
+    /// Unique name, distinct from every component name (`x`).
+    pub name: String,
+    /// Its value (positive, finite).
+    pub value: f64,
+    /// What it is and where it comes from.
+    #[serde(default)]
+    pub note: String,
+}
+
+/// `target = from × Π scalarᵉ`: a component value that follows from another of the same
+/// kind (an inertia from an inertia, a stiffness from a stiffness) and the set's scalars.
+/// The file keeps the target's value too; it must equal the rule's (checked when the set
+/// is used), so that every other command reads the same number.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Derived {
+    /// The derived inertia or stiffness (`J15`).
+    pub target: String,
+    /// The independent component it follows (`J10`).
+    pub from: String,
+    /// Powers of the set's scalars (`[(scalar: "x", exponent: -1)]` for `J15 = J10/x`).
+    #[serde(default)]
+    pub powers: Vec<Power>,
+}
+
+/// One factor `scalarᵉ` of a [`Derived`] rule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Power {
+    /// The scalar's name.
+    pub scalar: String,
+    /// Its integer exponent.
+    pub exponent: i32,
 }
 
 /// What a whole-vehicle computation needs beyond M, C and K (MODEL.md §5.4).

@@ -31,7 +31,7 @@
 
 mod sensitivity;
 
-pub use sensitivity::{RANK_RESOLUTION_PERCENT, Sensitivity, SensitivityEntry, sensitivity};
+pub use sensitivity::{RANK_RESOLUTION_PERCENT, Sensitivity, SensitivityEntry, sensitivity, sensitivity_in_set};
 
 use driveline::Assembly;
 use linalg::{Mat, MatRef, SymmetricDefiniteEigen, c64};

@@ -8,9 +8,16 @@
 //! Finite: the thesis's one-at-a-time study (Fig. 6.8: each `J` and `k` −20 %), with the
 //! perturbed mode found by MAC against the unperturbed shape, so a mode that swaps places
 //! in the frequency order is still compared with its own twin.
+//!
+//! Parameter sets: [`sensitivity`] varies every inertia and stiffness on its own (the
+//! `elements` set); [`sensitivity_in_set`] varies the independent parameters of a named set
+//! of the driveline (the thesis's J1…J14, k1…k15 and x), each change carried to the values
+//! derived from it. Its exact derivative is the chain rule over what the parameter moves:
+//! with `v_c = v_c⁰·(p/p⁰)^{e_c}`, `df/dp = Σ_c e_c (v_c/p) df/dv_c`, so the elasticity is
+//! `Σ_c e_c · elasticity_c`.
 
 use crate::{Error, Modes, Result, mac};
-use driveline::{Driveline, ParameterKind};
+use driveline::{Driveline, ELEMENT_SET, Parameter, ParameterKind};
 use std::f64::consts::PI;
 
 /// Frequency changes closer than this \[%\] rank as ties, ordered by parameter name
@@ -38,6 +45,9 @@ pub struct SensitivityEntry {
     pub elasticity: f64,
     /// MAC between the tracked perturbed shape and the unperturbed one (1 = same shape).
     pub mac: f64,
+    /// The components whose values the change moved (the parameter itself for the
+    /// `elements` set; `J12` and `J17` for the thesis's `J12`).
+    pub moves: Vec<String>,
 }
 
 /// Sensitivity of one mode to every parameter, ranked by `|change_percent|` (largest first,
@@ -50,18 +60,50 @@ pub struct Sensitivity {
     pub base_frequency_hz: f64,
     /// The relative finite change applied to each parameter (−0.2 for −20 %).
     pub change: f64,
+    /// The parameter set varied (`elements`, `thesis`, …).
+    pub parameter_set: String,
     /// One entry per inertia and stiffness.
     pub entries: Vec<SensitivityEntry>,
 }
 
 /// Sensitivity of mode `mode` (counted from 1) of `line` in `gear` to a relative change
-/// `change` (e.g. −0.2) of each inertia and stiffness, one at a time.
+/// `change` (e.g. −0.2) of each inertia and stiffness, one at a time (the `elements` set).
 ///
 /// # Panics
 /// If `change` is not finite or not greater than −1 (a programmer error: callers validate
 /// user input).
 pub fn sensitivity(line: &Driveline, gear: Option<usize>, mode: usize, change: f64) -> Result<Sensitivity> {
+    sensitivity_in_set(line, gear, mode, change, ELEMENT_SET)
+}
+
+/// As [`sensitivity`], over the independent parameters of the parameter set `set` of
+/// `line` (see [`Driveline::parameter_set`]): each is changed by `change` with the values
+/// derived from it following.
+///
+/// # Panics
+/// As [`sensitivity`].
+pub fn sensitivity_in_set(
+    line: &Driveline,
+    gear: Option<usize>,
+    mode: usize,
+    change: f64,
+    set: &str,
+) -> Result<Sensitivity> {
     assert!(change.is_finite() && change > -1.0, "the relative change must be finite and > -100 %");
+    let parameters = line.parameter_set(set)?;
+    let mut s = sensitivity_of(line, gear, mode, change, &parameters)?;
+    s.parameter_set = set.to_owned();
+    Ok(s)
+}
+
+/// The study over an explicit list of parameters (any set's).
+fn sensitivity_of(
+    line: &Driveline,
+    gear: Option<usize>,
+    mode: usize,
+    change: f64,
+    parameters: &[Parameter],
+) -> Result<Sensitivity> {
     let asm = line.assemble(gear)?;
     let base = Modes::undamped(&asm)?;
     if mode == 0 || mode > base.len() {
@@ -72,20 +114,23 @@ pub fn sensitivity(line: &Driveline, gear: Option<usize>, mode: usize, change: f
     let f0 = base.frequency_hz(i);
     let phi: Vec<f64> = base.shapes().col(i).iter().copied().collect();
 
+    let values: std::collections::HashMap<String, f64> =
+        line.parameters().into_iter().map(|p| (p.name, p.value)).collect();
+    // dλ/dv for one component value v.
+    let dlambda_dv = |name: &str| -> f64 {
+        if let Some(b) = asm.body_index(name) {
+            -lambda * phi[b] * phi[b]
+        } else {
+            let s = asm.springs().iter().find(|s| s.name == name).expect("a parameter names a body or a spring");
+            s.strain(&phi).powi(2)
+        }
+    };
     let mut entries = Vec::new();
-    for p in line.parameters() {
-        let dlambda = match p.kind {
-            ParameterKind::Inertia => {
-                let b = asm.body_index(&p.name).expect("parameter names a body");
-                -lambda * phi[b] * phi[b]
-            }
-            ParameterKind::Stiffness => {
-                let s = asm.springs().iter().find(|s| s.name == p.name).expect("parameter names a spring");
-                s.strain(&phi).powi(2)
-            }
-        };
+    for p in parameters {
+        // v_c = v_c⁰ (p/p⁰)^e  ⇒  dλ/dp = Σ e · v_c / p · dλ/dv_c.
+        let dlambda: f64 = p.components().map(|(c, e)| f64::from(e) * values[c] / p.value * dlambda_dv(c)).sum();
         let derivative = if f0 > 0.0 { dlambda / (8.0 * PI * PI * f0) } else { 0.0 };
-        let perturbed = line.with_scaled_parameter(&p.name, 1.0 + change)?;
+        let perturbed = line.with_scaled(p, 1.0 + change)?;
         let modes = Modes::undamped(&perturbed.assemble(gear)?)?;
         let (j, best_mac) = (0..modes.len())
             .map(|j| {
@@ -103,11 +148,12 @@ pub fn sensitivity(line: &Driveline, gear: Option<usize>, mode: usize, change: f
             derivative_hz_per_unit: derivative,
             elasticity: if f0 > 0.0 { derivative * p.value / f0 } else { 0.0 },
             mac: best_mac,
+            moves: p.components().map(|(c, _)| c.to_owned()).collect(),
         });
     }
     // Rank on the change rounded to RANK_RESOLUTION_PERCENT, so that symmetric twins (left
     // and right half shafts) tie exactly and fall back to name order whatever the rounding.
     let key = |e: &SensitivityEntry| (e.change_percent.abs() / RANK_RESOLUTION_PERCENT).round();
     entries.sort_by(|a, b| key(b).total_cmp(&key(a)).then_with(|| a.parameter.cmp(&b.parameter)));
-    Ok(Sensitivity { mode, base_frequency_hz: f0, change, entries })
+    Ok(Sensitivity { mode, base_frequency_hz: f0, change, parameter_set: ELEMENT_SET.to_owned(), entries })
 }

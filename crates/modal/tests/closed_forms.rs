@@ -38,6 +38,7 @@ fn two_inertias(j1: f64, j2: f64, k: f64, ratio: Option<f64>) -> Topology {
         gearbox: None,
         final_drive: None,
         vehicle: None,
+        parameter_sets: vec![],
     }
 }
 
@@ -142,6 +143,7 @@ fn single_damped_oscillator() {
         gearbox: None,
         final_drive: None,
         vehicle: None,
+        parameter_sets: vec![],
     };
     let modes = modal::Modes::new(&Driveline::new(t).unwrap().assemble(None).unwrap()).unwrap();
     let wn = (k / j).sqrt();

@@ -37,6 +37,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         gearbox: None,
         final_drive: None,
         vehicle: None,
+        parameter_sets: vec![],
     };
     let asm = Driveline::new(topology)?.assemble(None)?;
     let modes = modal::Modes::new(&asm)?;
