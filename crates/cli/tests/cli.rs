@@ -36,7 +36,8 @@ fn modes_json_has_the_specified_fields() {
     let f = v["natural_frequencies_hz"].as_array().unwrap();
     assert_eq!(f.len(), 14);
     // Table 4.3's first entry, to its printed precision.
-    assert!((f[0].as_f64().unwrap() - 4.03).abs() < 0.005);
+    let t = driveline::samples::thesis::TABLE_4_3_HZ[0];
+    assert!((f[0].as_f64().unwrap() - t.value).abs() <= t.last_digit);
     let m = &v["modes"][5];
     assert!(m["frequency_hz"].as_f64().unwrap() > 139.0);
     assert!(m["damping_ratio"].as_f64().unwrap() > 0.0);
@@ -57,7 +58,8 @@ fn modes_in_a_gear_and_the_assumed_label() {
 #[test]
 fn sensitivity_json_ranks_k6_and_j12_first() {
     let v = json(&["sensitivity", "rabeih-4wd", "--mode", "6", "--change", "-20%", "--json"]);
-    assert!((v["base_frequency_hz"].as_f64().unwrap() - 46.34).abs() < 0.01);
+    let t = driveline::samples::thesis::TABLE_4_4_HZ[5];
+    assert!((v["base_frequency_hz"].as_f64().unwrap() - t.value).abs() <= t.last_digit);
     let entries = v["entries"].as_array().unwrap();
     let top: Vec<&str> = entries.iter().take(2).map(|e| e["parameter"].as_str().unwrap()).collect();
     assert!(top.contains(&"k6") && top.contains(&"J12"));

@@ -434,6 +434,203 @@ fn thesis_parameter_set(
     }
 }
 
+/// The electric motor the thesis's rig mounts on each hub in place of the wheel (§5.1.2), in
+/// the model's wheel coordinates, with its speed controller. The thesis gives no rig data:
+/// every value is **assumed** ([`HubMotor::ASSUMED`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HubMotor {
+    /// Rotor, hub adapter and remaining hub inertia \[kg m²\].
+    pub inertia_kg_m2: f64,
+    /// Proportional gain of the speed controller: a damper to ground \[N m s/rad\].
+    pub proportional_gain_nm_s_per_rad: f64,
+    /// Integral gain of the speed controller: a spring to ground \[N m/rad\].
+    pub integral_gain_nm_per_rad: f64,
+}
+
+/// Crossover of the rig's assumed speed loop \[Hz\]: a dynamometer that "maintains [the
+/// wheel speed] regardless of the applied torque" (§5.1.2) needs a fast loop; 10 Hz is
+/// assumed (typical of hub dynamometers; the thesis gives none).
+pub const RIG_SPEED_LOOP_HZ: f64 = 10.0;
+
+impl HubMotor {
+    /// The assumed rig motor: the inertia of the wheel it replaces (Table 4.1, J13 = 2 kg m²,
+    /// so only the tyre changes), a PI speed loop with [`RIG_SPEED_LOOP_HZ`] crossover on that
+    /// inertia (`K_p = 2π f_c J`) and its integral corner a quarter of the crossover
+    /// (`K_i = K_p · 2π f_c / 4`, a common well-damped tuning). All assumed.
+    pub const ASSUMED: HubMotor = {
+        let inertia = 2.0;
+        let wc = 2.0 * std::f64::consts::PI * RIG_SPEED_LOOP_HZ;
+        HubMotor {
+            inertia_kg_m2: inertia,
+            proportional_gain_nm_s_per_rad: wc * inertia,
+            integral_gain_nm_per_rad: wc * inertia * wc / 4.0,
+        }
+    };
+}
+
+/// How the hubs are held when a car runs on the thesis's rig (§5.1.2: wheels removed,
+/// electric motors on the hubs, two modes: road simulation and fixed wheel speed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rig {
+    /// Tyres removed and nothing holding the hubs: the road-simulation mode as the
+    /// oscillation sees it (the motor's braking torque follows the mean speed only). The
+    /// wheel bodies keep their inertia; the driveline has no ground, so a rigid-body mode
+    /// at 0 Hz appears.
+    FreeHubs,
+    /// An ideal fixed-speed mode: the hubs do not move at all. The wheel bodies are removed
+    /// and the half shafts end on ground; there is no wheel-speed output left.
+    ClampedHubs,
+    /// The fixed-speed mode with a real motor: each wheel body becomes the motor's inertia,
+    /// tied to ground by its PI speed controller (a spring `K_i` and a damper `K_p`) instead
+    /// of the tyre. The wheel-speed outputs stay on the hubs, where the car's sensor is.
+    SpeedControlled(HubMotor),
+}
+
+/// The car `t` on the rig: its wheel bodies (the bodies of its outputs) held as `rig` says,
+/// the tyres (ground springs on the wheel bodies) removed. Absolute dampers on the wheel
+/// bodies are kept as hub losses (assumed). Rules of the parameter sets that name a removed
+/// component are dropped.
+///
+/// # Panics
+/// If an element that ends on a wheel body has a speed ratio (a programmer error: the
+/// thesis's half shafts have none).
+pub fn on_rig(t: &Topology, rig: Rig) -> Topology {
+    let mut t = t.clone();
+    let wheels: Vec<String> = t.outputs.iter().map(|o| o.body.clone()).collect();
+    let on_wheel = |b: &String| wheels.contains(b);
+    t.grounds.retain(|g| !on_wheel(&g.body));
+    t.name.push_str(match rig {
+        Rig::FreeHubs => "-rig-free-hubs",
+        Rig::ClampedHubs => "-rig-clamped-hubs",
+        Rig::SpeedControlled(_) => "-rig-motors",
+    });
+    match rig {
+        Rig::FreeHubs => {}
+        Rig::SpeedControlled(m) => {
+            for b in t.bodies.iter_mut().filter(|b| on_wheel(&b.name)) {
+                b.inertia_kg_m2 = m.inertia_kg_m2;
+                b.note = format!("rig hub motor in place of the wheel (assumed, thesis §5.1.2); {}", b.note);
+            }
+            for w in &wheels {
+                t.grounds.push(Ground {
+                    name: format!("motor_{w}"),
+                    body: w.clone(),
+                    stiffness_nm_per_rad: m.integral_gain_nm_per_rad,
+                    damping_nm_s_per_rad: m.proportional_gain_nm_s_per_rad,
+                    note: "rig motor's PI speed controller: K_i as a spring, K_p as a damper (assumed)".into(),
+                });
+            }
+        }
+        Rig::ClampedHubs => {
+            let (to_wheel, rest): (Vec<Element>, Vec<Element>) =
+                t.elements.drain(..).partition(|e| on_wheel(&e.to) || on_wheel(&e.from));
+            t.elements = rest;
+            for e in to_wheel {
+                assert!(e.ratio.is_none(), "element `{}` to a wheel has a ratio", e.name);
+                let body = if on_wheel(&e.to) { e.from.clone() } else { e.to.clone() };
+                t.grounds.push(Ground {
+                    name: e.name.clone(),
+                    body,
+                    stiffness_nm_per_rad: e.stiffness_nm_per_rad,
+                    damping_nm_s_per_rad: e.damping_nm_s_per_rad,
+                    note: format!("{}; ends on the clamped hub", e.note),
+                });
+            }
+            t.bodies.retain(|b| !on_wheel(&b.name));
+            t.dampers.retain(|d| !on_wheel(&d.body));
+            t.outputs.clear();
+        }
+    }
+    let exists = |n: &str, t: &Topology| {
+        t.bodies.iter().any(|b| b.name == n)
+            || t.elements.iter().any(|e| e.name == n)
+            || t.grounds.iter().any(|g| g.name == n && g.stiffness_nm_per_rad > 0.0)
+    };
+    let snapshot = t.clone();
+    for set in &mut t.parameter_sets {
+        set.derived.retain(|d| exists(&d.target, &snapshot) && exists(&d.from, &snapshot));
+    }
+    t
+}
+
+/// The thesis's published numbers about its drivelines and cars, each with its source: the
+/// comparison side of the reproductions (`cargo xtask reproduce`) and of the tests, kept
+/// here once.
+pub mod thesis {
+    /// A number as the thesis prints it (decimal comma kept), with the unit of its last
+    /// printed digit: the tolerance of a comparison "to its printed precision".
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Printed {
+        /// The text as printed.
+        pub text: &'static str,
+        /// Its value.
+        pub value: f64,
+        /// One unit of the last printed digit.
+        pub last_digit: f64,
+    }
+
+    const fn hz(text: &'static str, value: f64, last_digit: f64) -> Printed {
+        Printed { text, value, last_digit }
+    }
+
+    /// Table 4.3: natural frequencies of the 2WD model below 400 Hz \[Hz\].
+    pub const TABLE_4_3_HZ: [Printed; 6] = [
+        hz("4,03", 4.03, 0.01),
+        hz("9,42", 9.42, 0.01),
+        hz("12,59", 12.59, 0.01),
+        hz("50,856", 50.856, 0.001),
+        hz("109,68", 109.68, 0.01),
+        hz("139,04", 139.04, 0.01),
+    ];
+
+    /// Table 4.4: natural frequencies of the 4WD model (x = 0.28) below 400 Hz \[Hz\].
+    pub const TABLE_4_4_HZ: [Printed; 9] = [
+        hz("4,37", 4.37, 0.01),
+        hz("8,92", 8.92, 0.01),
+        hz("9,42", 9.42, 0.01),
+        hz("9,42", 9.42, 0.01),
+        hz("15,04", 15.04, 0.01),
+        hz("46,34", 46.34, 0.01),
+        hz("74,05", 74.05, 0.01),
+        hz("111,21", 111.21, 0.01),
+        hz("212,84", 212.84, 0.01),
+    ];
+
+    /// The resonance of the diesel car on the rig (Test3b, Figs. 6.1–6.5: wheels removed,
+    /// electric motors on the hubs, §5.1.2) \[Hz\].
+    pub const RIG_RESONANCE_HZ: Printed = hz("43", 43.0, 1.0);
+    /// The resonance of the second car on the road (Fig. 6.6, at 1741 rpm) \[Hz\].
+    pub const ROAD_RESONANCE_HZ: Printed = hz("46,1", 46.1, 0.1);
+    /// The gear both were driven in (Test3, §5.1.3).
+    pub const RESONANCE_GEAR: usize = 4;
+    /// The 4WD mode the thesis studies (§6.1.1: "the sixth natural frequency … 46 Hz").
+    pub const RESONANCE_MODE: usize = 6;
+    /// Fig. 6.8: every inertia and stiffness changed by this much, one at a time.
+    pub const FIG_6_8_CHANGE: f64 = -0.2;
+    /// Fig. 6.8: the parameters that "mainly determine" the 6th mode.
+    pub const FIG_6_8_DOMINANT: [&str; 2] = ["k6", "J12"];
+    /// Fig. 6.5: the engine speed of the rig spectrum \[rpm\].
+    pub const FIG_6_5_RPM: f64 = 1750.0;
+    /// Fig. 6.5: the firing order's frequency at that speed \[Hz\].
+    pub const FIG_6_5_FIRING_HZ: Printed = hz("58,3", 58.3, 0.1);
+    /// Fig. 6.5: the 3rd half order's frequency, the "larger peak" \[Hz\].
+    pub const FIG_6_5_SUB_HZ: Printed = hz("43,75", 43.75, 0.01);
+    /// Fig. 6.5: the half order (N = 3 in (2.1)) that excites the resonance.
+    pub const FIG_6_5_SUB_ORDER: f64 = 1.5;
+    /// Fig. 6.13: the flywheel inertia changed by ± this much.
+    pub const FIG_6_13_INERTIA_CHANGE: f64 = 0.10;
+    /// Fig. 6.13: "up to 30 %" change of the disturbance amplitude.
+    pub const FIG_6_13_AMPLITUDE_CHANGE: f64 = 0.30;
+    /// Fig. 6.13: "three times the change when a change in compression rate where done".
+    pub const FIG_6_13_TIMES_COMPRESSION: f64 = 3.0;
+    /// Test4 (§5.1.3): the fixed engine torque \[N m\].
+    pub const TEST4_TORQUE_NM: f64 = 50.0;
+    /// Test4, Figs. 5.8–5.10: the gears compared; the amplitude "rises with higher gears".
+    pub const TEST4_GEARS: [usize; 3] = [4, 5, 6];
+    /// Test3 (§5.1.3): the run-up excites the firing order over this band \[Hz\].
+    pub const TEST3_BAND_HZ: (f64, f64) = (33.0, 100.0);
+}
+
 /// The bundled presets, by name, with a one-line summary each.
 pub fn presets() -> Vec<(Topology, &'static str)> {
     vec![

@@ -146,3 +146,22 @@ pub fn a5_2_0_tfsi() -> EngineSpec {
 pub fn presets() -> Vec<EngineSpec> {
     vec![gm_family2_si(), gm_family2_si_rpm2(), a4_2_0_tdi(), a5_2_0_tfsi()]
 }
+
+/// The thesis's published numbers about its engines, each with its source: the comparison
+/// side of the reproductions and tests, kept here once.
+pub mod thesis {
+    /// Example 2.1: the number of cylinders.
+    pub const EXAMPLE_2_1_CYLINDERS: usize = 8;
+    /// Example 2.1: the engine speed \[rpm\].
+    pub const EXAMPLE_2_1_RPM: f64 = 1200.0;
+    /// Example 2.1: the firing frequency with every cylinder active \[Hz\].
+    pub const EXAMPLE_2_1_ALL_HZ: f64 = 80.0;
+    /// Example 2.1: the cylinders left active.
+    pub const EXAMPLE_2_1_ACTIVE: usize = 4;
+    /// Example 2.1: the firing frequency with those active \[Hz\].
+    pub const EXAMPLE_2_1_ACTIVE_HZ: f64 = 40.0;
+    /// Figs. 6.11–6.12: the compression ratio changed by ± this much.
+    pub const FIG_6_11_COMPRESSION_CHANGE: f64 = 0.10;
+    /// Figs. 6.11–6.12: "approximately 12 %" change of the disturbance amplitude.
+    pub const FIG_6_11_AMPLITUDE_CHANGE: f64 = 0.12;
+}

@@ -69,22 +69,24 @@ fn cylinder_to_cylinder_variation_gives_small_half_orders() {
 #[test]
 fn example_2_1_eight_cylinders_at_1200_rpm() {
     // Thesis Example 2.1: 8 cylinders at 1200 rpm fire at 80 Hz; with 4 of 8 active, 40 Hz.
+    use engine::samples::thesis as ex;
+    let n = ex::EXAMPLE_2_1_CYLINDERS;
     let mut spec = samples::a5_2_0_tfsi();
-    spec.cylinders = 8;
+    spec.cylinders = n;
     let lowest = |a: &[f64]| (1..a.len()).find(|&n| a[n] > 1e-9 * a[1..].iter().cloned().fold(0.0, f64::max)).unwrap();
     let a = half_order_amplitudes(spec.clone());
-    assert_eq!(crank::engine_order_frequency_hz(1200.0, lowest(&a) as f64), 80.0);
+    assert_eq!(crank::engine_order_frequency_hz(ex::EXAMPLE_2_1_RPM, lowest(&a) as f64), ex::EXAMPLE_2_1_ALL_HZ);
     // Deactivate every second cylinder in the firing order, as a V8 with cylinder-on-demand.
-    let order = crank::default_firing_order(8);
-    let mut states = vec![CylinderState::Firing; 8];
-    for &c in order.iter().skip(1).step_by(2) {
+    let order = crank::default_firing_order(n);
+    let mut states = vec![CylinderState::Firing; n];
+    for &c in order.iter().skip(1).step_by(n / ex::EXAMPLE_2_1_ACTIVE) {
         states[c - 1] = CylinderState::Deactivated;
     }
     spec.cylinder_states = Some(states);
     let e = Engine::new(spec.clone()).unwrap();
-    assert_eq!(e.firing_count(), 4);
+    assert_eq!(e.firing_count(), ex::EXAMPLE_2_1_ACTIVE);
     let a = half_order_amplitudes(spec);
-    assert_eq!(crank::engine_order_frequency_hz(1200.0, lowest(&a) as f64), 40.0);
+    assert_eq!(crank::engine_order_frequency_hz(ex::EXAMPLE_2_1_RPM, lowest(&a) as f64), ex::EXAMPLE_2_1_ACTIVE_HZ);
 }
 
 #[test]

@@ -6,20 +6,17 @@
 //! 12.585 → 12.59, a double rounding), while 4.0286 → 4,03 is rounded. "Our value, rounded or
 //! truncated, or double-rounded" is covered by ±1 unit of the last digit and nothing looser.
 
+use driveline::samples::thesis::TABLE_4_3_HZ;
 use driveline::{Driveline, samples};
-
-/// (printed value, unit of its last printed digit)
-const TABLE_4_3: [(f64, f64); 6] =
-    [(4.03, 0.01), (9.42, 0.01), (12.59, 0.01), (50.856, 0.001), (109.68, 0.01), (139.04, 0.01)];
 
 #[test]
 fn table_4_3_natural_frequencies_below_400_hz() {
     let asm = Driveline::new(samples::rabeih_2wd()).unwrap().assemble(None).unwrap();
     let modes = modal::Modes::new(&asm).unwrap();
     let below: Vec<f64> = modes.frequencies_hz().into_iter().filter(|&f| f < 400.0).collect();
-    assert_eq!(below.len(), TABLE_4_3.len(), "Table 4.3 lists six frequencies below 400 Hz: {below:?}");
-    for (ours, (printed, unit)) in below.iter().zip(TABLE_4_3) {
-        assert!((ours - printed).abs() <= unit, "ours {ours:.5} Hz vs Table 4.3 {printed} Hz");
+    assert_eq!(below.len(), TABLE_4_3_HZ.len(), "Table 4.3 lists six frequencies below 400 Hz: {below:?}");
+    for (ours, t) in below.iter().zip(TABLE_4_3_HZ) {
+        assert!((ours - t.value).abs() <= t.last_digit, "ours {ours:.5} Hz vs Table 4.3 {} Hz", t.text);
     }
     // MODEL.md §5.1: the next one is ≈ 427 Hz.
     assert!((modes.frequency_hz(6) - 427.0).abs() < 1.0);

@@ -4,13 +4,12 @@
 //! MODEL.md §5.2: the table is reproduced within 0.1 % with x = 0.28 and the inertia rule
 //! J15 = J10/x, J16 = J11/x (the "table's rule"), while the text's rule J15 = J10·x gives
 //! 4.40, 8.93, 9.42, 9.42, 15.23, 48.08, 79.06, 111.29, 221.4 Hz. The first set is checked to
-//! the 0.1 % the issue asks for; the second to ±1 unit of its last printed digit (MODEL.md
+//! one unit of the table's last printed digit (tighter than the 0.1 % MODEL.md states); the second to ±1 unit of its last printed digit (MODEL.md
 //! prints it rounded, and 48.0754 sits on the rounding boundary of 48.08).
 
 use driveline::Driveline;
+use driveline::samples::thesis::TABLE_4_4_HZ;
 use driveline::samples::{self, InertiaRule, THESIS_LENGTH_RATIO};
-
-const TABLE_4_4: [f64; 9] = [4.37, 8.92, 9.42, 9.42, 15.04, 46.34, 74.05, 111.21, 212.84];
 const TEXT_RULE: [(f64, f64); 9] = [
     (4.40, 0.01),
     (8.93, 0.01),
@@ -29,11 +28,12 @@ fn below_400(rule: InertiaRule) -> Vec<f64> {
 }
 
 #[test]
-fn table_4_4_with_the_tables_inertia_rule_within_0_1_percent() {
+fn table_4_4_with_the_tables_inertia_rule_to_its_printed_precision() {
     let ours = below_400(InertiaRule::Table);
-    assert_eq!(ours.len(), TABLE_4_4.len(), "{ours:?}");
-    for (o, t) in ours.iter().zip(TABLE_4_4) {
-        assert!(((o - t) / t).abs() <= 1e-3, "ours {o:.4} Hz vs Table 4.4 {t} Hz");
+    assert_eq!(ours.len(), TABLE_4_4_HZ.len(), "{ours:?}");
+    for (o, t) in ours.iter().zip(TABLE_4_4_HZ) {
+        assert!((o - t.value).abs() <= t.last_digit, "ours {o:.4} Hz vs Table 4.4 {} Hz", t.text);
+        assert!(((o - t.value) / t.value).abs() <= 1e-3, "MODEL.md's 0.1 %");
     }
 }
 
@@ -45,5 +45,6 @@ fn the_texts_inertia_rule_gives_the_other_set() {
         assert!((o - t).abs() <= unit, "ours {o:.4} Hz vs MODEL.md §5.2 {t} Hz");
     }
     // And it does *not* reproduce Table 4.4: the 6th mode misses 46.34 Hz by more than 3 %.
-    assert!(((ours[5] - 46.34) / 46.34).abs() > 0.03);
+    let t = TABLE_4_4_HZ[5].value;
+    assert!(((ours[5] - t) / t).abs() > 0.03);
 }

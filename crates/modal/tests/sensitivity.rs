@@ -7,15 +7,16 @@
 //!   ε/h ≈ 2e-12; elasticities are compared to 1e-6 absolute.
 
 use driveline::Driveline;
-use driveline::samples::{self, InertiaRule};
+use driveline::samples::{self, InertiaRule, thesis};
 
 #[test]
 fn fig_6_8_ranking_puts_k6_and_j12_first_for_the_6th_4wd_mode() {
     let line = Driveline::new(samples::rabeih_4wd(0.28, InertiaRule::Table)).unwrap();
-    let s = modal::sensitivity(&line, None, 6, -0.2).unwrap();
-    assert!((s.base_frequency_hz - 46.34).abs() < 0.05);
+    let s = modal::sensitivity(&line, None, thesis::RESONANCE_MODE, thesis::FIG_6_8_CHANGE).unwrap();
+    let t = thesis::TABLE_4_4_HZ[thesis::RESONANCE_MODE - 1];
+    assert!((s.base_frequency_hz - t.value).abs() <= t.last_digit);
     let top: Vec<&str> = s.entries.iter().take(2).map(|e| e.parameter.as_str()).collect();
-    assert!(top.contains(&"k6") && top.contains(&"J12"), "top two: {top:?}");
+    assert!(thesis::FIG_6_8_DOMINANT.iter().all(|d| top.contains(d)), "top two: {top:?}");
     // Fig. 6.8's reading: neither the wheels nor the engine move it much.
     for e in &s.entries {
         if ["J13", "J14", "J18", "J19", "J1", "J2", "J3", "J4", "J5"].contains(&e.parameter.as_str()) {

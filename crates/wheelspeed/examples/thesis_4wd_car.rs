@@ -13,8 +13,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         driveline::Driveline::new(samples::rabeih_4wd(samples::THESIS_LENGTH_RATIO, samples::InertiaRule::Table))?;
     let modes = modal::Modes::new(&line.assemble(None)?)?;
     let f6 = modes.frequency_hz(5);
-    println!("mode 6: {f6:.3} Hz (thesis Table 4.4: 46.34 Hz)");
-    assert!((f6 / 46.34 - 1.0).abs() < 1e-3);
+    let t = samples::thesis::TABLE_4_4_HZ[5];
+    println!("mode 6: {f6:.3} Hz (thesis Table 4.4: {} Hz)", t.text);
+    assert!((f6 - t.value).abs() <= t.last_digit);
     let (spring, share) = modes.dominant_spring(5).expect("elastic mode");
     let (body, body_share) = modes.dominant_body(5);
     println!(

@@ -1,104 +1,292 @@
-//! The registry of reproductions. Thesis numbers appear here only as the comparison side.
+//! The registry of reproductions. The thesis's numbers come from the `samples::thesis`
+//! modules (the comparison side, kept once); everything else is computed from [`Inputs`].
 
-use super::{Item, Outcome, Row, Verdict};
+use super::{Item, Outcome, Row};
 use anyhow::{Context, Result};
-use driveline::Driveline;
-use driveline::samples::{self, InertiaRule, THESIS_LENGTH_RATIO};
+use driveline::samples::thesis::{self as published, Printed};
+use driveline::samples::{self, InertiaRule, Rig, THESIS_LENGTH_RATIO, THESIS_PARAMETER_SET};
+use driveline::{Driveline, Topology};
+use engine::samples::thesis as engine_published;
 use engine::{CylinderState, Engine, EngineSpec, Load};
 use figures::{Curve, LineChart, Marker};
 use serde_json::json;
 use std::fmt::Write;
 use wheelspeed::{Car, SimulationOptions, SpeedProfile, Start, SteadyOptions, SteadyState};
 
+/// A relative reading tolerance for what the thesis reads by eye off a log-scale PSD plot
+/// and prints as one or two digits ("≈ 12 %", "up to 30 %", "three times"): a quarter of
+/// the value either way (assumed). The thesis's own pair "30 %" and "12 %", which it calls
+/// "three times", is a ratio of 2.5 and passes it.
+const READING_TOLERANCE: f64 = 0.25;
+
+/// An order counts as a disturbance in a relative change when its amplitude is at least this
+/// share of its largest value over the sweep: at a notch a relative change means nothing
+/// (assumed).
+const SIGNIFICANT_SHARE: f64 = 0.1;
+
+/// The engine-speed sweep of the studies whose thesis speed is hidden (RPM1 …) \[rpm\]:
+/// the range of the thesis's Test3 run-up and beyond, 50 rpm apart.
+const STUDY_RPM: (f64, f64, f64) = (1000.0, 4000.0, 50.0);
+
+/// The speeds tabulated in the studies (the thesis hides its own).
+const TABULATED_RPM: [f64; 3] = [1500.0, 2000.0, 2500.0];
+
+/// The spring whose strain energy identifies the ≈ 46 Hz mode in every variant (in the
+/// unit-ratio 4WD car mode 6 is dominated by it, Fig. 6.8; a row of `a4-gears` shows it per
+/// gear). Identifying it by its make-up and not by its index survives models that add or
+/// remove modes (the rig variants).
+const RESONANCE_SPRING: &str = "k6";
+
+/// The model inputs of every reproduction: the thesis's drivelines and engines by default
+/// ([`Inputs::thesis`]); tests change them to see the report follow.
+#[derive(Debug, Clone)]
+pub struct Inputs {
+    /// Rabeih's 2WD driveline (Table 4.1).
+    pub rabeih_2wd: Topology,
+    /// The 4WD driveline, Table 4.4's inertia rule.
+    pub rabeih_4wd: Topology,
+    /// The 4WD driveline, the text's inertia rule.
+    pub rabeih_4wd_text: Topology,
+    /// The A4 quattro preset (Table 4.4's rule).
+    pub a4: Topology,
+    /// The A4 quattro with the text's rule.
+    pub a4_text: Topology,
+    /// The A4's 2.0 TDI.
+    pub diesel: EngineSpec,
+    /// The A5's 2.0 TFSI.
+    pub petrol: EngineSpec,
+}
+
+impl Inputs {
+    /// The bundled samples.
+    pub fn thesis() -> Self {
+        Self {
+            rabeih_2wd: samples::rabeih_2wd(),
+            rabeih_4wd: samples::rabeih_4wd(THESIS_LENGTH_RATIO, InertiaRule::Table),
+            rabeih_4wd_text: samples::rabeih_4wd(THESIS_LENGTH_RATIO, InertiaRule::Text),
+            a4: samples::a4_tdi_quattro(),
+            a4_text: samples::a4_tdi_quattro_with(InertiaRule::Text),
+            diesel: engine::samples::a4_2_0_tdi(),
+            petrol: engine::samples::a5_2_0_tfsi(),
+        }
+    }
+
+    /// Every driveline with the thesis-set parameter `name` (or else the component) scaled
+    /// by `factor`, its derived values following.
+    ///
+    /// # Panics
+    /// If a driveline has no such parameter (a test's typo).
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub fn with_scaled_parameter(mut self, name: &str, factor: f64) -> Self {
+        for t in
+            [&mut self.rabeih_2wd, &mut self.rabeih_4wd, &mut self.rabeih_4wd_text, &mut self.a4, &mut self.a4_text]
+        {
+            let line = Driveline::new(t.clone()).expect("valid sample");
+            let p = line
+                .parameter_set(THESIS_PARAMETER_SET)
+                .expect("the thesis set")
+                .into_iter()
+                .find(|p| p.name == name)
+                .expect("a thesis parameter");
+            *t = line.with_scaled(&p, factor).expect("scalable").topology().clone();
+        }
+        self
+    }
+
+    fn a4_car(&self, spec: &EngineSpec) -> Result<Car> {
+        Ok(Car::new(Driveline::new(self.a4.clone())?, Engine::new(spec.clone())?)?)
+    }
+}
+
 /// The registry, in report order.
 pub fn registry() -> Vec<Item> {
+    let list = |values: &[Printed]| values.iter().map(|p| p.text).collect::<Vec<_>>().join(" ");
+    let (lo, hi, step) = STUDY_RPM;
+    let (b0, b1) = published::TEST3_BAND_HZ;
     vec![
         Item {
             key: "table-4-3",
             thesis: "Table 4.3",
-            claim: "Natural frequencies of the 2WD model below 400 Hz: 4,03 9,42 12,59 50,856 109,68 139,04 Hz.",
-            computes: "Undamped modes of `rabeih-2wd` (Table 4.1, all ratios 1), symmetric-definite eigen solve.",
+            claim: format!("Natural frequencies of the 2WD model below 400 Hz: {} Hz.", list(&published::TABLE_4_3_HZ)),
+            computes: "Undamped modes of `rabeih-2wd` (Table 4.1, all ratios 1), symmetric-definite eigen solve.".into(),
             run: table_4_3,
         },
         Item {
             key: "table-4-4",
             thesis: "Table 4.4",
-            claim: "Natural frequencies of the 4WD model below 400 Hz: 4,37 8,92 9,42 9,42 15,04 46,34 74,05 111,21 212,84 Hz.",
-            computes: "Undamped modes of the 19-body model with x = 0.28 under both inertia rules (MODEL.md §5.2).",
+            claim: format!("Natural frequencies of the 4WD model below 400 Hz: {} Hz.", list(&published::TABLE_4_4_HZ)),
+            computes: format!(
+                "Undamped modes of the 19-body model with x = {THESIS_LENGTH_RATIO} under both inertia rules (MODEL.md §5.2)."
+            ),
             run: table_4_4,
         },
         Item {
             key: "a4-gears",
-            thesis: "§4.5, Tests 3–4",
-            claim: "The car's measured resonance is ≈ 43 Hz on the rig (no tyres) and 46.1 Hz on the road (Fig. 6.6), in 4th gear; Table 4.4's 46.34 Hz matches it.",
-            computes: "Natural frequencies of `a4-tdi-quattro` in each of its six (assumed) gears; the ≈ 46 Hz mode per gear.",
+            thesis: "§4.5, §6.1.1, Tests 3–4",
+            claim: format!(
+                "The car's measured resonance is ≈ {} Hz on the rig (Figs. 6.1–6.5) and {} Hz on the road (Fig. 6.6), in gear {}; Table 4.4's {} Hz \"corresponds well\" to the road value. The rig car \"did not have any tires mounted\", which the thesis offers as the probable reason for the difference.",
+                published::RIG_RESONANCE_HZ.text,
+                published::ROAD_RESONANCE_HZ.text,
+                published::RESONANCE_GEAR,
+                published::TABLE_4_4_HZ[published::RESONANCE_MODE - 1].text,
+            ),
+            computes: format!(
+                "Natural frequencies of `a4-tdi-quattro` in each of its six (assumed) gears, mode {} per gear (in gear {} also the mode with the largest strain energy in {RESONANCE_SPRING}); the same car on the rig (§5.1.2: wheels removed, motors on the hubs) with free hubs, clamped hubs and assumed speed-controlled motors; the scale factors on {} and {} (thesis parameter set) that put the mode at the rig's frequency.",
+                published::RESONANCE_MODE,
+                published::RESONANCE_GEAR,
+                published::FIG_6_8_DOMINANT[0],
+                published::FIG_6_8_DOMINANT[1]
+            ),
             run: a4_gears,
         },
         Item {
             key: "fig-6-8",
             thesis: "Fig. 6.8",
-            claim: "With every inertia and stiffness reduced by 20 % one at a time, k6 and J12 mainly determine the 6th 4WD natural frequency (≈ 46 Hz).",
-            computes: "One-at-a-time −20 % and +20 % on every J and k of `rabeih-4wd`, modes tracked by MAC, ranked; exact eigenvalue derivatives as elasticities.",
+            claim: format!(
+                "With the inertias and stiffnesses reduced by {:.0} % one at a time, {} and {} mainly determine the {}th 4WD natural frequency (≈ 46 Hz); it hardly depends on the wheels or the engine.",
+                -100.0 * published::FIG_6_8_CHANGE,
+                published::FIG_6_8_DOMINANT[0],
+                published::FIG_6_8_DOMINANT[1],
+                published::RESONANCE_MODE
+            ),
+            computes: format!(
+                "One-at-a-time {:+.0} % and {:+.0} % on the thesis's parameter set of `rabeih-4wd` (J1…J14, k1…k15 and x; the front branch follows, Table 4.2), modes tracked by MAC, ranked; exact derivatives by the chain rule as elasticities. Beside it the same on every one of the 19 bodies and 22 springs on its own (`--parameter-set elements`).",
+                100.0 * published::FIG_6_8_CHANGE,
+                -100.0 * published::FIG_6_8_CHANGE
+            ),
             run: fig_6_8,
         },
         Item {
             key: "example-2-1",
             thesis: "Example 2.1",
-            claim: "An 8-cylinder engine at 1200 rpm fires at 80 Hz; with 4 of 8 cylinders active, at 40 Hz.",
-            computes: "Torque harmonics of an 8-cylinder engine (the A5 TFSI's cylinder, 8 throws), all firing and with every second cylinder in the firing order deactivated; the lowest excited order's frequency.",
+            claim: format!(
+                "An {}-cylinder engine at {} rpm fires at {} Hz; with {} of {} cylinders active, at {} Hz.",
+                engine_published::EXAMPLE_2_1_CYLINDERS,
+                engine_published::EXAMPLE_2_1_RPM,
+                engine_published::EXAMPLE_2_1_ALL_HZ,
+                engine_published::EXAMPLE_2_1_ACTIVE,
+                engine_published::EXAMPLE_2_1_CYLINDERS,
+                engine_published::EXAMPLE_2_1_ACTIVE_HZ
+            ),
+            computes: "Torque harmonics of the A5 TFSI's cylinder on as many throws, all firing and with evenly spaced cylinders of the firing order deactivated; the lowest excited order's frequency.".into(),
             run: example_2_1,
         },
         Item {
             key: "fig-6-5",
             thesis: "Fig. 6.5",
-            claim: "Front wheel at 1750 rpm: firing order at 58,3 Hz; a larger peak at 43,75 Hz, the 3rd half order exciting the ≈ 43 Hz resonance.",
-            computes: "Steady-state front and rear wheel speed per order of `a4-tdi-quattro` with its diesel in 4th gear at its preset load, identical cylinders and with a 3 % weaker cylinder 3 (charge scale 0.97, assumed), and over 1500–2200 rpm.",
+            claim: format!(
+                "Front wheel on the rig at {} rpm: the firing order at {} Hz; a larger peak at {} Hz, the 3rd half order exciting the ≈ {} Hz resonance.",
+                published::FIG_6_5_RPM,
+                published::FIG_6_5_FIRING_HZ.text,
+                published::FIG_6_5_SUB_HZ.text,
+                published::RIG_RESONANCE_HZ.text
+            ),
+            computes: format!(
+                "Steady-state front and rear wheel speed per order of `a4-tdi-quattro` with its diesel in gear {} at its preset load: at {} rpm, and at the speed where order {} sits on the model's own resonance (the thesis's situation), with identical cylinders and with a weaker cylinder 3 (charge scale {WEAK_CYLINDER_CHARGE}, assumed); a sweep around it.",
+                published::RESONANCE_GEAR,
+                published::FIG_6_5_RPM,
+                published::FIG_6_5_SUB_ORDER
+            ),
             run: fig_6_5,
         },
         Item {
             key: "fig-6-9-10",
             thesis: "Figs. 6.9–6.10",
-            claim: "The diesel car's wheel-speed disturbances are considerably larger than the petrol car's, measured and simulated.",
-            computes: "The A4 driveline in 4th gear with the A4 2.0 TDI and with the A5 2.0 TFSI, both at 50 N m mean torque, 1000–4000 rpm: rear wheel firing-order amplitude.",
+            claim: "The diesel car's wheel-speed disturbances are considerably larger than the petrol car's, measured and simulated.".into(),
+            computes: format!(
+                "The A4 driveline in gear {} with the A4 2.0 TDI and with the A5 2.0 TFSI, both at {} N m mean torque, {lo}–{hi} rpm: rear wheel firing-order amplitude.",
+                published::RESONANCE_GEAR,
+                published::TEST4_TORQUE_NM
+            ),
             run: fig_6_9_10,
         },
         Item {
             key: "fig-6-11-12",
             thesis: "Figs. 6.11–6.12",
-            claim: "A ±10 % compression ratio changes the disturbance amplitude by ≈ 12 % (diesel and petrol, front and rear).",
-            computes: "Firing-order amplitude with ε × 0.9, 1, 1.1 at fixed intake pressure and λ (only ε changes, as in the thesis), 4th gear, 1000–4000 rpm, both engines, front and rear.",
+            claim: format!(
+                "A ±{:.0} % compression ratio changes the disturbance amplitude by ≈ {:.0} % (diesel and petrol, front and rear), read off the PSD spectra of §6.1.1.",
+                100.0 * engine_published::FIG_6_11_COMPRESSION_CHANGE,
+                100.0 * engine_published::FIG_6_11_AMPLITUDE_CHANGE
+            ),
+            computes: format!(
+                "Firing-order amplitude with ε × (1 ∓ {}) at fixed intake pressure and λ (only ε changes, as in the thesis), gear {}, {lo}–{hi} rpm, both engines, front and rear; the change of the amplitude and of the PSD (amplitude squared), which is what the thesis's plots show.",
+                engine_published::FIG_6_11_COMPRESSION_CHANGE,
+                published::RESONANCE_GEAR
+            ),
             run: fig_6_11_12,
         },
         Item {
             key: "fig-6-13",
             thesis: "Fig. 6.13",
-            claim: "A ±10 % flywheel inertia changes the disturbance amplitude by up to 30 %, about three times the compression-ratio effect.",
-            computes: "Diesel car in 4th gear with J6 × 0.9, 1, 1.1 over 1000–4000 rpm: change of the firing-order amplitude, front and rear, at three speeds and its largest value.",
+            claim: format!(
+                "A ±{:.0} % flywheel inertia changes the disturbance amplitude by up to {:.0} %, about {} times the compression-ratio effect.",
+                100.0 * published::FIG_6_13_INERTIA_CHANGE,
+                100.0 * published::FIG_6_13_AMPLITUDE_CHANGE,
+                published::FIG_6_13_TIMES_COMPRESSION
+            ),
+            computes: format!(
+                "Diesel car in gear {} with J6 × (1 ∓ {}) over {lo}–{hi} rpm ({step} rpm steps): change of the firing-order amplitude and PSD, front and rear, per speed; the speeds where the PSD change is the thesis's; the ratio to the compression-ratio effect.",
+                published::RESONANCE_GEAR,
+                published::FIG_6_13_INERTIA_CHANGE
+            ),
             run: fig_6_13,
         },
         Item {
             key: "fig-6-14",
             thesis: "Fig. 6.14",
-            claim: "With x = 0.28 the front-wheel disturbance is considerably smaller than the rear's, at three engine speeds.",
-            computes: "Front/rear ratio of the disturbance level (root sum square over orders 0.5–12) of the A4 in 4th gear at 1500, 2000 and 2500 rpm and over 1000–4000 rpm, with both 4WD inertia rules.",
+            claim: format!(
+                "With x = {THESIS_LENGTH_RATIO} the front-wheel disturbance is considerably smaller than the rear's, at three engine speeds."
+            ),
+            computes: format!(
+                "Front/rear ratio of the A4 in gear {} with both 4WD inertia rules over {lo}–{hi} rpm, for the firing order, for order 0.5, for the other half orders and for the root sum square of every order.",
+                published::RESONANCE_GEAR
+            ),
             run: fig_6_14,
         },
         Item {
             key: "fig-5-8-10",
             thesis: "Figs. 5.8–5.10 (Test4)",
-            claim: "At a fixed engine torque of 50 N m the disturbance amplitude rises with higher gears (4, 5, 6), with a peak at D:RPM2.",
-            computes: "Rear wheel firing-order amplitude at 50 N m in gears 2–6 over 1000–3500 rpm.",
+            claim: format!(
+                "At a fixed engine torque of {} N m the disturbance amplitude rises with higher gears ({}), measured on the rig in its fixed-speed mode and simulated.",
+                published::TEST4_TORQUE_NM,
+                published::TEST4_GEARS.map(|g| g.to_string()).join(", ")
+            ),
+            computes: format!(
+                "Rear wheel firing-order amplitude at {} N m in gears 2–6 over {lo}–{TEST4_TOP_RPM} rpm: the road model, and the car on the rig as Test4 ran it (wheels removed, assumed motors holding the hub speed through a PI loop, `driveline::samples::HubMotor::ASSUMED`).",
+                published::TEST4_TORQUE_NM
+            ),
             run: fig_5_8_10,
         },
         Item {
             key: "test3",
             thesis: "Test3 (Figs. 6.1–6.4)",
-            claim: "A run-up in 4th gear exciting 33–100 Hz shows a resonance peak at ≈ 43 Hz (rig) / 46 Hz (road) on front and rear wheels.",
-            computes: "Time simulation of `a4-tdi-quattro` in 4th gear, 1000 → 3000 rpm in 10 s (firing order 33–100 Hz), through the 48-tooth 200 Hz sensor; Welch PSD (1 s Hann segments, linear detrend) and an order track.",
+            claim: format!(
+                "A run-up in gear {} exciting {b0}–{b1} Hz shows a resonance peak at ≈ {} Hz on front and rear wheels (rig); the road car shows {} Hz.",
+                published::RESONANCE_GEAR,
+                published::RIG_RESONANCE_HZ.text,
+                published::ROAD_RESONANCE_HZ.text
+            ),
+            computes: format!(
+                "Time simulation of `a4-tdi-quattro` in gear {}, a run-up whose firing order sweeps {b0} → {b1} Hz in {TEST3_DURATION_S} s, through the {}-tooth {} Hz sensor; Welch PSD (1 s Hann segments, linear detrend) and an order track.",
+                published::RESONANCE_GEAR,
+                spectral::DEFAULT_TEETH,
+                spectral::DEFAULT_SAMPLE_RATE_HZ
+            ),
             run: test3,
         },
     ]
 }
+
+/// The charge scale of the weaker cylinder of `fig-6-5` (assumed: a 3 % cylinder-to-cylinder
+/// spread, within what production engines show; the thesis does not say its cylinders differ).
+const WEAK_CYLINDER_CHARGE: f64 = 0.97;
+
+/// Test4's highest tabulated speed: the thesis's four speeds D:RPM1–4 are hidden; up to
+/// this speed the firing order stays below the sensor's Nyquist frequency in gear 6 \[rpm\].
+const TEST4_TOP_RPM: f64 = 3500.0;
+
+/// Duration of the `test3` run-up \[s\] (the thesis gives none).
+const TEST3_DURATION_S: f64 = 10.0;
 
 fn json_file(value: serde_json::Value) -> (String, String) {
     ("result.json".into(), format!("{}\n", serde_json::to_string_pretty(&value).expect("serialisable")))
@@ -108,8 +296,13 @@ fn pct(ours: f64, thesis: f64) -> String {
     format!("{:+.2} %", 100.0 * (ours / thesis - 1.0))
 }
 
-fn a4_car(spec: EngineSpec) -> Result<Car> {
-    Ok(Car::new(Driveline::new(samples::a4_tdi_quattro())?, Engine::new(spec)?)?)
+/// Within one unit of the printed value's last digit.
+fn within_printed(ours: f64, p: &Printed) -> bool {
+    (ours - p.value).abs() <= p.last_digit
+}
+
+fn printed_tolerance(p: &Printed) -> String {
+    format!("±{} (one unit of the last printed digit)", p.last_digit)
 }
 
 /// Amplitude of engine order `order` on `wheel`.
@@ -118,9 +311,33 @@ fn amp(ss: &SteadyState, wheel: &str, order: f64) -> f64 {
     ss.wheel(wheel).expect("wheel").speed[k].norm()
 }
 
+/// Root sum square of the orders `keep` selects on `wheel`.
+fn rss(ss: &SteadyState, wheel: &str, keep: impl Fn(f64) -> bool) -> f64 {
+    let w = ss.wheel(wheel).expect("wheel");
+    ss.orders.iter().zip(&w.speed).filter(|(o, _)| keep(**o)).map(|(_, v)| v.norm_sqr()).sum::<f64>().sqrt()
+}
+
 fn speeds(from: f64, to: f64, step: f64) -> Vec<f64> {
     let n = ((to - from) / step).round() as usize;
     (0..=n).map(|i| from + step * i as f64).collect()
+}
+
+fn study_speeds() -> Vec<f64> {
+    speeds(STUDY_RPM.0, STUDY_RPM.1, STUDY_RPM.2)
+}
+
+fn index_of(rpm: &[f64], r: f64) -> usize {
+    rpm.iter().position(|&x| (x - r).abs() < 1e-9).expect("speed in the sweep")
+}
+
+/// The firing order of a four-stroke engine with `cylinders` evenly firing cylinders.
+fn firing_order(spec: &EngineSpec) -> f64 {
+    spec.cylinders as f64 / 2.0
+}
+
+/// The wheel name without its side (`front_left` → `front`).
+fn axle(wheel: &str) -> &str {
+    wheel.split('_').next().unwrap_or(wheel)
 }
 
 fn csv_of(header: &str, rows: impl IntoIterator<Item = Vec<f64>>) -> String {
@@ -131,6 +348,11 @@ fn csv_of(header: &str, rows: impl IntoIterator<Item = Vec<f64>>) -> String {
         s.push('\n');
     }
     s
+}
+
+/// The PSD change (amplitude squared) of an amplitude change, both in %.
+fn psd_change(amplitude_change_percent: f64) -> f64 {
+    100.0 * ((1.0 + amplitude_change_percent / 100.0).powi(2) - 1.0)
 }
 
 /// Amplitudes over engine speed on a log scale: the shape of most studies here.
@@ -147,11 +369,11 @@ fn speed_chart(title: &str, y_desc: &str, curves: &[Curve]) -> Result<String> {
 }
 
 /// Our natural frequencies as points against the thesis's printed values as marked crosses.
-fn frequencies_svg(title: &str, curves: &[Curve], thesis: &[f64]) -> Result<String> {
+fn frequencies_svg(title: &str, curves: &[Curve], thesis: &[Printed]) -> Result<String> {
     let markers: Vec<Marker> = thesis
         .iter()
         .enumerate()
-        .map(|(i, &f)| Marker { label: format!("thesis {f}"), x: (i + 1) as f64, y: f })
+        .map(|(i, p)| Marker { label: format!("thesis {}", p.text), x: (i + 1) as f64, y: p.value })
         .collect();
     Ok(figures::line_chart_svg(&LineChart {
         title,
@@ -164,33 +386,216 @@ fn frequencies_svg(title: &str, curves: &[Curve], thesis: &[f64]) -> Result<Stri
     })?)
 }
 
-fn table_4_3() -> Result<Outcome> {
-    const THESIS: [(&str, f64, f64); 6] = [
-        ("4,03", 4.03, 0.01),
-        ("9,42", 9.42, 0.01),
-        ("12,59", 12.59, 0.01),
-        ("50,856", 50.856, 0.001),
-        ("109,68", 109.68, 0.01),
-        ("139,04", 139.04, 0.01),
-    ];
-    let asm = Driveline::new(samples::rabeih_2wd())?.assemble(None)?;
-    let modes = modal::Modes::undamped(&asm)?;
-    let f = modes.frequencies_hz();
-    let mut rows = Vec::new();
-    let mut ok = true;
-    for (i, &(printed, value, unit)) in THESIS.iter().enumerate() {
-        // Printed precision: within one unit of the last printed digit (the table mixes
-        // rounding and truncation; see crates/modal/tests/johansson2012_table4_3.rs).
-        let within = (f[i] - value).abs() <= unit;
-        ok &= within;
-        rows.push(Row::new(format!("mode {}", i + 1), printed, format!("{:.4}", f[i]), pct(f[i], value)));
+/// The frequency of the mode of `line` in `gear` with the largest strain-energy share in
+/// [`RESONANCE_SPRING`] \[Hz\], and its index.
+fn resonance(line: &Driveline, gear: Option<usize>) -> Result<(usize, f64)> {
+    let modes = modal::Modes::undamped(&line.assemble(gear)?)?;
+    let s = modes.spring_names().iter().position(|n| n == RESONANCE_SPRING).context("the resonance spring")?;
+    let i = (0..modes.len())
+        .max_by(|&a, &b| modes.strain_energy_shares(a)[s].total_cmp(&modes.strain_energy_shares(b)[s]))
+        .context("no modes")?;
+    Ok((i, modes.frequency_hz(i)))
+}
+
+/// The factor on thesis-set parameter `name` that puts the resonance at `target_hz`
+/// (bisection on log(factor) over [1/4, 4], to 1e-9 relative: the frequency is monotonic in
+/// one stiffness or inertia). `None` if the target is outside what that range reaches.
+fn factor_for(line: &Driveline, gear: Option<usize>, name: &str, target_hz: f64) -> Result<Option<f64>> {
+    let p = line
+        .parameter_set(THESIS_PARAMETER_SET)?
+        .into_iter()
+        .find(|p| p.name == name)
+        .with_context(|| format!("thesis parameter {name}"))?;
+    let f = |s: f64| -> Result<f64> { Ok(resonance(&line.with_scaled(&p, s)?, gear)?.1 - target_hz) };
+    let (mut a, mut b) = (0.25f64.ln(), 4.0f64.ln());
+    let (fa, fb) = (f(a.exp())?, f(b.exp())?);
+    if fa * fb > 0.0 {
+        return Ok(None);
     }
-    rows.push(Row::new("next mode (first above 400 Hz)", "—", format!("{:.1}", f[6]), "—"));
+    while b - a > 1e-9 {
+        let m = 0.5 * (a + b);
+        if f(m.exp())? * fa > 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Ok(Some((0.5 * (a + b)).exp()))
+}
+
+/// The ≈ 46 Hz resonance of the A4 in the resonance gear on the road and on the rig, and
+/// what it would take to put it at the rig's frequency.
+struct RigStudy {
+    road_hz: f64,
+    road_mode: usize,
+    free_hubs_hz: f64,
+    clamped_hubs_hz: f64,
+    motors_hz: f64,
+    /// Share of the road mode's kinetic energy in the wheel bodies.
+    wheel_kinetic_share: f64,
+    /// Factors on the two Fig. 6.8 parameters that give the rig's frequency.
+    factors: Vec<(&'static str, Option<f64>)>,
+}
+
+impl RigStudy {
+    fn new(inputs: &Inputs) -> Result<Self> {
+        let gear = Some(published::RESONANCE_GEAR);
+        let road = Driveline::new(inputs.a4.clone())?;
+        let on = |rig| -> Result<f64> { Ok(resonance(&Driveline::new(samples::on_rig(&inputs.a4, rig))?, gear)?.1) };
+        let (road_mode, road_hz) = resonance(&road, gear)?;
+        let modes = modal::Modes::undamped(&road.assemble(gear)?)?;
+        let shares = modes.kinetic_energy_shares(road_mode);
+        let wheel_kinetic_share: f64 = inputs
+            .a4
+            .outputs
+            .iter()
+            .map(|o| shares[modes.body_names().iter().position(|b| *b == o.body).expect("output body")])
+            .sum();
+        let mut factors = Vec::new();
+        for name in published::FIG_6_8_DOMINANT {
+            factors.push((name, factor_for(&road, gear, name, published::RIG_RESONANCE_HZ.value)?));
+        }
+        Ok(Self {
+            road_hz,
+            road_mode,
+            free_hubs_hz: on(Rig::FreeHubs)?,
+            clamped_hubs_hz: on(Rig::ClampedHubs)?,
+            motors_hz: on(Rig::SpeedControlled(samples::HubMotor::ASSUMED))?,
+            wheel_kinetic_share,
+            factors,
+        })
+    }
+
+    /// The largest shift the hub conditions give [%].
+    fn largest_hub_shift_percent(&self) -> f64 {
+        [self.free_hubs_hz, self.clamped_hubs_hz, self.motors_hz]
+            .iter()
+            .map(|f| 100.0 * (f / self.road_hz - 1.0).abs())
+            .fold(0.0, f64::max)
+    }
+
+    fn rows(&self) -> Vec<Row> {
+        let rig = &published::RIG_RESONANCE_HZ;
+        let mut rows = vec![
+            Row::new(
+                "rig, tyres removed, hubs free (road-simulation mode)",
+                format!("{} Hz", rig.text),
+                format!("{:.2} Hz", self.free_hubs_hz),
+                format!("{:+.1e} Hz vs road model", self.free_hubs_hz - self.road_hz),
+            ),
+            Row::new(
+                "rig, hubs clamped (ideal fixed-speed mode)",
+                format!("{} Hz", rig.text),
+                format!("{:.2} Hz", self.clamped_hubs_hz),
+                format!("{:+.1e} Hz vs road model", self.clamped_hubs_hz - self.road_hz),
+            ),
+            Row::new(
+                "rig, assumed hub motors with PI speed control",
+                format!("{} Hz", rig.text),
+                format!("{:.2} Hz", self.motors_hz),
+                format!("{:+.1e} Hz vs road model", self.motors_hz - self.road_hz),
+            ),
+        ];
+        for (name, factor) in &self.factors {
+            rows.push(Row::new(
+                format!("{name} (thesis set) that puts the mode at {} Hz", rig.text),
+                "—",
+                factor.map_or("out of ×0.25…×4".to_owned(), |s| format!("× {s:.3}")),
+                factor.map_or("—".to_owned(), |s| format!("{:+.1} %", 100.0 * (s - 1.0))),
+            ));
+        }
+        rows
+    }
+
+    /// One sentence: what the model says about the rig's lower frequency.
+    fn explanation(&self) -> String {
+        let change = |name: &str| {
+            self.factors
+                .iter()
+                .find(|(n, _)| *n == name)
+                .and_then(|(_, f)| *f)
+                .map_or(format!("no change of {name} within ×0.25…×4"), |s| {
+                    format!("{name} {:+.0} %", 100.0 * (s - 1.0))
+                })
+        };
+        format!(
+            "On the rig the model's mode barely moves: tyres removed {:.2} Hz, hubs clamped {:.2} Hz, assumed speed-controlled hub motors {:.2} Hz, against {:.2} Hz on the road (at most {:.2} %), because at that frequency the wheels hardly move behind the soft half shafts whatever holds them: they carry {:.2} % of the mode's kinetic energy. The missing tyres do not explain the rig's {} Hz; what moves the mode there is what Fig. 6.8 names: {} or {} (thesis parameter set) — a second car of the same model (the thesis's Figs. 6.5 and 6.6 come from two cars) with a softer clutch or dual-mass-flywheel spring, or heavier differentials, would do it.",
+            self.free_hubs_hz,
+            self.clamped_hubs_hz,
+            self.motors_hz,
+            self.road_hz,
+            self.largest_hub_shift_percent(),
+            100.0 * self.wheel_kinetic_share,
+            published::RIG_RESONANCE_HZ.text,
+            change(published::FIG_6_8_DOMINANT[0]),
+            change(published::FIG_6_8_DOMINANT[1]),
+        )
+    }
+
+    fn json(&self) -> serde_json::Value {
+        json!({
+            "road_hz": self.road_hz,
+            "road_mode": self.road_mode + 1,
+            "rig_free_hubs_hz": self.free_hubs_hz,
+            "rig_clamped_hubs_hz": self.clamped_hubs_hz,
+            "rig_motors_hz": self.motors_hz,
+            "wheel_kinetic_energy_share": self.wheel_kinetic_share,
+            "factors_for_rig_frequency": self.factors.iter().map(|(n, f)| json!({"parameter": n, "factor": f})).collect::<Vec<_>>(),
+        })
+    }
+}
+
+/// Rows comparing computed frequencies with a printed table, one check per mode.
+fn table_rows(ours: &[f64], table: &[Printed]) -> (Vec<Row>, usize) {
+    let mut held = 0;
+    let rows = table
+        .iter()
+        .zip(ours)
+        .enumerate()
+        .map(|(i, (p, &f))| {
+            let holds = within_printed(f, p);
+            held += usize::from(holds);
+            Row::new(format!("mode {}", i + 1), p.text, format!("{f:.4}"), pct(f, p.value))
+                .checked(holds, printed_tolerance(p))
+        })
+        .collect();
+    (rows, held)
+}
+
+/// Printed entries that are not our value correctly rounded to the printed decimals.
+fn not_rounded(ours: &[f64], table: &[Printed]) -> Vec<String> {
+    table
+        .iter()
+        .zip(ours)
+        .filter_map(|(p, &f)| {
+            let decimals = (-p.last_digit.log10()).round().max(0.0) as usize;
+            let rounded = format!("{f:.decimals$}").replace('.', ",");
+            (rounded != p.text).then(|| format!("{f:.4} → \"{}\" (rounded: {rounded})", p.text))
+        })
+        .collect()
+}
+
+fn table_4_3(inputs: &Inputs) -> Result<Outcome> {
+    let table = &published::TABLE_4_3_HZ;
+    let f = modal::Modes::undamped(&Driveline::new(inputs.rabeih_2wd.clone())?.assemble(None)?)?.frequencies_hz();
+    let (mut rows, held) = table_rows(&f, table);
+    rows.push(Row::new("next mode (first above 400 Hz)", "—", format!("{:.1}", f[table.len()]), "—"));
+    let odd = not_rounded(&f, table);
     let csv = csv_of("mode,frequency_hz", f.iter().enumerate().map(|(i, &v)| vec![(i + 1) as f64, v]));
     Ok(Outcome {
-        verdict: if ok { Verdict::Reproduced } else { Verdict::Differs },
         rows,
-        notes: "Every frequency agrees within one unit of the thesis's last printed digit; 50,856 and 12,59 look truncated/double-rounded rather than rounded.".into(),
+        notes: format!(
+            "{held} of {} frequencies agree within one unit of the thesis's last printed digit. {}",
+            table.len(),
+            if odd.is_empty() {
+                "Every printed value is ours correctly rounded.".to_owned()
+            } else {
+                format!(
+                    "Not ours correctly rounded, so the table mixes rounding with truncation or double rounding: {}.",
+                    odd.join("; ")
+                )
+            }
+        ),
         files: vec![
             json_file(json!({"frequencies_hz": f})),
             ("frequencies.csv".into(), csv),
@@ -198,98 +603,169 @@ fn table_4_3() -> Result<Outcome> {
                 "table-4-3.svg".into(),
                 frequencies_svg(
                     "Table 4.3: 2WD natural frequencies, ours (points) and the thesis's (crosses)",
-                    &[("ours".to_owned(), f.iter().take(6).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect())],
-                    &THESIS.map(|t| t.1),
+                    &[(
+                        "ours".to_owned(),
+                        f.iter().take(table.len()).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect(),
+                    )],
+                    table,
                 )?,
             ),
         ],
     })
 }
 
-fn table_4_4() -> Result<Outcome> {
-    const THESIS: [f64; 9] = [4.37, 8.92, 9.42, 9.42, 15.04, 46.34, 74.05, 111.21, 212.84];
-    let freqs = |rule| -> Result<Vec<f64>> {
-        let asm = Driveline::new(samples::rabeih_4wd(THESIS_LENGTH_RATIO, rule))?.assemble(None)?;
-        Ok(modal::Modes::undamped(&asm)?.frequencies_hz())
+fn table_4_4(inputs: &Inputs) -> Result<Outcome> {
+    let table = &published::TABLE_4_4_HZ;
+    let freqs = |t: &Topology| -> Result<Vec<f64>> {
+        Ok(modal::Modes::undamped(&Driveline::new(t.clone())?.assemble(None)?)?.frequencies_hz())
     };
-    let (table, text) = (freqs(InertiaRule::Table)?, freqs(InertiaRule::Text)?);
-    let mut rows = Vec::new();
-    let mut ok = true;
-    for (i, &v) in THESIS.iter().enumerate() {
-        ok &= (table[i] / v - 1.0).abs() < 1e-3;
-        rows.push(Row::new(
-            format!("mode {}", i + 1),
-            format!("{v}"),
-            format!("{:.3} (table rule); {:.3} (text rule)", table[i], text[i]),
-            format!("{}; {}", pct(table[i], v), pct(text[i], v)),
-        ));
+    let (ours, text) = (freqs(&inputs.rabeih_4wd)?, freqs(&inputs.rabeih_4wd_text)?);
+    let (mut rows, held) = table_rows(&ours, table);
+    for (row, (&t, p)) in rows.iter_mut().zip(text.iter().zip(table)) {
+        row.quantity.push_str(" (table rule)");
+        row.ours = format!("{} (table rule); {t:.3} (text rule)", row.ours);
+        row.difference = format!("{}; {}", row.difference, pct(t, p.value));
     }
+    let text_held = table.iter().zip(&text).filter(|(p, f)| within_printed(**f, p)).count();
+    let (worst, worst_mode) = table
+        .iter()
+        .zip(&text)
+        .enumerate()
+        .map(|(i, (p, f))| (100.0 * (f / p.value - 1.0), i + 1))
+        .fold((0.0f64, 0), |a, x| if x.0.abs() > a.0.abs() { x } else { a });
     let csv =
-        csv_of("mode,table_rule_hz,text_rule_hz", (0..table.len()).map(|i| vec![(i + 1) as f64, table[i], text[i]]));
+        csv_of("mode,table_rule_hz,text_rule_hz", (0..ours.len()).map(|i| vec![(i + 1) as f64, ours[i], text[i]]));
+    let curve = |f: &[f64]| f.iter().take(table.len()).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect();
     Ok(Outcome {
-        verdict: if ok { Verdict::Reproduced } else { Verdict::Differs },
         rows,
-        notes: "Table 4.4 is reproduced within 0.1 % only with J15 = J10/x, J16 = J11/x (the table's rule); the rule the text and Table 4.2 state (J15 = J10·x) gives the second set — the published table was evidently computed with the other rule (MODEL.md §5.2).".into(),
+        notes: format!(
+            "With J15 = J10/x, J16 = J11/x (the table's rule) {held} of {} frequencies agree within one unit of the last printed digit; with the rule the text and Table 4.2 state (J15 = J10·x) {text_held} do, and mode {worst_mode} is off by {worst:+.2} % — the published table was evidently computed with the other rule (MODEL.md §5.2).",
+            table.len()
+        ),
         files: vec![
-            json_file(json!({"table_rule_hz": table, "text_rule_hz": text})),
+            json_file(json!({"table_rule_hz": ours, "text_rule_hz": text})),
             ("frequencies.csv".into(), csv),
             (
                 "table-4-4.svg".into(),
                 frequencies_svg(
                     "Table 4.4: 4WD natural frequencies with both inertia rules (points) and the thesis's (crosses)",
                     &[
-                        ("table rule J15 = J10/x".to_owned(), table.iter().take(9).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect()),
-                        ("text rule J15 = J10·x".to_owned(), text.iter().take(9).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect()),
+                        ("table rule J15 = J10/x".to_owned(), curve(&ours)),
+                        ("text rule J15 = J10·x".to_owned(), curve(&text)),
                     ],
-                    &THESIS,
+                    table,
                 )?,
             ),
         ],
     })
 }
 
-fn a4_gears() -> Result<Outcome> {
-    let line = Driveline::new(samples::a4_tdi_quattro())?;
+fn a4_gears(inputs: &Inputs) -> Result<Outcome> {
+    let line = Driveline::new(inputs.a4.clone())?;
+    let ratios = line.topology().gearbox.as_ref().context("the A4 has a gearbox")?.ratios.clone();
+    let shown = published::TABLE_4_4_HZ.len();
     let mut rows = Vec::new();
     let mut csv = String::from("gear,ratio,mode,frequency_hz,dominant_spring\n");
     let mut per_gear = Vec::new();
     let mut gear_curves: Vec<Curve> = Vec::new();
-    let ratios = samples::A4_GEAR_RATIOS;
+    let (road, rig, table6) = (
+        &published::ROAD_RESONANCE_HZ,
+        &published::RIG_RESONANCE_HZ,
+        &published::TABLE_4_4_HZ[published::RESONANCE_MODE - 1],
+    );
+    // The thesis's own "corresponds well": its model's 46.34 Hz against the road's 46.1 Hz.
+    let thesis_gap = (table6.value - road.value).abs();
+    let mut in_gear = (0.0, String::new());
     for g in 1..=line.gear_count() {
-        let asm = line.assemble(Some(g))?;
-        let modes = modal::Modes::undamped(&asm)?;
+        let modes = modal::Modes::undamped(&line.assemble(Some(g))?)?;
         let f = modes.frequencies_hz();
-        for i in 0..9 {
+        for i in 0..shown.min(f.len()) {
             let spring = modes.dominant_spring(i).map_or("-".to_owned(), |s| s.0.to_owned());
             writeln!(csv, "{g},{},{},{},{spring}", ratios[g - 1], i + 1, f[i])?;
         }
         gear_curves
-            .push((format!("gear {g}"), f.iter().take(9).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect()));
-        let m6 = f[5];
-        rows.push(Row::new(
-            format!("gear {g} (ratio {}, assumed): mode 6", ratios[g - 1]),
-            if g == 4 { "43 (rig), 46.1 (road)" } else { "—" },
-            format!("{m6:.2} Hz"),
-            if g == 4 { format!("{} vs road", pct(m6, 46.1)) } else { "—".into() },
-        ));
-        per_gear.push(json!({"gear": g, "ratio": ratios[g - 1], "frequencies_hz": &f[..9]}));
+            .push((format!("gear {g}"), f.iter().take(shown).enumerate().map(|(i, &v)| ((i + 1) as f64, v)).collect()));
+        // The thesis's "sixth natural frequency" by its index in every gear; in the
+        // resonance gear it must also be the mode that strains k6 most (checked below).
+        let i = published::RESONANCE_MODE - 1;
+        let fr = f[i];
+        let dominant = modes.dominant_spring(i).map_or("-".to_owned(), |s| s.0.to_owned());
+        let row = Row::new(
+            format!("gear {g} (ratio {}, assumed): mode {} ({dominant} strains most)", ratios[g - 1], i + 1),
+            if g == published::RESONANCE_GEAR { format!("{} (road)", road.text) } else { "—".into() },
+            format!("{fr:.2} Hz"),
+            if g == published::RESONANCE_GEAR { format!("{} vs road", pct(fr, road.value)) } else { "—".into() },
+        );
+        if g == published::RESONANCE_GEAR {
+            let (k6_mode, _) = resonance(&line, Some(g))?;
+            in_gear = (
+                fr,
+                format!(
+                    "{dominant} strains most; the mode that strains {RESONANCE_SPRING} most is mode {}",
+                    k6_mode + 1
+                ),
+            );
+            rows.push(row.checked(
+                (fr - road.value).abs() <= thesis_gap,
+                format!(
+                    "±{thesis_gap:.2} Hz: the thesis's own \"corresponds well\" (Table 4.4's {} Hz vs the road's {} Hz)",
+                    table6.text, road.text
+                ),
+            ));
+        } else {
+            rows.push(row);
+        }
+        per_gear.push(
+            json!({"gear": g, "ratio": ratios[g - 1], "mode6_hz": fr, "frequencies_hz": &f[..shown.min(f.len())]}),
+        );
     }
+    let (fr, dominant) = in_gear;
+    rows.push(
+        Row::new(
+            format!("gear {}: the same mode against the rig", published::RESONANCE_GEAR),
+            format!("{} (rig)", rig.text),
+            format!("{fr:.2} Hz"),
+            pct(fr, rig.value),
+        )
+        .checked(within_printed(fr, rig), printed_tolerance(rig)),
+    );
+    let study = RigStudy::new(inputs)?;
+    rows.extend(study.rows());
+    let first = per_gear.first().and_then(|g| g["mode6_hz"].as_f64()).unwrap_or(f64::NAN);
+    let last = per_gear.last().and_then(|g| g["mode6_hz"].as_f64()).unwrap_or(f64::NAN);
     Ok(Outcome {
-        verdict: Verdict::Reproduced,
         rows,
-        notes: "With the gear on k8 the ≈ 46 Hz mode moves from 60 Hz in 1st to 40 Hz in 6th; in 4th (ratio ≈ 1, close to the thesis's unit-ratio system) it is 45.9 Hz, within 0.5 % of the road measurement. The rig's 43 Hz had no tyres, which the model always has.".into(),
+        notes: format!(
+            "With the gear on k8 mode {} moves from {first:.1} Hz in 1st to {last:.1} Hz in {}th; in gear {} it is {fr:.2} Hz ({dominant}), {} from the road measurement. {}",
+            published::RESONANCE_MODE,
+            line.gear_count(),
+            published::RESONANCE_GEAR,
+            pct(fr, road.value),
+            study.explanation()
+        ),
         files: vec![
-            json_file(json!({"gears": per_gear})),
+            json_file(json!({"gears": per_gear, "rig": study.json()})),
             ("modes_per_gear.csv".into(), csv),
             (
                 "a4-gears.svg".into(),
                 figures::line_chart_svg(&LineChart {
-                    title: "a4-tdi-quattro: natural frequencies per gear (assumed ratios); road resonance 46.1 Hz marked",
+                    title: "a4-tdi-quattro: natural frequencies per gear (assumed ratios); road and rig resonances marked",
                     x_desc: "mode number",
                     y_desc: "natural frequency [Hz]",
                     curves: &gear_curves,
                     log_y: true,
-                    markers: &[Marker { label: "thesis: 46.1 Hz on the road (4th gear)".into(), x: 6.0, y: 46.1 }],
+                    markers: &[
+                        Marker {
+                            label: format!("thesis: {} Hz on the road", road.text),
+                            x: published::RESONANCE_MODE as f64,
+                            y: road.value,
+                        },
+                        Marker {
+                            label: format!("thesis: {} Hz on the rig", rig.text),
+                            x: published::RESONANCE_MODE as f64,
+                            y: rig.value,
+                        },
+                    ],
                     points: true,
                 })?,
             ),
@@ -297,28 +773,111 @@ fn a4_gears() -> Result<Outcome> {
     })
 }
 
-fn fig_6_8() -> Result<Outcome> {
-    let line = Driveline::new(samples::rabeih_4wd(THESIS_LENGTH_RATIO, InertiaRule::Table))?;
-    let down = modal::sensitivity(&line, None, 6, -0.2)?;
-    let up = modal::sensitivity(&line, None, 6, 0.2)?;
+fn fig_6_8(inputs: &Inputs) -> Result<Outcome> {
+    let line = Driveline::new(inputs.rabeih_4wd.clone())?;
+    let (mode, change) = (published::RESONANCE_MODE, published::FIG_6_8_CHANGE);
+    let down = modal::sensitivity_in_set(&line, None, mode, change, THESIS_PARAMETER_SET)?;
+    let up = modal::sensitivity_in_set(&line, None, mode, -change, THESIS_PARAMETER_SET)?;
+    let elements = modal::sensitivity(&line, None, mode, change)?;
     let up_of =
         |name: &str| up.entries.iter().find(|e| e.parameter == name).map(|e| e.change_percent).unwrap_or(f64::NAN);
+    let dominant = published::FIG_6_8_DOMINANT;
+    let shown = 6;
     let mut rows = Vec::new();
-    for e in down.entries.iter().take(6) {
+    for (rank, e) in down.entries.iter().take(shown).enumerate() {
         rows.push(Row::new(
-            format!("{} −20 % / +20 % (elasticity)", e.parameter),
-            if e.parameter == "k6" || e.parameter == "J12" { "dominant" } else { "smaller" },
+            format!(
+                "thesis set, rank {}: {}{} {:+.0} % / {:+.0} % (elasticity)",
+                rank + 1,
+                e.parameter,
+                if e.moves.len() > 1 { format!(" (moves {})", e.moves.join(", ")) } else { String::new() },
+                100.0 * change,
+                -100.0 * change
+            ),
+            if dominant.contains(&e.parameter.as_str()) { "dominant" } else { "smaller" },
             format!("{:+.2} % / {:+.2} % ({:+.3})", e.change_percent, up_of(&e.parameter), e.elasticity),
             "—",
         ));
     }
-    let top: Vec<&str> = down.entries.iter().take(2).map(|e| e.parameter.as_str()).collect();
-    let ok = top.contains(&"k6") && top.contains(&"J12");
+    let top: Vec<&str> = down.entries.iter().take(dominant.len()).map(|e| e.parameter.as_str()).collect();
+    let top_holds = dominant.iter().all(|d| top.contains(d));
+    rows.push(
+        Row::new("thesis set: the two largest effects", dominant.join(", "), top.join(", "), "—")
+            .checked(top_holds, "the same two parameters, in either order"),
+    );
+    // "Does not depend on neither the parameters related to the wheels or the engine": read
+    // as each of them moving the mode by less than a quarter of the smaller dominant effect.
+    let t = line.topology();
+    let wheels: Vec<&str> = t.outputs.iter().map(|o| o.body.as_str()).collect();
+    let tyres: Vec<&str> =
+        t.grounds.iter().filter(|g| wheels.contains(&g.body.as_str())).map(|g| g.name.as_str()).collect();
+    // The engine: the cylinders' throws and what hangs in front of the first (the pulley),
+    // and the crankshaft springs between them.
+    let first_throw = t.excitations.first().map(|p| p.body.as_str()).unwrap_or_default();
+    let mut engine_bodies: Vec<&str> =
+        t.elements.iter().filter(|e| e.to == first_throw).map(|e| e.from.as_str()).collect();
+    engine_bodies.extend(t.excitations.iter().map(|p| p.body.as_str()));
+    let engine_springs: Vec<&str> = t
+        .elements
+        .iter()
+        .filter(|e| engine_bodies.contains(&e.from.as_str()) && engine_bodies.contains(&e.to.as_str()))
+        .map(|e| e.name.as_str())
+        .collect();
+    engine_bodies.extend(engine_springs);
+    let smaller_dominant = down
+        .entries
+        .iter()
+        .filter(|e| dominant.contains(&e.parameter.as_str()))
+        .map(|e| e.change_percent.abs())
+        .fold(f64::INFINITY, f64::min);
+    let limit = READING_TOLERANCE * smaller_dominant;
+    let (worst, worst_name) = down
+        .entries
+        .iter()
+        .filter(|e| {
+            let n = e.parameter.as_str();
+            wheels.contains(&n) || tyres.contains(&n) || engine_bodies.contains(&n)
+        })
+        .map(|e| (e.change_percent.abs(), e.parameter.clone()))
+        .fold((0.0, String::new()), |a, x| if x.0 > a.0 { x } else { a });
+    rows.push(
+        Row::new(
+            format!(
+                "largest effect of a wheel, tyre or engine parameter ({}, {}, {})",
+                wheels.join(" "),
+                tyres.join(" "),
+                engine_bodies.join(" ")
+            ),
+            "hardly any",
+            format!("{worst:.2} % ({worst_name})"),
+            "—",
+        )
+        .checked(
+            worst < limit,
+            format!("< {limit:.2} %: a quarter of the smaller dominant effect (assumed reading of \"not remarkably\")"),
+        ),
+    );
+    let element_top: Vec<String> =
+        elements.entries.iter().take(4).map(|e| format!("{} {:+.2} %", e.parameter, e.change_percent)).collect();
+    rows.push(Row::new(
+        format!("element set (each of the {} bodies and springs on its own): top four", elements.entries.len()),
+        "—",
+        element_top.join(", "),
+        "—",
+    ));
+    let get = |s: &modal::Sensitivity, n: &str| s.entries.iter().find(|e| e.parameter == n).map(|e| e.change_percent);
+    let front_diff = line
+        .parameter_set(THESIS_PARAMETER_SET)?
+        .into_iter()
+        .find(|p| p.name == dominant[1])
+        .and_then(|p| p.components().nth(1).map(|(c, _)| c.to_owned()))
+        .unwrap_or_default();
     let bars: Vec<(String, f64)> = down.entries.iter().map(|e| (e.parameter.clone(), e.change_percent)).collect();
     let svg = figures::bar_chart_svg(
         &format!(
-            "Fig. 6.8: mode 6 ({:.2} Hz) of the 4WD model, each J and k −20 % one at a time",
-            down.base_frequency_hz
+            "Fig. 6.8: mode {mode} ({:.2} Hz) of the 4WD model, each thesis parameter {:+.0} % one at a time",
+            down.base_frequency_hz,
+            100.0 * change
         ),
         "change of the natural frequency [%]",
         &bars,
@@ -331,207 +890,349 @@ fn fig_6_8() -> Result<Outcome> {
             .map(|(i, e)| vec![(i + 1) as f64, e.change_percent, up_of(&e.parameter), e.elasticity]),
     );
     let names: Vec<&str> = down.entries.iter().map(|e| e.parameter.as_str()).collect();
+    let element_names: Vec<&str> = elements.entries.iter().map(|e| e.parameter.as_str()).collect();
     Ok(Outcome {
-        verdict: if ok { Verdict::Reproduced } else { Verdict::Differs },
         rows,
         notes: format!(
-            "The two largest effects are {} and {}, as the thesis says: the flywheel–clutch spring and the differential's inertia. The exact derivatives rank them the same way; the ±20 % changes are not symmetric (the frequency is a nonlinear function of each parameter).",
-            top[0], top[1]
+            "In the thesis's parameter set the two largest effects are {} and {}: the flywheel–clutch spring and the differentials' inertia, which §6.3 reads as \"the equivalent mass of the differential gears on the rear and the front axle\" — in this set {} −20 % changes {} with it ({:+.2} %). Varying each of the 19 bodies on its own splits that effect between {} ({:+.2} %) and {} ({:+.2} %), which is why the element set ranks them differently. The exact derivatives (chain rule over the derived values) rank the set the same way; ±20 % are not symmetric because the frequency is nonlinear in each parameter.",
+            top[0],
+            top.get(1).copied().unwrap_or("-"),
+            dominant[1],
+            front_diff,
+            get(&down, dominant[1]).unwrap_or(f64::NAN),
+            dominant[1],
+            get(&elements, dominant[1]).unwrap_or(f64::NAN),
+            front_diff,
+            get(&elements, &front_diff).unwrap_or(f64::NAN),
         ),
         files: vec![
-            json_file(json!({"base_frequency_hz": down.base_frequency_hz, "ranking": names})),
+            json_file(json!({
+                "base_frequency_hz": down.base_frequency_hz,
+                "parameter_set": down.parameter_set,
+                "ranking": names,
+                "element_set_ranking": element_names,
+            })),
             ("ranking.csv".into(), csv),
             ("fig-6-8.svg".into(), svg),
         ],
     })
 }
 
-/// Engine torque amplitude per half order 1..=48.
-fn torque_orders(spec: EngineSpec) -> Result<Vec<f64>> {
-    let e = Engine::new(spec)?;
+/// Engine torque amplitude per half order 1 ..= `count`.
+fn torque_orders(spec: &EngineSpec, count: usize) -> Result<Vec<f64>> {
+    let e = Engine::new(spec.clone())?;
     let h = e.torque_harmonics(&crank::CycleGrid::new(1440));
-    Ok((1..=48).map(|n| h.total(n, 0.0).norm()).collect())
+    Ok((1..=count.min(h.max_half_order())).map(|n| h.total(n, 0.0).norm()).collect())
 }
 
-fn lowest_order_hz(spec: EngineSpec, rpm: f64) -> Result<f64> {
-    let e = Engine::new(spec)?;
-    let h = e.torque_harmonics(&crank::CycleGrid::new(1440));
-    let a: Vec<f64> = (1..=h.max_half_order()).map(|n| h.total(n, 0.0).norm()).collect();
+/// "Excited" = above this share of the strongest harmonic: the rest is rounding of the
+/// phases (the FFT's relative precision is ~1e-15; every real order is far above).
+const EXCITED_SHARE: f64 = 1e-9;
+
+/// The frequency of the lowest excited order at `rpm` \[Hz\].
+fn lowest_order_hz(spec: &EngineSpec, rpm: f64) -> Result<f64> {
+    let a = torque_orders(spec, usize::MAX)?;
     let max = a.iter().cloned().fold(0.0, f64::max);
-    // "Excited" = above 1e-9 of the strongest harmonic: the rest is rounding of the phases.
-    let n = a.iter().position(|&v| v > 1e-9 * max).context("no excited order")? + 1;
+    let n = a.iter().position(|&v| v > EXCITED_SHARE * max).context("no excited order")? + 1;
     Ok(crank::engine_order_frequency_hz(rpm, n as f64))
 }
 
-fn example_2_1() -> Result<Outcome> {
-    let mut spec = engine::samples::a5_2_0_tfsi();
-    spec.cylinders = 8;
-    let all = lowest_order_hz(spec.clone(), 1200.0)?;
-    let all_orders = torque_orders(spec.clone())?;
-    let order = crank::default_firing_order(8);
-    let mut states = vec![CylinderState::Firing; 8];
-    for &c in order.iter().skip(1).step_by(2) {
-        states[c - 1] = CylinderState::Deactivated;
+fn example_2_1(inputs: &Inputs) -> Result<Outcome> {
+    use engine_published as ex;
+    let mut spec = inputs.petrol.clone();
+    spec.cylinders = ex::EXAMPLE_2_1_CYLINDERS;
+    let rpm = ex::EXAMPLE_2_1_RPM;
+    let all = lowest_order_hz(&spec, rpm)?;
+    let shown = 6 * ex::EXAMPLE_2_1_CYLINDERS;
+    let all_orders = torque_orders(&spec, shown)?;
+    // Every other cylinder of the firing order off, as many times as needed.
+    let order = crank::default_firing_order(ex::EXAMPLE_2_1_CYLINDERS);
+    let stride = ex::EXAMPLE_2_1_CYLINDERS / ex::EXAMPLE_2_1_ACTIVE;
+    let mut states = vec![CylinderState::Deactivated; ex::EXAMPLE_2_1_CYLINDERS];
+    for &c in order.iter().step_by(stride) {
+        states[c - 1] = CylinderState::Firing;
     }
     spec.cylinder_states = Some(states);
-    let half_orders = torque_orders(spec.clone())?;
-    let half = lowest_order_hz(spec, 1200.0)?;
-    let to_curve = |name: &str, a: &[f64]| -> Curve {
+    let part_orders = torque_orders(&spec, shown)?;
+    let part = lowest_order_hz(&spec, rpm)?;
+    let max_all = all_orders.iter().cloned().fold(0.0, f64::max);
+    let to_curve = |name: String, a: &[f64]| -> Curve {
         (
-            name.to_owned(),
+            name,
             a.iter()
                 .enumerate()
-                .filter(|&(_, &v)| v > 1e-9 * a[7])
-                .map(|(n, &v)| (crank::engine_order_frequency_hz(1200.0, (n + 1) as f64), v))
+                .filter(|&(_, &v)| v > EXCITED_SHARE * max_all)
+                .map(|(n, &v)| (crank::engine_order_frequency_hz(rpm, (n + 1) as f64), v))
                 .collect(),
         )
     };
+    let n = ex::EXAMPLE_2_1_CYLINDERS;
+    let m = ex::EXAMPLE_2_1_ACTIVE;
+    let at = |a: &[f64], hz: f64| {
+        let k = (hz / crank::engine_order_frequency_hz(rpm, 1.0)).round() as usize;
+        a.get(k.saturating_sub(1)).copied().unwrap_or(f64::NAN)
+    };
     let svg = figures::line_chart_svg(&LineChart {
-        title: "Example 2.1: engine torque harmonics at 1200 rpm, 8 cylinders (points above rounding level)",
+        title: &format!(
+            "Example 2.1: engine torque harmonics at {rpm} rpm, {n} cylinders (points above rounding level)"
+        ),
         x_desc: "frequency [Hz]",
         y_desc: "torque amplitude [N m]",
-        curves: &[to_curve("8 of 8 firing", &all_orders), to_curve("4 of 8 firing", &half_orders)],
+        curves: &[
+            to_curve(format!("{n} of {n} firing"), &all_orders),
+            to_curve(format!("{m} of {n} firing"), &part_orders),
+        ],
         log_y: true,
         markers: &[
-            Marker { label: "80 Hz".into(), x: 80.0, y: all_orders[7] },
-            Marker { label: "40 Hz".into(), x: 40.0, y: half_orders[3] },
+            Marker {
+                label: format!("{} Hz", ex::EXAMPLE_2_1_ALL_HZ),
+                x: ex::EXAMPLE_2_1_ALL_HZ,
+                y: at(&all_orders, all),
+            },
+            Marker {
+                label: format!("{} Hz", ex::EXAMPLE_2_1_ACTIVE_HZ),
+                x: ex::EXAMPLE_2_1_ACTIVE_HZ,
+                y: at(&part_orders, part),
+            },
         ],
         points: true,
     })?;
-    let ok = (all - 80.0).abs() < 1e-9 && (half - 40.0).abs() < 1e-9;
+    // (2.1) is exact; the only error is the FFT's rounding, far below this.
+    let exact = "±1e-9 Hz: (2.1) is exact";
     Ok(Outcome {
-        verdict: if ok { Verdict::Reproduced } else { Verdict::Differs },
         rows: vec![
-            Row::new("8 of 8 firing, 1200 rpm: firing frequency", "80 Hz", format!("{all} Hz"), pct(all, 80.0)),
-            Row::new("4 of 8 firing (every second deactivated)", "40 Hz", format!("{half} Hz"), pct(half, 40.0)),
+            Row::new(
+                format!("{n} of {n} firing, {rpm} rpm: firing frequency"),
+                format!("{} Hz", ex::EXAMPLE_2_1_ALL_HZ),
+                format!("{all} Hz"),
+                pct(all, ex::EXAMPLE_2_1_ALL_HZ),
+            )
+            .checked((all - ex::EXAMPLE_2_1_ALL_HZ).abs() < 1e-9, exact),
+            Row::new(
+                format!("{m} of {n} firing (the others deactivated)"),
+                format!("{} Hz", ex::EXAMPLE_2_1_ACTIVE_HZ),
+                format!("{part} Hz"),
+                pct(part, ex::EXAMPLE_2_1_ACTIVE_HZ),
+            )
+            .checked((part - ex::EXAMPLE_2_1_ACTIVE_HZ).abs() < 1e-9, exact),
         ],
-        notes: "The lowest order in the computed torque spectrum is the firing order; deactivated cylinders (trapped charge, no net work) still add torque, but only at multiples of the remaining firing order because they are evenly spaced too.".into(),
-        files: vec![json_file(json!({"all_firing_hz": all, "four_of_eight_hz": half})), ("example-2-1.svg".into(), svg)],
+        notes: format!(
+            "The lowest order in the computed torque spectrum is the firing order: {all} Hz with {n} cylinders firing, {part} Hz with {m}. Deactivated cylinders (trapped charge, no net work) still add torque, but only at multiples of the remaining firing order because they are evenly spaced too."
+        ),
+        files: vec![json_file(json!({"all_firing_hz": all, "part_firing_hz": part})), ("example-2-1.svg".into(), svg)],
     })
 }
 
-fn fig_6_5() -> Result<Outcome> {
-    let car = a4_car(engine::samples::a4_2_0_tdi())?;
-    let mut weak = engine::samples::a4_2_0_tdi();
-    weak.charge_scale = Some(vec![1.0, 1.0, 0.97, 1.0]);
+fn fig_6_5(inputs: &Inputs) -> Result<Outcome> {
+    let car = inputs.a4_car(&inputs.diesel)?;
+    let mut weak = inputs.diesel.clone();
+    let mut scale = vec![1.0; weak.cylinders];
+    scale[2] = WEAK_CYLINDER_CHARGE;
+    weak.charge_scale = Some(scale);
     let car_weak = car.with_engine(Engine::new(weak)?)?;
-    let gear = Some(4);
+    let gear = Some(published::RESONANCE_GEAR);
     let opts = SteadyOptions::default();
-    let ss = car.steady_state(gear, 1750.0, &Load::Preset, opts)?;
-    let sw = car_weak.steady_state(gear, 1750.0, &Load::Preset, opts)?;
-    let k2 = ss.orders.iter().position(|&o| o == 2.0).expect("order 2");
-    let k15 = ss.orders.iter().position(|&o| o == 1.5).expect("order 1.5");
-    let modes = modal::Modes::undamped(&car.driveline().assemble(gear)?)?;
-    let f6 = modes.frequency_hz(5);
-    let ratio = |s: &SteadyState, w: &str| amp(s, w, 1.5) / amp(s, w, 2.0);
-    let sweep = car.sweep(&[gear], &speeds(1500.0, 2200.0, 10.0), &Load::Preset, opts)?;
+    let (sub, firing) = (published::FIG_6_5_SUB_ORDER, firing_order(&inputs.diesel));
+    let (front, rear) = ("front_left", "rear_left");
+    let rpm_thesis = published::FIG_6_5_RPM;
+    let ss = car.steady_state(gear, rpm_thesis, &Load::Preset, opts)?;
+    let freq =
+        |s: &SteadyState, order: f64| s.frequencies_hz[s.orders.iter().position(|&o| o == order).expect("order")];
+    let (_, fr) = resonance(car.driveline(), gear)?;
+    // Where the sub order sits on the model's resonance: f = rpm · order / 60.
+    let rpm_on = 60.0 * fr / sub;
+    let on = car.steady_state(gear, rpm_on, &Load::Preset, opts)?;
+    let on_weak = car_weak.steady_state(gear, rpm_on, &Load::Preset, opts)?;
+    let at_weak = car_weak.steady_state(gear, rpm_thesis, &Load::Preset, opts)?;
+    let ratio = |s: &SteadyState, w: &str| amp(s, w, sub) / amp(s, w, firing);
+    let lo = (rpm_thesis.min(rpm_on) / 10.0).floor() * 10.0 - 250.0;
+    let hi = (rpm_thesis.max(rpm_on) / 10.0).ceil() * 10.0 + 250.0;
+    let sweep = car.sweep(&[gear], &speeds(lo, hi, 10.0), &Load::Preset, opts)?;
     let curve = |order: f64, wheel: &str| -> Curve {
         (format!("{wheel}, order {order}"), sweep.iter().map(|s| (s.speed_rpm, amp(s, wheel, order))).collect())
     };
-    let curves =
-        vec![curve(1.5, "front_left"), curve(2.0, "front_left"), curve(1.5, "rear_left"), curve(2.0, "rear_left")];
+    let curves = vec![curve(sub, front), curve(firing, front), curve(sub, rear), curve(firing, rear)];
     let peak_rpm = curves[0].1.iter().cloned().fold((0.0, 0.0), |a, p| if p.1 > a.1 { p } else { a }).0;
     let svg = figures::line_chart_svg(&LineChart {
-        title: "Fig. 6.5: orders 1.5 and 2 on the wheels, 4th gear, preset load",
+        title: &format!(
+            "Fig. 6.5: orders {sub} and {firing} on the wheels, gear {}, preset load",
+            published::RESONANCE_GEAR
+        ),
         x_desc: "engine speed [rpm]",
         y_desc: "wheel-speed amplitude [rad/s]",
         curves: &curves,
         log_y: true,
-        markers: &[Marker {
-            label: "thesis: 1750 rpm, 43.75 Hz peak".into(),
-            x: 1750.0,
-            y: amp(&ss, "front_left", 1.5),
-        }],
+        markers: &[
+            Marker { label: format!("thesis: {rpm_thesis} rpm"), x: rpm_thesis, y: amp(&ss, front, sub) },
+            Marker { label: format!("order {sub} on the model's {fr:.1} Hz"), x: rpm_on, y: amp(&on, front, sub) },
+        ],
         points: false,
     })?;
     let csv = csv_of(
-        "speed_rpm,front_order1p5,front_order2,rear_order1p5,rear_order2",
+        "speed_rpm,front_sub_order,front_firing_order,rear_sub_order,rear_firing_order",
         sweep.iter().map(|s| {
-            vec![
-                s.speed_rpm,
-                amp(s, "front_left", 1.5),
-                amp(s, "front_left", 2.0),
-                amp(s, "rear_left", 1.5),
-                amp(s, "rear_left", 2.0),
-            ]
+            vec![s.speed_rpm, amp(s, front, sub), amp(s, front, firing), amp(s, rear, sub), amp(s, rear, firing)]
         }),
     );
+    let (f_firing, f_sub) = (freq(&ss, firing), freq(&ss, sub));
+    let rig = &published::RIG_RESONANCE_HZ;
+    let r_on = ratio(&on, front);
+    let r_thesis = ratio(&ss, front);
+    let rows = vec![
+        Row::new(
+            format!("firing order frequency at {rpm_thesis} rpm"),
+            format!("{} Hz", published::FIG_6_5_FIRING_HZ.text),
+            format!("{f_firing:.2} Hz"),
+            pct(f_firing, published::FIG_6_5_FIRING_HZ.value),
+        )
+        .checked(
+            within_printed(f_firing, &published::FIG_6_5_FIRING_HZ),
+            printed_tolerance(&published::FIG_6_5_FIRING_HZ),
+        ),
+        Row::new(
+            format!("order {sub} frequency at {rpm_thesis} rpm"),
+            format!("{} Hz", published::FIG_6_5_SUB_HZ.text),
+            format!("{f_sub:.2} Hz"),
+            pct(f_sub, published::FIG_6_5_SUB_HZ.value),
+        )
+        .checked(within_printed(f_sub, &published::FIG_6_5_SUB_HZ), printed_tolerance(&published::FIG_6_5_SUB_HZ)),
+        Row::new(
+            "the resonance it excites",
+            format!("≈ {} Hz (rig)", rig.text),
+            format!("{fr:.2} Hz (gear {})", published::RESONANCE_GEAR),
+            pct(fr, rig.value),
+        )
+        .checked(within_printed(fr, rig), printed_tolerance(rig)),
+        Row::new(
+            format!("front: order {sub} / order {firing} where order {sub} sits on the resonance ({rpm_on:.0} rpm)"),
+            "> 1 (\"the larger peak\")",
+            format!("{r_on:.2}"),
+            "—",
+        )
+        .checked(r_on > 1.0, "above 1"),
+        Row::new(
+            format!("front: order {sub} / order {firing} at {rpm_thesis} rpm"),
+            "> 1",
+            format!("{r_thesis:.2}"),
+            "—",
+        ),
+        Row::new(
+            format!(
+                "front, cylinder 3 at {:.0} % charge: the same ratio at {rpm_on:.0} / {rpm_thesis} rpm",
+                100.0 * WEAK_CYLINDER_CHARGE
+            ),
+            "> 1",
+            format!("{:.2} / {:.2}", ratio(&on_weak, front), ratio(&at_weak, front)),
+            "—",
+        ),
+        Row::new(
+            format!("speed where order {sub} peaks on the front wheel"),
+            format!("≈ {rpm_thesis} rpm"),
+            format!("{peak_rpm:.0} rpm"),
+            pct(peak_rpm, rpm_thesis),
+        ),
+    ];
+    let holds = if r_on > 1.0 { "holds" } else { "does not hold" };
     Ok(Outcome {
-        verdict: Verdict::Differs,
-        rows: vec![
-            Row::new("firing order frequency at 1750 rpm", "58,3 Hz", format!("{:.2} Hz", ss.frequencies_hz[k2]), "0"),
-            Row::new("3rd half order frequency", "43,75 Hz", format!("{:.2} Hz", ss.frequencies_hz[k15]), "0"),
-            Row::new("resonance it excites", "≈ 43 Hz (rig)", format!("{f6:.2} Hz (mode 6, 4th gear)"), pct(f6, 43.0)),
-            Row::new(
-                "front: order 1.5 / order 2, identical cylinders",
-                "> 1 (larger peak)",
-                format!("{:.2}", ratio(&ss, "front_left")),
-                "—",
-            ),
-            Row::new(
-                "front: order 1.5 / order 2, cylinder 3 at 97 % charge",
-                "> 1",
-                format!("{:.2}", ratio(&sw, "front_left")),
-                "—",
-            ),
-            Row::new(
-                "speed where order 1.5 peaks on the front wheel",
-                "≈ 1750 rpm",
-                format!("{peak_rpm:.0} rpm"),
-                pct(peak_rpm, 1750.0),
-            ),
-        ],
+        rows,
         notes: format!(
-            "The frequencies follow from (2.1) exactly. The model's resonance sits at {f6:.1} Hz rather than the rig's 43 Hz (the rig car had no tyres), so order 1.5 meets it at {peak_rpm:.0} rpm instead of 1750 rpm, and at 1750 rpm it is still below the firing order. Even identical cylinders excite half orders here, because each cylinder drives its own throw of an elastic crankshaft; a 3 % weaker cylinder raises them further."
+            "The frequencies follow from (2.1) exactly. The model's resonance sits at {fr:.2} Hz, not at the rig's {} Hz (`a4-gears` shows that the rig's hub conditions do not move it), so order {sub} meets it at {rpm_on:.0} rpm (the sweep's order-{sub} peak is at {peak_rpm:.0} rpm) rather than at {rpm_thesis} rpm. At that speed — the thesis's situation — the front wheel's order {sub} is {r_on:.2} times its firing order, so the thesis's \"larger peak\" {holds} in the model; at {rpm_thesis} rpm, off the model's resonance, it is {r_thesis:.2}. Identical cylinders excite half orders here because each cylinder drives its own throw of an elastic crankshaft; a cylinder at {:.0} % charge makes the ratio {:.2} at {rpm_on:.0} rpm.",
+            rig.text,
+            100.0 * WEAK_CYLINDER_CHARGE,
+            ratio(&on_weak, front),
         ),
         files: vec![
-            json_file(
-                json!({"mode6_hz": f6, "ratio_identical": ratio(&ss, "front_left"), "ratio_weak_cylinder": ratio(&sw, "front_left"), "order1p5_peak_rpm": peak_rpm}),
-            ),
+            json_file(json!({
+                "resonance_hz": fr,
+                "speed_on_resonance_rpm": rpm_on,
+                "ratio_on_resonance": r_on,
+                "ratio_at_thesis_speed": r_thesis,
+                "ratio_weak_cylinder_on_resonance": ratio(&on_weak, front),
+                "ratio_weak_cylinder_at_thesis_speed": ratio(&at_weak, front),
+                "sub_order_peak_rpm": peak_rpm,
+            })),
             ("sweep.csv".into(), csv),
             ("fig-6-5.svg".into(), svg),
         ],
     })
 }
 
-fn fig_6_9_10() -> Result<Outcome> {
-    let diesel = a4_car(engine::samples::a4_2_0_tdi())?;
-    let petrol = diesel.with_engine(Engine::new(engine::samples::a5_2_0_tfsi())?)?;
-    let rpm = speeds(1000.0, 4000.0, 50.0);
-    let load = Load::MeanTorque(50.0);
-    let sd = diesel.sweep(&[Some(4)], &rpm, &load, SteadyOptions::default())?;
-    let sp = petrol.sweep(&[Some(4)], &rpm, &load, SteadyOptions::default())?;
-    let ratios: Vec<f64> =
-        sd.iter().zip(&sp).map(|(d, p)| amp(d, "rear_left", 2.0) / amp(p, "rear_left", 2.0)).collect();
+fn fig_6_9_10(inputs: &Inputs) -> Result<Outcome> {
+    let diesel = inputs.a4_car(&inputs.diesel)?;
+    let petrol = diesel.with_engine(Engine::new(inputs.petrol.clone())?)?;
+    let rpm = study_speeds();
+    let load = Load::MeanTorque(published::TEST4_TORQUE_NM);
+    let gear = Some(published::RESONANCE_GEAR);
+    let (fd, fp) = (firing_order(&inputs.diesel), firing_order(&inputs.petrol));
+    let sd = diesel.sweep(&[gear], &rpm, &load, SteadyOptions::default())?;
+    let sp = petrol.sweep(&[gear], &rpm, &load, SteadyOptions::default())?;
+    let wheel = "rear_left";
+    let ratios: Vec<f64> = sd.iter().zip(&sp).map(|(d, p)| amp(d, wheel, fd) / amp(p, wheel, fp)).collect();
     let (min, max) = ratios.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
-    let at = |r: f64| ratios[rpm.iter().position(|&x| x == r).expect("speed")];
     let curves = vec![
         (
-            "diesel (A4 2.0 TDI), order 2".to_owned(),
-            sd.iter().map(|s| (s.speed_rpm, amp(s, "rear_left", 2.0))).collect(),
+            format!("diesel ({}), order {fd}", inputs.diesel.name),
+            sd.iter().map(|s| (s.speed_rpm, amp(s, wheel, fd))).collect(),
         ),
         (
-            "petrol (A5 2.0 TFSI), order 2".to_owned(),
-            sp.iter().map(|s| (s.speed_rpm, amp(s, "rear_left", 2.0))).collect(),
+            format!("petrol ({}), order {fp}", inputs.petrol.name),
+            sp.iter().map(|s| (s.speed_rpm, amp(s, wheel, fp))).collect(),
         ),
     ];
     let svg = speed_chart(
-        "Figs. 6.9–6.10: rear wheel firing order, 4th gear, 50 N m",
+        &format!(
+            "Figs. 6.9–6.10: rear wheel firing order, gear {}, {} N m",
+            published::RESONANCE_GEAR,
+            published::TEST4_TORQUE_NM
+        ),
         "wheel-speed amplitude [rad/s]",
         &curves,
     )?;
     let csv = csv_of(
         "speed_rpm,diesel_rad_s,petrol_rad_s",
-        sd.iter().zip(&sp).map(|(d, p)| vec![d.speed_rpm, amp(d, "rear_left", 2.0), amp(p, "rear_left", 2.0)]),
+        sd.iter().zip(&sp).map(|(d, p)| vec![d.speed_rpm, amp(d, wheel, fd), amp(p, wheel, fp)]),
     );
+    let (ed, ep) = (Engine::new(inputs.diesel.clone())?, Engine::new(inputs.petrol.clone())?);
+    let at = TABULATED_RPM[1];
+    let (lo, hi) = (rpm[0], rpm[rpm.len() - 1]);
+    // Equal to rounding: the ratio of two solves of the same driveline.
+    let constant = (max - min) <= 1e-9 * max;
     Ok(Outcome {
-        verdict: if min > 1.0 { Verdict::Reproduced } else { Verdict::Differs },
         rows: vec![
-            Row::new("diesel / petrol, firing order, 2000 rpm", "> 1 (\"considerably smaller in the petrol car\")", format!("{:.2}", at(2000.0)), "—"),
-            Row::new("diesel / petrol over 1000–4000 rpm", "> 1", format!("{min:.2} … {max:.2}"), "—"),
+            Row::new(
+                format!("diesel / petrol, firing order, {at} rpm"),
+                "> 1 (\"considerably smaller in the petrol car\")",
+                format!("{:.2}", ratios[index_of(&rpm, at)]),
+                "—",
+            ),
+            Row::new(
+                format!("diesel / petrol over {lo}–{hi} rpm"),
+                "> 1",
+                if constant { format!("{min:.2} at every speed") } else { format!("{min:.2} … {max:.2}") },
+                "—",
+            )
+            .checked(min > 1.0, "above 1 at every speed of the sweep"),
         ],
-        notes: "At equal mean torque the diesel's higher compression (16.5 vs 9.6) and leaner, later combustion give about twice the firing-order torque, and so twice the wheel-speed disturbance at every speed: the ratio does not depend on speed because the pressure model has none and the reciprocating inertia is off (as in the thesis). The thesis's own figures are spectra at undisclosed speeds; the ratio is the comparable quantity.".into(),
-        files: vec![json_file(json!({"ratio_min": min, "ratio_max": max})), ("sweep.csv".into(), csv), ("fig-6-9-10.svg".into(), svg)],
+        notes: format!(
+            "At equal mean torque the diesel's compression ratio of {:.1} against the petrol's {:.1}, with λ = {} against {} and combustion starting at {}° against {}°, gives {} times the petrol's firing-order torque and so of its wheel-speed disturbance. {} The thesis's own figures are spectra at undisclosed speeds; the ratio is the comparable quantity.",
+            ed.geometry().compression_ratio(),
+            ep.geometry().compression_ratio(),
+            inputs.diesel.operating_point.lambda,
+            inputs.petrol.operating_point.lambda,
+            inputs.diesel.combustion.start_deg,
+            inputs.petrol.combustion.start_deg,
+            if constant { format!("{min:.2}") } else { format!("{min:.2}–{max:.2}") },
+            if constant {
+                "The ratio does not depend on speed: the pressure model has none, the reciprocating inertia is off (as in the thesis) and both engines drive the same driveline."
+            } else {
+                "The ratio varies with speed because a speed-dependent term (reciprocating inertia) is on."
+            }
+        ),
+        files: vec![
+            json_file(json!({"ratio_min": min, "ratio_max": max})),
+            ("sweep.csv".into(), csv),
+            ("fig-6-9-10.svg".into(), svg),
+        ],
     })
 }
 
@@ -540,67 +1241,135 @@ fn scaled_cr(spec: &EngineSpec, factor: f64) -> Result<Engine> {
     Ok(e.with_compression_ratio(e.geometry().compression_ratio() * factor)?)
 }
 
-fn fig_6_11_12() -> Result<Outcome> {
-    let rpm = speeds(1000.0, 4000.0, 100.0);
+/// Firing-order amplitude changes [%] of `variants` against `base` on `wheel`, per speed.
+fn changes(base: &[SteadyState], variants: [&[SteadyState]; 2], wheel: &str, order: f64) -> Vec<[f64; 2]> {
+    (0..base.len())
+        .map(|i| variants.map(|v| 100.0 * (amp(&v[i], wheel, order) / amp(&base[i], wheel, order) - 1.0)))
+        .collect()
+}
+
+/// Is `value` within [`READING_TOLERANCE`] of `claim`?
+fn reads_as(value: f64, claim: f64) -> bool {
+    (value / claim - 1.0).abs() <= READING_TOLERANCE
+}
+
+fn reading_tolerance(claim: f64, unit: &str) -> String {
+    format!(
+        "{:.1}–{:.1}{unit}: ±{:.0} % of the thesis's reading (assumed: read by eye off a log-scale PSD plot)",
+        claim * (1.0 - READING_TOLERANCE),
+        claim * (1.0 + READING_TOLERANCE),
+        100.0 * READING_TOLERANCE
+    )
+}
+
+fn fig_6_11_12(inputs: &Inputs) -> Result<Outcome> {
+    let rpm = study_speeds();
+    let (dc, claim) =
+        (engine_published::FIG_6_11_COMPRESSION_CHANGE, 100.0 * engine_published::FIG_6_11_AMPLITUDE_CHANGE);
+    let gear = Some(published::RESONANCE_GEAR);
+    let at = TABULATED_RPM[1];
     let mut rows = Vec::new();
-    let mut csv = String::from("engine,wheel,speed_rpm,change_minus10_percent,change_plus10_percent\n");
-    let mut all = Vec::new();
+    let mut csv = String::from(
+        "engine,wheel,speed_rpm,amplitude_change_minus_percent,amplitude_change_plus_percent,psd_change_minus_percent,psd_change_plus_percent\n",
+    );
+    let mut cases = Vec::new();
     let mut curves: Vec<Curve> = Vec::new();
-    for (name, spec) in [("diesel", engine::samples::a4_2_0_tdi()), ("petrol", engine::samples::a5_2_0_tfsi())] {
-        let base = a4_car(spec.clone())?;
-        let lo = base.with_engine(scaled_cr(&spec, 0.9)?)?;
-        let hi = base.with_engine(scaled_cr(&spec, 1.1)?)?;
-        let run = |c: &Car| c.sweep(&[Some(4)], &rpm, &Load::Preset, SteadyOptions::default());
+    let mut holding = Vec::new();
+    let mut summary = Vec::new();
+    let mut spread = 0.0f64;
+    for (name, spec) in [("diesel", &inputs.diesel), ("petrol", &inputs.petrol)] {
+        let base = inputs.a4_car(spec)?;
+        let lo = base.with_engine(scaled_cr(spec, 1.0 - dc)?)?;
+        let hi = base.with_engine(scaled_cr(spec, 1.0 + dc)?)?;
+        let run = |c: &Car| c.sweep(&[gear], &rpm, &Load::Preset, SteadyOptions::default());
         let (b, l, h) = (run(&base)?, run(&lo)?, run(&hi)?);
+        let order = firing_order(spec);
         for wheel in ["front_left", "rear_left"] {
-            let changes: Vec<(f64, f64)> = (0..rpm.len())
-                .map(|i| {
-                    (
-                        100.0 * (amp(&l[i], wheel, 2.0) / amp(&b[i], wheel, 2.0) - 1.0),
-                        100.0 * (amp(&h[i], wheel, 2.0) / amp(&b[i], wheel, 2.0) - 1.0),
-                    )
-                })
-                .collect();
-            for (i, c) in changes.iter().enumerate() {
-                writeln!(csv, "{name},{wheel},{},{},{}", rpm[i], c.0, c.1)?;
+            let amp_changes = changes(&b, [&l, &h], wheel, order);
+            let psd: Vec<[f64; 2]> = amp_changes.iter().map(|c| c.map(psd_change)).collect();
+            for (i, (a, p)) in amp_changes.iter().zip(&psd).enumerate() {
+                writeln!(csv, "{name},{wheel},{},{},{},{},{}", rpm[i], a[0], a[1], p[0], p[1])?;
             }
             if wheel == "rear_left" {
-                curves
-                    .push((format!("{name}, ε −10 %"), rpm.iter().copied().zip(changes.iter().map(|c| c.0)).collect()));
-                curves
-                    .push((format!("{name}, ε +10 %"), rpm.iter().copied().zip(changes.iter().map(|c| c.1)).collect()));
+                for (j, sign) in [(0, "−"), (1, "+")] {
+                    curves.push((
+                        format!("{name}, ε {sign}{:.0} %, PSD", 100.0 * dc),
+                        rpm.iter().copied().zip(psd.iter().map(|c| c[j])).collect(),
+                    ));
+                }
             }
-            let (m_lo, m_hi) = changes
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| (a.min(c.0.min(c.1)), b.max(c.0.max(c.1))));
-            let at2000 = changes[rpm.iter().position(|&r| r == 2000.0).expect("2000 rpm")];
-            all.push(
-                json!({"engine": name, "wheel": wheel, "at_2000_rpm": [at2000.0, at2000.1], "range": [m_lo, m_hi]}),
-            );
-            rows.push(Row::new(
-                format!("{name}, {}: ε −10 % / +10 %, 2000 rpm", wheel.split('_').next().unwrap_or(wheel)),
-                "≈ ∓12 %",
-                format!("{:+.1} % / {:+.1} %", at2000.0, at2000.1),
-                format!("range over 1000–4000 rpm {m_lo:+.1} … {m_hi:+.1} %"),
+            let range = |v: &[[f64; 2]]| {
+                v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+                    (a.min(c[0].min(c[1])), b.max(c[0].max(c[1])))
+                })
+            };
+            let (p_lo, p_hi) = range(&psd);
+            let i = index_of(&rpm, at);
+            spread = spread.max((p_hi - p_lo) - (psd[i][1] - psd[i][0]));
+            let holds = psd[i].iter().all(|p| reads_as(p.abs(), claim));
+            if holds {
+                holding.push(format!("{name} {}", axle(wheel)));
+            }
+            summary.push(format!(
+                "{name} {} {:+.1} / {:+.1} % (amplitude {:+.1} / {:+.1} %)",
+                axle(wheel),
+                psd[i][0],
+                psd[i][1],
+                amp_changes[i][0],
+                amp_changes[i][1]
             ));
+            cases.push(json!({
+                "engine": name,
+                "wheel": wheel,
+                "at_rpm": at,
+                "amplitude_change_percent": amp_changes[i],
+                "psd_change_percent": psd[i],
+                "psd_change_range_percent": [p_lo, p_hi],
+            }));
+            rows.push(
+                Row::new(
+                    format!("{name}, {}: ε −{:.0} % / +{:.0} %, {at} rpm", axle(wheel), 100.0 * dc, 100.0 * dc),
+                    format!("≈ ∓{claim:.0} % (PSD)"),
+                    format!(
+                        "PSD {:+.1} % / {:+.1} %; amplitude {:+.1} % / {:+.1} %",
+                        psd[i][0], psd[i][1], amp_changes[i][0], amp_changes[i][1]
+                    ),
+                    format!("PSD over {}–{} rpm: {p_lo:+.1} … {p_hi:+.1} %", rpm[0], rpm[rpm.len() - 1]),
+                )
+                .checked(holds, reading_tolerance(claim, " % either way")),
+            );
         }
     }
+    let speed_note = if spread < 1e-6 {
+        "The change is the same at every speed, because only the torque amplitude changes, not the driveline".to_owned()
+    } else {
+        format!("The change varies with speed by up to {spread:.2} points")
+    };
     Ok(Outcome {
-        verdict: Verdict::Differs,
         rows,
-        notes: "A higher compression ratio raises the compression and combustion peaks and the firing-order torque. With p_im, λ and the combustion phasing fixed and only the clearance volume changed, the model gives about ±4 % (diesel) and ±6 % (petrol), a third to a half of the thesis's ≈ 12 %; the change is the same on front and rear wheels and at every speed because only the torque amplitude changes, not the driveline. The thesis does not say what else it held fixed; like it, this ignores the thermal effects of a real change of ε.".into(),
+        notes: format!(
+            "The thesis's spectra are PSDs (§6.1.1: MATLAB `detrend` and `psd`), whose height goes with the amplitude squared, so its ≈ {claim:.0} % is a PSD reading. At {at} rpm, with p_im, λ and the combustion phasing fixed and only the clearance volume changed, the model gives {}. The thesis's value holds in the PSD reading for {}; read as amplitudes every change is about half as large. {speed_note}. Like the thesis, this ignores the thermal effects of a real change of ε.",
+            summary.join("; "),
+            if holding.is_empty() { "no case".to_owned() } else { holding.join(", ") }
+        ),
         files: vec![
-            json_file(json!({"cases": all})),
+            json_file(json!({"cases": cases})),
             ("changes.csv".into(), csv),
             (
                 "fig-6-11-12.svg".into(),
                 figures::line_chart_svg(&LineChart {
-                    title: "Figs. 6.11–6.12: change of the rear firing-order amplitude with ε ± 10 % (thesis ≈ ± 12 %)",
+                    title: &format!(
+                        "Figs. 6.11–6.12: PSD change of the rear firing order with ε ± {:.0} % (thesis ≈ ± {claim:.0} %)",
+                        100.0 * dc
+                    ),
                     x_desc: "engine speed [rpm]",
-                    y_desc: "amplitude change [%]",
+                    y_desc: "PSD change [%]",
                     curves: &curves,
                     log_y: false,
-                    markers: &[Marker { label: "thesis ≈ +12 %".into(), x: 2000.0, y: 12.0 }, Marker { label: "thesis ≈ −12 %".into(), x: 2000.0, y: -12.0 }],
+                    markers: &[
+                        Marker { label: format!("thesis ≈ +{claim:.0} %"), x: at, y: claim },
+                        Marker { label: format!("thesis ≈ −{claim:.0} %"), x: at, y: -claim },
+                    ],
                     points: false,
                 })?,
             ),
@@ -608,249 +1377,482 @@ fn fig_6_11_12() -> Result<Outcome> {
     })
 }
 
-fn fig_6_13() -> Result<Outcome> {
-    let rpm = speeds(1000.0, 4000.0, 50.0);
-    let base = a4_car(engine::samples::a4_2_0_tdi())?;
-    let lo = base.with_driveline(base.driveline().with_scaled_parameter("J6", 0.9)?)?;
-    let hi = base.with_driveline(base.driveline().with_scaled_parameter("J6", 1.1)?)?;
-    let run = |c: &Car| c.sweep(&[Some(4)], &rpm, &Load::Preset, SteadyOptions::default());
+fn fig_6_13(inputs: &Inputs) -> Result<Outcome> {
+    let rpm = study_speeds();
+    let dj = published::FIG_6_13_INERTIA_CHANGE;
+    let claim = 100.0 * published::FIG_6_13_AMPLITUDE_CHANGE;
+    let times = published::FIG_6_13_TIMES_COMPRESSION;
+    let gear = Some(published::RESONANCE_GEAR);
+    let base = inputs.a4_car(&inputs.diesel)?;
+    let flywheel = "J6";
+    let lo = base.with_driveline(base.driveline().with_scaled_parameter(flywheel, 1.0 - dj)?)?;
+    let hi = base.with_driveline(base.driveline().with_scaled_parameter(flywheel, 1.0 + dj)?)?;
+    let run = |c: &Car| c.sweep(&[gear], &rpm, &Load::Preset, SteadyOptions::default());
     let (b, l, h) = (run(&base)?, run(&lo)?, run(&hi)?);
+    let order = firing_order(&inputs.diesel);
+    let dc = engine_published::FIG_6_11_COMPRESSION_CHANGE;
+    let cr_cars = [
+        base.with_engine(scaled_cr(&inputs.diesel, 1.0 - dc)?)?,
+        base.with_engine(scaled_cr(&inputs.diesel, 1.0 + dc)?)?,
+    ];
     let mut rows = Vec::new();
-    let mut csv = String::from("wheel,speed_rpm,change_minus10_percent,change_plus10_percent\n");
+    let mut csv = String::from(
+        "wheel,speed_rpm,amplitude_change_minus_percent,amplitude_change_plus_percent,psd_change_minus_percent,psd_change_plus_percent\n",
+    );
     let mut summary = Vec::new();
+    let mut sentences = Vec::new();
     for wheel in ["front_left", "rear_left"] {
-        let base: Vec<f64> = b.iter().map(|s| amp(s, wheel, 2.0)).collect();
-        let strongest = base.iter().cloned().fold(0.0, f64::max);
-        let mut changes = Vec::new();
+        let amplitude = changes(&b, [&l, &h], wheel, order);
+        let psd: Vec<[f64; 2]> = amplitude.iter().map(|c| c.map(psd_change)).collect();
         for i in 0..rpm.len() {
-            let dl = 100.0 * (amp(&l[i], wheel, 2.0) / base[i] - 1.0);
-            let dh = 100.0 * (amp(&h[i], wheel, 2.0) / base[i] - 1.0);
-            writeln!(csv, "{wheel},{},{dl},{dh}", rpm[i])?;
-            changes.push((dl, dh));
+            writeln!(csv, "{wheel},{},{},{},{},{}", rpm[i], amplitude[i][0], amplitude[i][1], psd[i][0], psd[i][1])?;
         }
-        let short = wheel.split('_').next().unwrap_or(wheel);
-        for r in [1500.0, 2000.0, 2500.0] {
-            let i = rpm.iter().position(|&x| x == r).expect("speed");
+        for r in TABULATED_RPM {
+            let i = index_of(&rpm, r);
             rows.push(Row::new(
-                format!("{short}, firing order, {r} rpm: J6 −10 % / +10 %"),
-                "up to ±30 %",
-                format!("{:+.1} % / {:+.1} %", changes[i].0, changes[i].1),
+                format!("{}, firing order, {r} rpm: J6 −{:.0} % / +{:.0} %", axle(wheel), 100.0 * dj, 100.0 * dj),
+                format!("up to ±{claim:.0} % (PSD)"),
+                format!(
+                    "PSD {:+.1} % / {:+.1} %; amplitude {:+.1} % / {:+.1} %",
+                    psd[i][0], psd[i][1], amplitude[i][0], amplitude[i][1]
+                ),
                 "—",
             ));
         }
-        // Largest change where the firing order is a real disturbance (≥ 10 % of its own
-        // maximum over the sweep): at a notch a relative change means nothing.
-        let (m, at) = (0..rpm.len())
-            .filter(|&i| base[i] >= 0.1 * strongest)
-            .map(|i| (changes[i].0.abs().max(changes[i].1.abs()), rpm[i]))
-            .fold((0.0, 0.0), |a, x| if x.0 > a.0 { x } else { a });
-        summary.push(json!({"wheel": wheel, "largest_change_percent": m, "at_rpm": at}));
-        rows.push(Row::new(
-            format!("{short}: largest change over 1000–4000 rpm"),
-            "up to 30 %",
-            format!("{m:.1} % at {at:.0} rpm"),
-            "—",
-        ));
+        // Where the firing order is a real disturbance.
+        let a: Vec<f64> = b.iter().map(|s| amp(s, wheel, order)).collect();
+        let strongest = a.iter().cloned().fold(0.0, f64::max);
+        let significant: Vec<usize> = (0..rpm.len()).filter(|&i| a[i] >= SIGNIFICANT_SHARE * strongest).collect();
+        let largest = |i: usize| psd[i][0].abs().max(psd[i][1].abs());
+        let (m, m_at) =
+            significant.iter().map(|&i| (largest(i), i)).fold((0.0, 0), |x, y| if y.0 > x.0 { y } else { x });
+        let matching: Vec<f64> =
+            significant.iter().filter(|&&i| reads_as(largest(i), claim)).map(|&i| rpm[i]).collect();
+        let found = !matching.is_empty();
+        let where_ = if found {
+            format!(
+                "at {} of {} speeds, {:.0}–{:.0} rpm",
+                matching.len(),
+                significant.len(),
+                matching[0],
+                matching[matching.len() - 1]
+            )
+        } else {
+            format!("at none of {} speeds", significant.len())
+        };
+        rows.push(
+            Row::new(
+                format!("{}: speeds where the largest PSD change reads \"up to {claim:.0} %\"", axle(wheel)),
+                format!("up to {claim:.0} % (at the hidden FW:RPM)"),
+                where_.clone(),
+                format!("largest {m:.1} % at {:.0} rpm", rpm[m_at]),
+            )
+            .checked(
+                found,
+                format!(
+                    "{} at some speed where the firing order is ≥ {:.0} % of its maximum",
+                    reading_tolerance(claim, " %"),
+                    100.0 * SIGNIFICANT_SHARE
+                ),
+            ),
+        );
+        // The compression-ratio effect, at the speeds where the thesis's reading holds (its
+        // "three times" compares the two at FW:RPM), or else where the change is largest.
+        let compared: Vec<usize> = if found {
+            significant.iter().copied().filter(|&i| reads_as(largest(i), claim)).collect()
+        } else {
+            vec![m_at]
+        };
+        let mut ratios = Vec::new();
+        for &i in &compared {
+            let mut cr_max = 0.0f64;
+            for c in &cr_cars {
+                let s = c.steady_state(gear, rpm[i], &Load::Preset, SteadyOptions::default())?;
+                cr_max = cr_max.max(psd_change(100.0 * (amp(&s, wheel, order) / amp(&b[i], wheel, order) - 1.0)).abs());
+            }
+            ratios.push((largest(i) / cr_max, rpm[i], cr_max));
+        }
+        let ratio_holds = ratios.iter().any(|r| reads_as(r.0, times));
+        let (r_lo, r_hi) = ratios.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r.0), b.max(r.0)));
+        let cr_effect = ratios.first().map_or(f64::NAN, |r| r.2);
+        let ratio_text = if ratios.len() == 1 { format!("{r_lo:.2}") } else { format!("{r_lo:.2} … {r_hi:.2}") };
+        let ratio_where = if found { "at those speeds".to_owned() } else { format!("at {:.0} rpm", rpm[m_at]) };
+        rows.push(
+            Row::new(
+                format!("{}: flywheel PSD change / compression-ratio PSD change (ε ±{:.0} %, {cr_effect:.1} %) {ratio_where}", axle(wheel), 100.0 * dc),
+                format!("≈ {times}"),
+                ratio_text.clone(),
+                "—",
+            )
+            .checked(ratio_holds, format!("{} at one of those speeds", reading_tolerance(times, ""))),
+        );
+        sentences.push(format!("{} wheel: largest PSD change {m:.1} % at {:.0} rpm (amplitude {:.1} %); \"up to {claim:.0} %\" reads {where_}, where the change is {ratio_text} times the ε effect ({cr_effect:.1} %)", axle(wheel), rpm[m_at], amplitude[m_at][0].abs().max(amplitude[m_at][1].abs())));
+        summary.push(json!({
+            "wheel": wheel,
+            "largest_psd_change_percent": m,
+            "largest_amplitude_change_percent": amplitude[m_at][0].abs().max(amplitude[m_at][1].abs()),
+            "at_rpm": rpm[m_at],
+            "speeds_matching_thesis_rpm": matching,
+            "ratio_to_compression_ratio_effect": ratios.iter().map(|r| json!({"rpm": r.1, "ratio": r.0})).collect::<Vec<_>>(),
+        }));
     }
+    let (_, fr) = resonance(base.driveline(), gear)?;
     let curves: Vec<Curve> = ["rear_left", "front_left"]
         .iter()
         .flat_map(|&w| {
-            [(&b, "J6"), (&l, "J6 × 0.9"), (&h, "J6 × 1.1")].map(|(set, label)| {
-                (
-                    format!("{} {label}", w.split('_').next().unwrap_or(w)),
-                    set.iter().map(|s| (s.speed_rpm, amp(s, w, 2.0))).collect::<Vec<_>>(),
-                )
-            })
+            [(&b, "J6".to_owned()), (&l, format!("J6 × {}", 1.0 - dj)), (&h, format!("J6 × {}", 1.0 + dj))].map(
+                |(set, label)| {
+                    (
+                        format!("{} {label}", axle(w)),
+                        set.iter().map(|s| (s.speed_rpm, amp(s, w, order))).collect::<Vec<_>>(),
+                    )
+                },
+            )
         })
         .collect();
     let svg = speed_chart(
-        "Fig. 6.13: firing order with the flywheel inertia ± 10 %, 4th gear",
+        &format!(
+            "Fig. 6.13: firing order with the flywheel inertia ± {:.0} %, gear {}",
+            100.0 * dj,
+            published::RESONANCE_GEAR
+        ),
         "wheel-speed amplitude [rad/s]",
         &curves,
     )?;
     Ok(Outcome {
-        verdict: Verdict::Differs,
         rows,
-        notes: "The flywheel inertia filters the engine's torque pulsation and moves the modes next to it (J6 borders k6, Fig. 6.8). A 10 % change alters the firing order by 4–15 % at the three speeds and by up to 20 % near 1450 rpm, where the firing order approaches the ≈ 46 Hz mode: less than the thesis's 30 %, but, as there, several times the compression-ratio effect (4–6 % in fig-6-11-12). The thesis's single speed FW:RPM is unknown, so three speeds and the largest change over the sweep are reported.".into(),
+        notes: format!(
+            "The thesis's spectra are PSDs, so its \"up to {claim:.0} %\" is compared in the PSD reading (amplitude squared). The flywheel inertia filters the engine's torque pulsation and moves the mode next to it (J6 borders k6, Fig. 6.8): the change grows where the firing order ({order}) approaches the {fr:.1} Hz resonance, i.e. near {:.0} rpm. {}. The thesis's speed FW:RPM is hidden, so the speeds where its reading holds are listed.",
+            60.0 * fr / order,
+            sentences.join("; ")
+        ),
         files: vec![json_file(json!({"wheels": summary})), ("changes.csv".into(), csv), ("fig-6-13.svg".into(), svg)],
     })
 }
 
-/// Overall disturbance level of a wheel: the root sum square over all listed orders.
-fn level(ss: &SteadyState, wheel: &str) -> f64 {
-    ss.wheel(wheel).expect("wheel").amplitudes().iter().map(|a| a * a).sum::<f64>().sqrt()
-}
+/// Which engine orders a group keeps.
+type OrderFilter = Box<dyn Fn(f64) -> bool>;
 
-fn fig_6_14() -> Result<Outcome> {
-    let table = a4_car(engine::samples::a4_2_0_tdi())?;
-    // The text's rule (J15 = J10·x, J16 = J11·x: a lighter and stiffer front shaft, as §6.1.3 describes it).
-    let mut t = samples::a4_tdi_quattro();
-    let inertia = |t: &driveline::Topology, n: &str| t.bodies.iter().find(|b| b.name == n).expect("body").inertia_kg_m2;
-    let (j10, j11) = (inertia(&t, "J10"), inertia(&t, "J11"));
-    for b in &mut t.bodies {
-        match b.name.as_str() {
-            "J15" => b.inertia_kg_m2 = j10 * THESIS_LENGTH_RATIO,
-            "J16" => b.inertia_kg_m2 = j11 * THESIS_LENGTH_RATIO,
-            _ => {}
-        }
-    }
-    let text = table.with_driveline(Driveline::new(t)?)?;
-    let rpm = speeds(1000.0, 4000.0, 50.0);
+fn fig_6_14(inputs: &Inputs) -> Result<Outcome> {
+    let rpm = study_speeds();
+    let gear = Some(published::RESONANCE_GEAR);
+    let order = firing_order(&inputs.diesel);
+    let (front, rear) = ("front_left", "rear_left");
+    let lowest = 0.5;
+    let is_half = |o: f64| o.fract() != 0.0;
     let mut rows = Vec::new();
     let mut curves: Vec<Curve> = Vec::new();
     let mut summary = Vec::new();
-    let mut all_below_text = true;
-    for (name, car) in [("table rule", &table), ("text rule", &text)] {
-        let sweep = car.sweep(&[Some(4)], &rpm, &Load::Preset, SteadyOptions::default())?;
-        let ratio = |s: &SteadyState| level(s, "front_left") / level(s, "rear_left");
-        for r in [1500.0, 2000.0, 2500.0] {
-            let s = &sweep[rpm.iter().position(|&x| x == r).expect("speed")];
-            rows.push(Row::new(
-                format!("front / rear level, {r} rpm, {name}"),
+    let mut sentences = Vec::new();
+    for (name, topology) in [("table rule", &inputs.a4), ("text rule", &inputs.a4_text)] {
+        let car = Car::new(Driveline::new(topology.clone())?, Engine::new(inputs.diesel.clone())?)?;
+        let sweep = car.sweep(&[gear], &rpm, &Load::Preset, SteadyOptions::default())?;
+        let groups: [(&str, OrderFilter); 4] = [
+            ("firing order", Box::new(move |o| o == order)),
+            ("order 0.5", Box::new(move |o| o == lowest)),
+            ("other half orders", Box::new(move |o| is_half(o) && o != lowest)),
+            ("all orders (root sum square)", Box::new(|_| true)),
+        ];
+        let ratio = |s: &SteadyState, keep: &dyn Fn(f64) -> bool| rss(s, front, keep) / rss(s, rear, keep);
+        for (label, keep) in &groups {
+            let ratios: Vec<f64> = sweep.iter().map(|s| ratio(s, keep.as_ref())).collect();
+            let at: Vec<String> = TABULATED_RPM.iter().map(|&r| format!("{:.2}", ratios[index_of(&rpm, r)])).collect();
+            let below = ratios.iter().filter(|&&r| r < 1.0).count();
+            let row = Row::new(
+                format!("{name}, {label}: front / rear at {} rpm", TABULATED_RPM.map(|r| r.to_string()).join(" / ")),
                 "< 1 (\"considerably smaller\")",
-                format!("{:.2}", ratio(s)),
-                "—",
-            ));
+                at.join(" / "),
+                format!("front < rear at {below} of {} speeds, {}–{} rpm", ratios.len(), rpm[0], rpm[rpm.len() - 1]),
+            );
+            if *label == "firing order" {
+                rows.push(row.checked(
+                    below == ratios.len(),
+                    "below 1 at every speed of the sweep (the thesis's database finding for 4WD cars)",
+                ));
+                sentences.push(format!(
+                    "{name}: the firing order is quieter at the front at {below} of {} speeds",
+                    ratios.len()
+                ));
+            } else {
+                rows.push(row);
+            }
+            summary.push(
+                json!({"rule": name, "orders": label, "front_over_rear": ratios, "speeds_front_below_rear": below}),
+            );
         }
-        let ratios: Vec<f64> = sweep.iter().map(ratio).collect();
-        let below = ratios.iter().filter(|&&r| r < 1.0).count();
-        if name == "text rule" {
-            all_below_text = below == ratios.len();
-        }
+        // Which order leads the rear's root-sum-square level, and by how much (energy share).
+        let leading: Vec<String> = TABULATED_RPM
+            .iter()
+            .map(|&r| {
+                let s = &sweep[index_of(&rpm, r)];
+                let w = s.wheel(rear).expect("wheel");
+                let total: f64 = w.speed.iter().map(|v| v.norm_sqr()).sum();
+                let (k, e) = w
+                    .speed
+                    .iter()
+                    .map(|v| v.norm_sqr())
+                    .enumerate()
+                    .fold((0, 0.0), |a, x| if x.1 > a.1 { x } else { a });
+                format!("order {} ({:.0} %)", s.orders[k], 100.0 * e / total)
+            })
+            .collect();
         rows.push(Row::new(
-            format!("speeds with front < rear, 1000–4000 rpm, {name}"),
-            "all",
-            format!("{below} of {}", ratios.len()),
+            format!(
+                "{name}: the order that leads the rear level (energy share) at {} rpm",
+                TABULATED_RPM.map(|r| r.to_string()).join(" / ")
+            ),
+            "—",
+            leading.join(" / "),
             "—",
         ));
-        summary.push(json!({"rule": name, "speeds_front_below_rear": below, "speeds": ratios.len()}));
-        for w in ["rear_left", "front_left"] {
+        // Where the front's firing order is the louder one, as speed ranges.
+        let louder: Vec<bool> = sweep.iter().map(|s| amp(s, front, order) >= amp(s, rear, order)).collect();
+        let mut ranges = Vec::new();
+        let mut i = 0;
+        while i < rpm.len() {
+            if louder[i] {
+                let j = (i..rpm.len()).take_while(|&j| louder[j]).last().unwrap_or(i);
+                ranges.push(format!(
+                    "{:.0}–{:.0} rpm ({:.0}–{:.0} Hz)",
+                    rpm[i],
+                    rpm[j],
+                    rpm[i] * order / 60.0,
+                    rpm[j] * order / 60.0
+                ));
+                i = j + 1;
+            } else {
+                i += 1;
+            }
+        }
+        sentences.push(format!(
+            "the rear level is led by {} at {} rpm; the front's firing order is the louder at {}",
+            leading.join(" / "),
+            TABULATED_RPM.map(|r| r.to_string()).join(" / "),
+            if ranges.is_empty() { "no speed".to_owned() } else { ranges.join(", ") }
+        ));
+        for (w, label) in [(rear, "rear"), (front, "front")] {
             curves.push((
-                format!("{} ({name})", w.split('_').next().unwrap_or(w)),
-                sweep.iter().map(|s| (s.speed_rpm, level(s, w))).collect(),
+                format!("{label}, firing order ({name})"),
+                sweep.iter().map(|s| (s.speed_rpm, amp(s, w, order))).collect(),
             ));
         }
     }
+    let modes = modal::Modes::undamped(&Driveline::new(inputs.a4.clone())?.assemble(gear)?)?;
+    let (f_lo, f_hi) = (rpm[0] * order / 60.0, rpm[rpm.len() - 1] * order / 60.0);
+    let crossed: Vec<String> = (0..modes.len())
+        .filter(|&i| (f_lo..=f_hi).contains(&modes.frequency_hz(i)))
+        .map(|i| format!("{:.1} Hz (most kinetic energy in {})", modes.frequency_hz(i), modes.dominant_body(i).0))
+        .collect();
     let svg = speed_chart(
-        "Fig. 6.14: front vs rear disturbance level (orders 0.5–12), 4th gear, x = 0.28",
-        "root-sum-square wheel-speed amplitude [rad/s]",
+        &format!(
+            "Fig. 6.14: front vs rear firing order, gear {}, x = {THESIS_LENGTH_RATIO}",
+            published::RESONANCE_GEAR
+        ),
+        "wheel-speed amplitude [rad/s]",
         &curves,
     )?;
     Ok(Outcome {
-        verdict: if all_below_text { Verdict::Reproduced } else { Verdict::Differs },
         rows,
-        notes: "Partly reproduced: the level is the root sum square over orders 0.5–12. At 1500 and 2000 rpm the front wheels carry about half the rear's disturbance with either inertia rule, as the thesis shows; but over 1000–4000 rpm the front is quieter at only about half of the speeds, because the stiffer front branch has its own modes (≈ 74 Hz and above) that the firing order crosses, e.g. at 2500 rpm. The thesis's three speeds FW:RPM1–3 are unknown, so it may simply have looked below those crossings.".into(),
+        notes: format!(
+            "Front/rear ratios per group of orders: {}. Over the sweep the firing order runs from {f_lo:.0} to {f_hi:.0} Hz and crosses the table-rule modes at {} in gear {}. The thesis's three speeds FW:RPM1–3 are hidden; it may have looked where the front is quieter.",
+            sentences.join("; "),
+            crossed.join(", "),
+            published::RESONANCE_GEAR
+        ),
         files: vec![json_file(json!({"cases": summary})), ("fig-6-14.svg".into(), svg)],
     })
 }
 
-fn fig_5_8_10() -> Result<Outcome> {
-    let car = a4_car(engine::samples::a4_2_0_tdi())?;
-    let rpm = speeds(1000.0, 3500.0, 50.0);
+fn fig_5_8_10(inputs: &Inputs) -> Result<Outcome> {
+    let rpm = speeds(STUDY_RPM.0, TEST4_TOP_RPM, STUDY_RPM.2);
     let gears: Vec<Option<usize>> = (2..=6).map(Some).collect();
-    let sweep = car.sweep(&gears, &rpm, &Load::MeanTorque(50.0), SteadyOptions::default())?;
-    let per_gear: Vec<Vec<f64>> =
-        sweep.chunks(rpm.len()).map(|c| c.iter().map(|s| amp(s, "rear_left", 2.0)).collect()).collect();
+    let order = firing_order(&inputs.diesel);
+    let load = Load::MeanTorque(published::TEST4_TORQUE_NM);
+    let wheel = "rear_left";
+    let compared = published::TEST4_GEARS;
+    let road = inputs.a4_car(&inputs.diesel)?;
+    let rig = road.with_driveline(Driveline::new(samples::on_rig(
+        &inputs.a4,
+        Rig::SpeedControlled(samples::HubMotor::ASSUMED),
+    ))?)?;
+    let per_gear = |car: &Car| -> Result<Vec<Vec<f64>>> {
+        let sweep = car.sweep(&gears, &rpm, &load, SteadyOptions::default())?;
+        Ok(sweep.chunks(rpm.len()).map(|c| c.iter().map(|s| amp(s, wheel, order)).collect()).collect())
+    };
+    let (road_amp, rig_amp) = (per_gear(&road)?, per_gear(&rig)?);
+    let column = |g: usize| g - 2; // gears 2…6 → rows 0…4
+    let rising = |a: &[Vec<f64>], i: usize| compared.windows(2).all(|w| a[column(w[0])][i] < a[column(w[1])][i]);
+    let count = |a: &[Vec<f64>]| (0..rpm.len()).filter(|&i| rising(a, i)).count();
+    let (road_rises, rig_rises) = (count(&road_amp), count(&rig_amp));
+    let gear_list = compared.map(|g| g.to_string()).join(" → ");
     let mut rows = Vec::new();
-    let mut rises = 0;
-    let mut total = 0;
     for &r in &[1500.0, 2000.0, 2500.0, 3000.0] {
-        let i = rpm.iter().position(|&x| x == r).expect("speed");
-        let values: Vec<String> = per_gear.iter().map(|g| format!("{:.2e}", g[i])).collect();
-        let g456 = [per_gear[2][i], per_gear[3][i], per_gear[4][i]];
-        let rising = g456[0] < g456[1] && g456[1] < g456[2];
-        rises += rising as usize;
-        total += 1;
+        let i = index_of(&rpm, r);
+        let values: Vec<String> = road_amp.iter().map(|g| format!("{:.2e}", g[i])).collect();
         rows.push(Row::new(
-            format!("rear, order 2, {r} rpm, gears 2…6 [rad/s]"),
-            "rises with gear (4 → 6)",
+            format!("road model: rear, order {order}, {r} rpm, gears 2…6 [rad/s]"),
+            format!("rises with gear ({gear_list})"),
             values.join(" / "),
-            if rising { "rises 4→6" } else { "does not rise 4→6" },
+            if rising(&road_amp, i) { format!("rises {gear_list}") } else { format!("does not rise {gear_list}") },
         ));
     }
-    let all: usize =
-        (0..rpm.len()).filter(|&i| per_gear[2][i] < per_gear[3][i] && per_gear[3][i] < per_gear[4][i]).count();
-    rows.push(Row::new("speeds where 4 → 5 → 6 rises (1000–3500 rpm)", "all", format!("{all} of {}", rpm.len()), "—"));
+    let (lo, hi) = (rpm[0], rpm[rpm.len() - 1]);
+    rows.push(
+        Row::new(
+            format!("road model: speeds where {gear_list} rises ({lo}–{hi} rpm)"),
+            "all",
+            format!("{road_rises} of {}", rpm.len()),
+            "—",
+        )
+        .checked(road_rises == rpm.len(), "at every speed of the sweep"),
+    );
+    rows.push(
+        Row::new(
+            format!(
+                "rig model (Test4 as run: assumed hub motors, {} Hz speed loop): speeds where {gear_list} rises",
+                samples::RIG_SPEED_LOOP_HZ
+            ),
+            "all",
+            format!("{rig_rises} of {}", rpm.len()),
+            "—",
+        )
+        .checked(rig_rises == rpm.len(), "at every speed of the sweep"),
+    );
+    // The mechanism: above the k6 mode the cluster behind the gear is mass-controlled, its
+    // output-side acceleration ≈ r·T/J, so the wheel amplitude goes with the gear ratio r.
+    let line = Driveline::new(inputs.a4.clone())?;
+    let ratios = line.topology().gearbox.as_ref().context("gearbox")?.ratios.clone();
+    let (first, last) = (compared[0], compared[compared.len() - 1]);
+    let (_, f_first) = resonance(&line, Some(first))?;
+    let above: Vec<usize> = (0..rpm.len()).filter(|&i| rpm[i] * order / 60.0 > f_first).collect();
+    let mut amp_ratios: Vec<f64> =
+        above.iter().map(|&i| road_amp[column(last)][i] / road_amp[column(first)][i]).collect();
+    amp_ratios.sort_by(f64::total_cmp);
+    let median = amp_ratios.get(amp_ratios.len() / 2).copied().unwrap_or(f64::NAN);
+    let gear_ratio = ratios[last - 1] / ratios[first - 1];
+    rows.push(Row::new(
+        format!("road model: median amplitude gear {last} / gear {first} where order {order} is above the gear-{first} resonance ({f_first:.1} Hz, {} speeds)", above.len()),
+        "—",
+        format!("{median:.2}"),
+        format!("gear ratio r{last}/r{first} = {gear_ratio:.2}"),
+    ));
     let curves: Vec<Curve> = (0..gears.len())
-        .map(|g| (format!("gear {}", g + 2), rpm.iter().copied().zip(per_gear[g].iter().copied()).collect()))
+        .map(|g| (format!("gear {} (road)", g + 2), rpm.iter().copied().zip(road_amp[g].iter().copied()).collect()))
+        .chain(compared.iter().map(|&g| {
+            (format!("gear {g} (rig)"), rpm.iter().copied().zip(rig_amp[column(g)].iter().copied()).collect())
+        }))
         .collect();
     let svg = speed_chart(
-        "Figs. 5.8–5.10 (Test4): rear wheel firing order at 50 N m per gear",
+        &format!(
+            "Figs. 5.8–5.10 (Test4): rear wheel firing order at {} N m per gear, road and rig",
+            published::TEST4_TORQUE_NM
+        ),
         "wheel-speed amplitude [rad/s]",
         &curves,
     )?;
     let csv = csv_of(
-        "speed_rpm,gear2,gear3,gear4,gear5,gear6",
+        "speed_rpm,gear2,gear3,gear4,gear5,gear6,rig_gear4,rig_gear5,rig_gear6",
         (0..rpm.len()).map(|i| {
             let mut r = vec![rpm[i]];
-            r.extend(per_gear.iter().map(|g| g[i]));
+            r.extend(road_amp.iter().map(|g| g[i]));
+            r.extend(compared.iter().map(|&g| rig_amp[column(g)][i]));
             r
         }),
     );
+    let m = samples::HubMotor::ASSUMED;
     Ok(Outcome {
-        verdict: if all == rpm.len() { Verdict::Reproduced } else { Verdict::Differs },
         rows,
         notes: format!(
-            "Not reproduced: with the gear as an energy-consistent ratio on k8 (MODEL.md §5.3) the firing order at fixed engine speed and torque falls from 4th to 6th gear at most speeds and rises at only {all} of {} ({rises} of {total} tabulated). The thesis implemented the gear as a one-way gain on the speed (its §4.5, Fig. 4.3), which scales the wheel speed with the gear and makes the rise follow by construction; its measurements (Figs. 5.8–5.10) rise too, which this linear model with Rabeih's parameters does not explain. The gear ratios are assumed.",
+            "With the gear as an energy-consistent ratio on k8 (MODEL.md §5.3) the firing order at fixed engine speed and torque rises {gear_list} at only {road_rises} of {} speeds. The mechanism: above the ≈ {f_first:.0} Hz mode of k6 the cluster behind the gear is mass-controlled, so its output-side speed goes with the gear ratio times the torque through k6 — the median gear-{last}/gear-{first} amplitude ratio above that mode is {median:.2}, against r{last}/r{first} = {gear_ratio:.2} — and the wheel amplitude falls in higher gears. On the rig as Test4 ran it (wheels removed; motors of {} kg m² holding the hub speed by a PI loop, K_p = {:.0} N m s/rad, K_i = {:.0} N m/rad, all assumed) it rises at {rig_rises} of {}: the hub conditions do not change the mechanism. The thesis implemented the gear as a one-way gain on the speed (§4.5, Fig. 4.3), which scales the wheel speed with the gear and makes its simulated rise follow by construction; its measured rise is not explained by this linear model with Rabeih's parameters. The gear ratios are assumed.",
+            rpm.len(),
+            m.inertia_kg_m2,
+            m.proportional_gain_nm_s_per_rad,
+            m.integral_gain_nm_per_rad,
             rpm.len()
         ),
         files: vec![
-            json_file(json!({"speeds_rising": all, "speeds": rpm.len()})),
+            json_file(json!({
+                "speeds": rpm.len(),
+                "speeds_rising_road": road_rises,
+                "speeds_rising_rig": rig_rises,
+                "median_amplitude_ratio_above_resonance": median,
+                "gear_ratio_ratio": gear_ratio,
+            })),
             ("per_gear.csv".into(), csv),
             ("fig-5-8-10.svg".into(), svg),
         ],
     })
 }
 
-fn test3() -> Result<Outcome> {
-    let car = a4_car(engine::samples::a4_2_0_tdi())?;
-    let profile = SpeedProfile::ramp(1000.0, 3000.0, 10.0)?;
+fn test3(inputs: &Inputs) -> Result<Outcome> {
+    let car = inputs.a4_car(&inputs.diesel)?;
+    let order = firing_order(&inputs.diesel);
+    let (b0, b1) = published::TEST3_BAND_HZ;
+    let profile = SpeedProfile::ramp(60.0 * b0 / order, 60.0 * b1 / order, TEST3_DURATION_S)?;
     let opts = SimulationOptions {
         step_s: 2e-5,
-        duration_s: 10.0,
+        duration_s: TEST3_DURATION_S,
         start: Start::SteadyState,
         output_rate_hz: 5000.0,
         ..Default::default()
     };
-    let sim = car.simulate(Some(4), &profile, &Load::Preset, &opts, &mut |_| {})?;
+    let gear = Some(published::RESONANCE_GEAR);
+    let sim = car.simulate(gear, &profile, &Load::Preset, &opts, &mut |_| {})?;
     let ring = spectral::ToneRing::default();
     let measured = sim.sensor(&ring)?;
     let fs = ring.sample_rate_hz();
+    let segment_len = fs.round() as usize; // 1 s segments: 1 Hz bins
     let welch = spectral::WelchOptions {
         sample_rate_hz: fs,
-        segment_len: 200,
-        overlap: 100,
+        segment_len,
+        overlap: segment_len / 2,
         detrend: spectral::Detrend::Linear,
         ..Default::default()
     };
+    let bin = fs / segment_len as f64;
+    let (_, fr) = resonance(car.driveline(), gear)?;
+    let rig = &published::RIG_RESONANCE_HZ;
     let mut rows = Vec::new();
     let mut peaks_json = Vec::new();
     let mut files = Vec::new();
+    let mut peaks = Vec::new();
     for wheel in ["rear_left", "front_left"] {
         let x: Vec<f64> =
-            measured.iter().find(|(n, _)| n == wheel).expect("wheel").1.iter().map(|s| s.speed_rad_s).collect();
+            measured.iter().find(|(n, _)| n == wheel).context("wheel")?.1.iter().map(|s| s.speed_rad_s).collect();
         let psd = spectral::welch(&x, &welch)?;
-        // The resonance: the strongest PSD line between 33 and 100 Hz (the excited band).
-        let band: Vec<usize> = (0..psd.frequencies_hz.len())
-            .filter(|&k| psd.frequencies_hz[k] >= 33.0 && psd.frequencies_hz[k] <= 100.0)
-            .collect();
-        let k = *band.iter().max_by(|&&a, &&b| psd.values[a].total_cmp(&psd.values[b])).expect("band");
+        // The resonance: the strongest PSD line in the excited band.
+        let band: Vec<usize> =
+            (0..psd.frequencies_hz.len()).filter(|&k| (b0..=b1).contains(&psd.frequencies_hz[k])).collect();
+        let k = *band.iter().max_by(|&&a, &&b| psd.values[a].total_cmp(&psd.values[b])).context("band")?;
         let f = psd.frequencies_hz[k];
+        peaks.push(f);
         peaks_json.push(json!({"wheel": wheel, "peak_hz": f}));
-        rows.push(Row::new(
-            format!("{}: PSD peak in 33–100 Hz (sensor, 1 Hz bins)", wheel.split('_').next().unwrap_or(wheel)),
-            "43 Hz (rig), 46 Hz (road)",
-            format!("{f:.0} Hz"),
-            pct(f, 46.0),
-        ));
+        rows.push(
+            Row::new(
+                format!("{}: PSD peak in {b0}–{b1} Hz (sensor, {bin} Hz bins) against the model's mode", axle(wheel)),
+                "a resonance peak",
+                format!("{f:.0} Hz (mode: {fr:.2} Hz)"),
+                format!("{:+.2} Hz", f - fr),
+            )
+            .checked((f - fr).abs() <= bin, format!("±{bin} Hz: one PSD bin")),
+        );
+        rows.push(
+            Row::new(
+                format!("{}: the peak against the rig", axle(wheel)),
+                format!("{} Hz (rig)", rig.text),
+                format!("{f:.0} Hz"),
+                pct(f, rig.value),
+            )
+            .checked(within_printed(f, rig), printed_tolerance(rig)),
+        );
         if wheel == "rear_left" {
             // The run-up's mean speed is a straight line in time: remove it before the
             // short-time spectra, or it leaks into their lowest bins.
             let spec = spectral::spectrogram(
                 &spectral::detrend(&x, spectral::Detrend::Linear),
                 fs,
-                200,
-                150,
+                segment_len,
+                3 * segment_len / 4,
                 spectral::Window::Hann,
             )?;
             let rpm_at: Vec<f64> = spec.times_s.iter().map(|&t| profile.rpm_at(t)).collect();
@@ -872,7 +1874,7 @@ fn test3() -> Result<Outcome> {
                     "amplitude [rad/s]",
                 )?,
             ));
-            let orders = [1.5, 2.0];
+            let orders = [published::FIG_6_5_SUB_ORDER, order];
             let track = spectral::order_track(&spec, &rpm_at, &orders);
             let curves: Vec<Curve> = orders
                 .iter()
@@ -886,9 +1888,9 @@ fn test3() -> Result<Outcome> {
                 .collect();
             let peak = curves[1].1.iter().cloned().fold((0.0, 0.0), |a, p| if p.1 > a.1 { p } else { a });
             rows.push(Row::new(
-                "rear: engine speed of the order-2 peak",
+                format!("rear: engine speed of the order-{order} peak"),
                 "—",
-                format!("{:.0} rpm ({:.1} Hz)", peak.0, peak.0 * 2.0 / 60.0),
+                format!("{:.0} rpm ({:.1} Hz)", peak.0, peak.0 * order / 60.0),
                 "—",
             ));
             files.push((
@@ -902,11 +1904,20 @@ fn test3() -> Result<Outcome> {
             files.push(("rear_psd.csv".into(), csv));
         }
     }
-    files.insert(0, json_file(json!({"steps": sim.steps, "welch": welch.describe(), "peaks": peaks_json})));
+    let study = RigStudy::new(inputs)?;
+    files.insert(
+        0,
+        json_file(json!({"steps": sim.steps, "welch": welch.describe(), "peaks": peaks_json, "rig": study.json()})),
+    );
     Ok(Outcome {
-        verdict: Verdict::Reproduced,
         rows,
-        notes: "The simulated sensor signal of the run-up shows the resonance of the ≈ 46 Hz mode (45.9 Hz in the assumed 4th gear) on front and rear wheels, where the thesis's road car showed 46 Hz; the rig car without tyres showed 43 Hz.".into(),
+        notes: format!(
+            "The simulated sensor signal of the run-up shows the model's {fr:.2} Hz mode on front and rear wheels (PSD peaks at {} Hz), as the thesis's run-up shows its resonance on both; the road car's {} Hz agrees with it, the rig's {} Hz does not. {}",
+            peaks.iter().map(|f| format!("{f:.0}")).collect::<Vec<_>>().join(" and "),
+            published::ROAD_RESONANCE_HZ.text,
+            rig.text,
+            study.explanation()
+        ),
         files,
     })
 }

@@ -3,10 +3,15 @@
 //! written to `target/reproduce/<key>/` and summarised in `docs/reproduction.md`.
 //!
 //! The registry in [`items`] is explicit (rapier's habit): one entry per reproduction with
-//! its thesis reference, what is computed and what is compared. The thesis's published
-//! numbers live there, as the comparison side only; every "ours" comes from the model.
+//! its thesis reference, what is computed and what is compared. Nothing in an outcome is
+//! typed in: the thesis's published numbers come from `driveline::samples::thesis` and
+//! `engine::samples::thesis` (the comparison side, kept once), every "ours" and every number
+//! in a sentence comes from the model run on [`Inputs`], and the verdict is computed from
+//! the item's checks, each a comparison with a stated tolerance.
 
 mod items;
+
+pub use items::Inputs;
 
 use crate::presets::write_atomically;
 use anyhow::{Context, Result, bail};
@@ -21,20 +26,22 @@ pub struct Item {
     pub key: &'static str,
     /// Thesis reference (table, figure, example).
     pub thesis: &'static str,
-    /// What the thesis claims or prints.
-    pub claim: &'static str,
+    /// What the thesis claims or prints (its numbers from the `samples::thesis` modules).
+    pub claim: String,
     /// What is computed here, and how.
-    pub computes: &'static str,
-    /// The computation.
-    pub run: fn() -> Result<Outcome>,
+    pub computes: String,
+    /// The computation, on the model inputs it is given.
+    pub run: fn(&Inputs) -> Result<Outcome>,
 }
 
-/// How a reproduction came out.
+/// How a reproduction came out: computed from its checks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
-    /// Our numbers agree with the thesis's to its printed precision (or its claim holds).
+    /// Every check holds: our numbers agree with the thesis's within the stated tolerances.
     Reproduced,
-    /// Our numbers differ; the notes say by how much and why.
+    /// Some checks hold and some do not; the rows say which.
+    Partly,
+    /// No check holds; the notes say by how much and why.
     Differs,
 }
 
@@ -42,37 +49,84 @@ impl Verdict {
     fn label(self) -> &'static str {
         match self {
             Verdict::Reproduced => "reproduced",
+            Verdict::Partly => "partly",
             Verdict::Differs => "differs",
         }
     }
 }
 
-/// One compared quantity.
+/// The comparison a row makes, if it makes one.
+pub struct Check {
+    /// The tolerance and where it comes from, in words.
+    pub tolerance: String,
+    /// Whether ours is within it.
+    pub holds: bool,
+}
+
+/// One compared or reported quantity.
 pub struct Row {
     pub quantity: String,
     pub thesis: String,
     pub ours: String,
     pub difference: String,
+    /// `None` for a row that only reports (a setting, an explanation's number).
+    pub check: Option<Check>,
 }
 
 /// What a reproduction returns: the comparison, an explanation and its files.
 pub struct Outcome {
-    pub verdict: Verdict,
     pub rows: Vec<Row>,
-    /// Why ours differs, or what agreement means; one or two sentences.
+    /// Why ours differs, or what agreement means; every number in it is computed.
     pub notes: String,
     /// (file name, contents): JSON, CSV and SVG.
     pub files: Vec<(String, String)>,
 }
 
 impl Row {
+    /// A row that reports without comparing.
     pub fn new(
         quantity: impl Into<String>,
         thesis: impl Into<String>,
         ours: impl Into<String>,
         difference: impl Into<String>,
     ) -> Self {
-        Self { quantity: quantity.into(), thesis: thesis.into(), ours: ours.into(), difference: difference.into() }
+        Self {
+            quantity: quantity.into(),
+            thesis: thesis.into(),
+            ours: ours.into(),
+            difference: difference.into(),
+            check: None,
+        }
+    }
+
+    /// The same row as a check: `holds` within `tolerance`.
+    pub fn checked(mut self, holds: bool, tolerance: impl Into<String>) -> Self {
+        self.check = Some(Check { tolerance: tolerance.into(), holds });
+        self
+    }
+}
+
+impl Outcome {
+    /// The verdict its checks give.
+    ///
+    /// # Panics
+    /// If the outcome has no check (a registry entry that compares nothing is a bug).
+    pub fn verdict(&self) -> Verdict {
+        let checks: Vec<bool> = self.rows.iter().filter_map(|r| r.check.as_ref().map(|c| c.holds)).collect();
+        assert!(!checks.is_empty(), "a reproduction must compare something");
+        if checks.iter().all(|&h| h) {
+            Verdict::Reproduced
+        } else if checks.iter().any(|&h| h) {
+            Verdict::Partly
+        } else {
+            Verdict::Differs
+        }
+    }
+
+    /// "k of n checks hold".
+    fn tally(&self) -> String {
+        let checks: Vec<bool> = self.rows.iter().filter_map(|r| r.check.as_ref().map(|c| c.holds)).collect();
+        format!("{} of {} checks hold", checks.iter().filter(|&&h| h).count(), checks.len())
     }
 }
 
@@ -89,21 +143,38 @@ fn report(items: &[Item], outcomes: &[Outcome]) -> Result<String> {
          Passenger Cars*, Linköping 2012; the model is specified in MODEL.md. The thesis hides its engine speeds \
          (RPM1 …); where it does, representative speeds are chosen and a range is shown.\n"
     )?;
-    writeln!(md, "| key | thesis | verdict |")?;
-    writeln!(md, "|---|---|---|")?;
+    writeln!(
+        md,
+        "A verdict is computed from the item's checks (the rows with a tolerance): *reproduced* when all hold, \
+         *partly* when some do, *differs* when none does.\n"
+    )?;
+    writeln!(md, "| key | thesis | verdict | checks |")?;
+    writeln!(md, "|---|---|---|---|")?;
     for (item, o) in items.iter().zip(outcomes) {
-        writeln!(md, "| [`{}`](#{}) | {} | {} |", item.key, item.key, item.thesis, o.verdict.label())?;
+        writeln!(
+            md,
+            "| [`{}`](#{}) | {} | {} | {} |",
+            item.key,
+            item.key,
+            item.thesis,
+            o.verdict().label(),
+            o.tally()
+        )?;
     }
     for (item, o) in items.iter().zip(outcomes) {
         writeln!(md, "\n## {}\n", item.key)?;
         writeln!(md, "**{}.** {}\n", item.thesis, item.claim)?;
         writeln!(md, "*Computed:* {}\n", item.computes)?;
-        writeln!(md, "| quantity | thesis | ours | difference |")?;
-        writeln!(md, "|---|---|---|---|")?;
+        writeln!(md, "| quantity | thesis | ours | difference | check |")?;
+        writeln!(md, "|---|---|---|---|---|")?;
         for r in &o.rows {
-            writeln!(md, "| {} | {} | {} | {} |", r.quantity, r.thesis, r.ours, r.difference)?;
+            let check = match &r.check {
+                Some(c) => format!("{} {}", if c.holds { "holds:" } else { "fails:" }, c.tolerance),
+                None => "—".to_owned(),
+            };
+            writeln!(md, "| {} | {} | {} | {} | {check} |", r.quantity, r.thesis, r.ours, r.difference)?;
         }
-        writeln!(md, "\n*Verdict:* {}. {}\n", o.verdict.label(), o.notes)?;
+        writeln!(md, "\n*Verdict:* {} ({}). {}\n", o.verdict().label(), o.tally(), o.notes)?;
         let files: Vec<String> = o.files.iter().map(|(n, _)| format!("`{n}`")).collect();
         writeln!(md, "*Files:* {}", files.join(", "))?;
     }
@@ -123,12 +194,13 @@ pub fn run(root: &Path, only: &[String], check: bool, threads: Option<usize>) ->
     let bar = indicatif::ProgressBar::new(selected.len() as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("reproducing {bar:30} {pos}/{len} {msg}").expect("template"));
     let start = Instant::now();
+    let inputs = Inputs::thesis();
     let results: Vec<(Result<Outcome>, f64)> = pool.install(|| {
         selected
             .par_iter()
             .map(|item| {
                 let t = Instant::now();
-                let r = (item.run)().with_context(|| format!("reproduction `{}`", item.key));
+                let r = (item.run)(&inputs).with_context(|| format!("reproduction `{}`", item.key));
                 bar.inc(1);
                 bar.set_message(item.key);
                 (r, t.elapsed().as_secs_f64())
@@ -151,7 +223,7 @@ pub fn run(root: &Path, only: &[String], check: bool, threads: Option<usize>) ->
     }
     println!("{:<14} {:<24} {:>10}  {:>9}", "key", "thesis", "verdict", "time [s]");
     for ((item, o), t) in selected.iter().zip(&outcomes).zip(&times) {
-        println!("{:<14} {:<24} {:>10}  {:>9.3}", item.key, truncate(item.thesis, 24), o.verdict.label(), t);
+        println!("{:<14} {:<24} {:>10}  {:>9.3}", item.key, truncate(item.thesis, 24), o.verdict().label(), t);
     }
     let threads_used = pool.current_num_threads();
     println!(
@@ -191,24 +263,73 @@ fn truncate(s: &str, n: usize) -> String {
 mod tests {
     use super::*;
 
-    /// The headline reproductions are asserted, not only printed (issue 5): Tables 4.3 and
-    /// 4.4 and the Fig. 6.8 ranking come out "reproduced" (their tolerances are in the item
-    /// functions: printed precision, 0.1 %, top two = {k6, J12}).
+    fn run_all(inputs: &Inputs) -> Vec<(&'static str, Outcome)> {
+        items::registry().into_iter().map(|i| (i.key, (i.run)(inputs).expect(i.key))).collect()
+    }
+
+    /// The headline reproductions hold (their tolerances are in the item functions: printed
+    /// precision, the thesis's top two).
     #[test]
     fn tables_and_ranking_are_reproduced() {
-        for key in ["table-4-3", "table-4-4", "fig-6-8", "example-2-1"] {
-            let item = items::registry().into_iter().find(|i| i.key == key).expect("registered");
-            let outcome = (item.run)().expect("runs");
-            assert_eq!(outcome.verdict, Verdict::Reproduced, "{key}");
+        for (key, outcome) in run_all(&Inputs::thesis()) {
+            if ["table-4-3", "table-4-4", "fig-6-8", "example-2-1"].contains(&key) {
+                assert_eq!(outcome.verdict(), Verdict::Reproduced, "{key}");
+            }
+        }
+    }
+
+    /// Nothing in the report is a literal: a stiffer flywheel–clutch spring (k6 × 1.5) on a
+    /// copy of the inputs changes the numbers of every item that involves the driveline, and
+    /// the verdicts that depend on them; a different diesel changes the engine items.
+    #[test]
+    fn verdicts_and_sentences_follow_the_model_inputs() {
+        let base = run_all(&Inputs::thesis());
+        let stiff = run_all(&Inputs::thesis().with_scaled_parameter("k6", 1.5));
+        let text = |o: &Outcome| {
+            let rows: Vec<String> = o.rows.iter().map(|r| format!("{} {}", r.ours, r.difference)).collect();
+            format!("{} {}", rows.join(" "), o.notes)
+        };
+        // Ratios of two responses of one driveline to two torques (diesel against petrol, ε
+        // changed) do not depend on the driveline at all: a physical invariant of the linear
+        // model, and these items must not move with k6.
+        let engine_only = ["example-2-1", "fig-6-9-10", "fig-6-11-12"];
+        for ((key, b), (_, s)) in base.iter().zip(&stiff) {
+            if engine_only.contains(key) {
+                assert_eq!(text(b), text(s), "{key} depends on the engines only");
+                continue;
+            }
+            assert_ne!(text(b), text(s), "{key}: numbers must follow k6");
+            assert_ne!(b.notes, s.notes, "{key}: the explanation's numbers must follow k6");
+        }
+        let verdict = |set: &[(&str, Outcome)], key: &str| set.iter().find(|(k, _)| *k == key).unwrap().1.verdict();
+        for key in ["table-4-3", "table-4-4", "a4-gears"] {
+            assert_ne!(verdict(&base, key), verdict(&stiff, key), "{key} with k6 × 1.5");
+        }
+        // The wheel modes (9.42 Hz) do not involve k6: table 4.4 holds only in part.
+        assert_eq!(verdict(&stiff, "table-4-4"), Verdict::Partly);
+
+        let mut inputs = Inputs::thesis();
+        match &mut inputs.diesel.geometry {
+            engine::Geometry::BoreStroke { compression_ratio, .. } => *compression_ratio *= 0.8,
+            other => panic!("the diesel sample is given by bore and stroke, not {other:?}"),
+        }
+        let other = run_all(&inputs);
+        for key in ["fig-6-9-10", "fig-6-11-12"] {
+            let b = &base.iter().find(|(k, _)| *k == key).unwrap().1;
+            let o = &other.iter().find(|(k, _)| *k == key).unwrap().1;
+            assert_ne!(b.notes, o.notes, "{key}: the explanation's numbers must follow the diesel");
         }
     }
 
     #[test]
-    fn keys_are_unique() {
+    fn keys_are_unique_and_every_item_checks_something() {
         let keys: Vec<&str> = items::registry().iter().map(|i| i.key).collect();
         let mut sorted = keys.clone();
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), keys.len());
+        for (key, o) in run_all(&Inputs::thesis()) {
+            assert!(o.rows.iter().any(|r| r.check.is_some()), "{key} compares nothing");
+        }
     }
 }
