@@ -48,8 +48,11 @@ pub enum Error {
         /// The elements that do exist.
         known: Vec<String>,
     },
-    /// An inertia is zero or negative.
-    #[error("body `{body}` has inertia_kg_m2 = {value}: an inertia must be positive")]
+    /// An inertia is negative.
+    #[error(
+        "body `{body}` has inertia_kg_m2 = {value}: an inertia must be positive, or 0 for a massless junction \
+         that only joins springs and dampers"
+    )]
     NonPositiveInertia {
         /// The body.
         body: String,
@@ -146,6 +149,22 @@ pub enum Error {
         /// The inertias and stiffnesses that exist.
         known: Vec<String>,
     },
+    /// An excitation port or an output sits on a massless junction.
+    #[error(
+        "{kind} `{port}` is on body `{body}`, which has inertia_kg_m2 = 0: a massless junction only joins \
+         springs and dampers; give `{body}` its inertia or move the {kind} to a body that has one"
+    )]
+    PortOnMasslessBody {
+        /// The port.
+        port: String,
+        /// "excitation" or "output".
+        kind: &'static str,
+        /// The body.
+        body: String,
+    },
+    /// Every body is massless.
+    #[error("every body has inertia_kg_m2 = 0: at least one body needs an inertia")]
+    NoInertia,
     /// No parameter set of that name.
     #[error("no parameter set `{name}`; this driveline has: {}", known.join(", "))]
     UnknownParameterSet {

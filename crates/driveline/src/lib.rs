@@ -260,7 +260,7 @@ impl Driveline {
         for b in &t.bodies {
             let place = || format!("body `{}`", b.name);
             check_finite(place, "inertia_kg_m2", b.inertia_kg_m2)?;
-            if b.inertia_kg_m2 <= 0.0 {
+            if b.inertia_kg_m2 < 0.0 {
                 return Err(Error::NonPositiveInertia { body: b.name.clone(), value: b.inertia_kg_m2 });
             }
         }
@@ -290,8 +290,14 @@ impl Driveline {
         }
         for (list, kind) in [(&t.excitations, "excitation"), (&t.outputs, "output")] {
             for p in list {
-                lookup(format!("{kind} `{}` field `body`", p.name), &p.body)?;
+                let b = lookup(format!("{kind} `{}` field `body`", p.name), &p.body)?;
+                if t.bodies[b].inertia_kg_m2 == 0.0 {
+                    return Err(Error::PortOnMasslessBody { port: p.name.clone(), kind, body: p.body.clone() });
+                }
             }
+        }
+        if t.bodies.iter().all(|b| b.inertia_kg_m2 == 0.0) {
+            return Err(Error::NoInertia);
         }
 
         let element_known = || t.elements.iter().map(|e| e.name.clone()).collect::<Vec<_>>();
@@ -594,8 +600,12 @@ mod tests {
         assert!(err.to_string().contains("element `k1` field `to`"));
 
         let mut t = chain(&["a", "b"]);
-        t.bodies[1].inertia_kg_m2 = 0.0;
+        t.bodies[1].inertia_kg_m2 = -1.0;
         assert!(matches!(Driveline::new(t), Err(Error::NonPositiveInertia { .. })));
+        // Zero is a massless junction, valid while no port or output sits on it.
+        let mut t = chain(&["a", "b"]);
+        t.bodies[0].inertia_kg_m2 = 0.0;
+        assert!(Driveline::new(t).is_ok());
 
         let mut t = chain(&["a", "b"]);
         t.elements[0].stiffness_nm_per_rad = -1.0;

@@ -140,8 +140,11 @@ impl LinearSystem {
             }
         }
         for i in 0..n {
-            if mass[(i, i)].is_nan() || mass[(i, i)] <= 0.0 {
-                return Err(Error::InvalidSystem(format!("M[{i}, {i}] = {} must be positive", mass[(i, i)])));
+            if mass[(i, i)].is_nan() || mass[(i, i)] < 0.0 {
+                return Err(Error::InvalidSystem(format!(
+                    "M[{i}, {i}] = {} must be positive (or 0 for a massless degree of freedom)",
+                    mass[(i, i)]
+                )));
             }
         }
         let mut edges = Vec::new();
@@ -353,12 +356,17 @@ impl Newmark {
             }
         };
         let (mass, damping, stiffness) = (SparseSymmetric::of(m), SparseSymmetric::of(c), SparseSymmetric::of(k));
-        // Initial acceleration from the equation of motion (M is diagonal-dominant SPD; a
-        // dense solve of this one system is cheap and done once).
+        // Initial acceleration from the equation of motion. A diagonal M (every driveline)
+        // divides; a massless degree of freedom has no acceleration of its own (its row of the
+        // step is `C v + K x = f`, the trapezoidal rule on a first-order or algebraic equation),
+        // so its entry is 0 and never read. Otherwise a dense solve, once.
         let mut r = force.to_vec();
         damping.multiply_add(&state.velocity, -1.0, &mut r);
         stiffness.multiply_add(&state.position, -1.0, &mut r);
-        let a = {
+        let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || m[(i, j)] == 0.0));
+        let a = if diagonal {
+            (0..n).map(|i| if m[(i, i)] > 0.0 { r[i] / m[(i, i)] } else { 0.0 }).collect()
+        } else {
             let mc = Mat::from_fn(n, n, |i, j| c64::new(m[(i, j)], 0.0));
             let lu = ComplexLu::new(mc.as_ref())
                 .map_err(|e| Error::Singular { omega_rad_s: f64::NAN, reason: e.to_string() })?;

@@ -62,6 +62,11 @@ pub(crate) fn solve(k: MatRef<'_, f64>, scale: &[f64]) -> Option<(Vec<f64>, Mat<
     Some((values, vectors))
 }
 
+/// A-priori absolute error of the QL eigenvalues, in units of `n ε ‖A‖∞` (Householder and
+/// QL are backward stable with a backward error of a few `n ε ‖A‖`; numerical bound with a
+/// margin, the brackets the refinement starts from).
+pub(crate) const QL_ERROR_FACTOR: f64 = 16.0;
+
 /// `A = S K S` stored along its forest.
 struct ScaledForest {
     n: usize,

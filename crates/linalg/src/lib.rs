@@ -40,9 +40,17 @@
 
 use faer::Side;
 
+mod acyclic;
 mod forest_eigen;
 pub mod tree;
+pub use acyclic::{RELATIVE_ACCURACY_FACTOR, SpringTerm};
 pub use faer::{Mat, MatMut, MatRef, c64};
+
+/// A backward-stable dense eigensolver's eigenvalue error, in units of `n ε ‖A‖` (absolute,
+/// `A` the reduced standard matrix): the a-priori bound behind
+/// [`SymmetricDefiniteEigen::relative_accuracy`] on the dense route (numerical bound with a
+/// margin of a few over what faer's Householder–QR achieves).
+pub const DENSE_ERROR_FACTOR: f64 = 4.0;
 
 /// Errors of the linear-algebra core. Shape mismatches are programmer errors and panic.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -118,6 +126,7 @@ pub struct SymmetricDefiniteEigen {
     values: Vec<f64>,
     vectors: Mat<f64>,
     method: EigenMethod,
+    relative_accuracy: Vec<f64>,
 }
 
 /// Which algorithm produced a [`SymmetricDefiniteEigen`].
@@ -129,6 +138,12 @@ pub enum EigenMethod {
     Forest,
     /// Reduction to a standard problem and faer's dense symmetric eigensolver.
     Dense,
+    /// [`EigenMethod::Forest`] with every eigenvalue refined to high relative accuracy by
+    /// acyclic bisection counts (Demmel–Gragg) on the springs themselves.
+    ForestAccurate,
+    /// The dense solver on the problem and on its inverse `M φ = μ K φ`, each eigenvalue
+    /// taken from the one with the smaller error bound (a grounded driveline with a loop).
+    DenseInverted,
 }
 
 impl SymmetricDefiniteEigen {
@@ -176,17 +191,12 @@ impl SymmetricDefiniteEigen {
                 scale.push(1.0 / mi.sqrt());
             }
             if structured && let Some((values, vectors)) = forest_eigen::solve(k, &scale) {
-                return Ok(Self { values, vectors, method: EigenMethod::Forest });
+                let relative_accuracy = norm_bounds(&values, forest_eigen::QL_ERROR_FACTOR, scaled_norm(k, &scale));
+                return Ok(Self { values, vectors, method: EigenMethod::Forest, relative_accuracy });
             }
-            let a = Mat::from_fn(n, n, |i, j| {
-                let (r, c) = if i >= j { (i, j) } else { (j, i) };
-                k[(r, c)] * scale[i] * scale[j]
-            });
-            let eig = a.self_adjoint_eigen(Side::Lower).map_err(|_| Error::NoConvergence)?;
-            let values = eig.S().column_vector().iter().copied().collect();
-            let u = eig.U();
-            let vectors = Mat::from_fn(n, n, |i, j| scale[i] * u[(i, j)]);
-            Ok(Self { values, vectors, method: EigenMethod::Dense })
+            let (values, vectors, norm) = dense_diagonal(k, &scale)?;
+            let relative_accuracy = norm_bounds(&values, DENSE_ERROR_FACTOR, norm);
+            Ok(Self { values, vectors, method: EigenMethod::Dense, relative_accuracy })
         } else {
             let llt = m.llt(Side::Lower).map_err(|e| match e {
                 faer::linalg::solvers::LltError::NonPositivePivot { index } => {
@@ -200,7 +210,7 @@ impl SymmetricDefiniteEigen {
             let mut a = ksym.transpose().to_owned();
             faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, a.as_mut(), faer::Par::Seq);
             let eig = a.self_adjoint_eigen(Side::Lower).map_err(|_| Error::NoConvergence)?;
-            let values = eig.S().column_vector().iter().copied().collect();
+            let values: Vec<f64> = eig.S().column_vector().iter().copied().collect();
             // φ = L⁻ᵀ y
             let mut vectors = eig.U().to_owned();
             faer::linalg::triangular_solve::solve_upper_triangular_in_place(
@@ -208,8 +218,104 @@ impl SymmetricDefiniteEigen {
                 vectors.as_mut(),
                 faer::Par::Seq,
             );
-            Ok(Self { values, vectors, method: EigenMethod::Dense })
+            let relative_accuracy = norm_bounds(&values, DENSE_ERROR_FACTOR, a.norm_max() * n as f64);
+            Ok(Self { values, vectors, method: EigenMethod::Dense, relative_accuracy })
         }
+    }
+
+    /// Solves `K φ = λ M φ` for `M = diag(inertias)` and `K = Σ k g gᵀ` given as its springs,
+    /// to high relative accuracy where the structure allows it:
+    ///
+    /// * springs between bodies forming a forest (every bundled driveline): the forest route
+    ///   of [`Self::new`], every eigenvalue then confirmed or re-found by bisection on
+    ///   Demmel–Gragg counts computed from the springs themselves, so that each is accurate
+    ///   to [`RELATIVE_ACCURACY_FACTOR`]` · n · ε` relative whatever the spread of inertias
+    ///   and stiffnesses ([`EigenMethod::ForestAccurate`]); rigid-body eigenvalues come out
+    ///   exactly 0;
+    /// * otherwise the dense route, and where its a-priori bound `n ε ‖A‖ / λ` is poor and
+    ///   `K` is positive definite, the inverted problem `M φ = μ K φ` as well, each mode
+    ///   taken from the one whose bound is smaller ([`EigenMethod::DenseInverted`]).
+    ///
+    /// [`Self::relative_accuracy`] reports the bound per eigenvalue, so a caller can say how
+    /// many digits it can trust.
+    ///
+    /// # Panics
+    /// If a spring names a body `≥ inertias.len()`.
+    #[track_caller]
+    pub fn of_springs(inertias: &[f64], springs: &[SpringTerm]) -> Result<Self> {
+        let n = inertias.len();
+        for (index, &value) in inertias.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(Error::NonFinite { matrix: "M", row: index, col: index });
+            }
+            if value <= 0.0 {
+                return Err(Error::MassNotPositiveDefinite { index, value });
+            }
+        }
+        let mut k = Mat::zeros(n, n);
+        for s in springs {
+            let (i, _) = s.first;
+            assert!(i < n && s.second.is_none_or(|(j, _)| j < n), "spring on a body out of range");
+            s.add_to(&mut k);
+        }
+        check_finite(k.as_ref(), "K")?;
+        let scale: Vec<f64> = inertias.iter().map(|j| 1.0 / j.sqrt()).collect();
+        let count = acyclic::AcyclicCount::new(inertias, springs);
+        if let Some(count) = &count
+            && let Some((ql, mut vectors)) = forest_eigen::solve(k.as_ref(), &scale)
+        {
+            // The Rayleigh quotient of each vector from the springs themselves is accurate to
+            // the square of the vector's error; the counts then confirm it, or bisection finds
+            // the eigenvalue again (a graded model, whose vectors the scaled route gets wrong).
+            let norm = scaled_norm(k.as_ref(), &scale);
+            let mut values = rayleigh_quotients(inertias, springs, vectors.as_ref(), &ql);
+            let bound = forest_eigen::QL_ERROR_FACTOR * n as f64 * f64::EPSILON * norm;
+            if count.refine(&mut values, bound).is_some() {
+                let relative_accuracy = vec![count.relative_accuracy(); n];
+                let smallest = values.iter().copied().find(|&l| l > 0.0).unwrap_or(0.0);
+                if norm > GRADED_CONDITION * smallest
+                    && let Some(series) = acyclic::SeriesTree::new(inertias, springs)
+                {
+                    polish_vectors(&series, inertias, &values, &mut vectors);
+                }
+                return Ok(Self { values, vectors, method: EigenMethod::ForestAccurate, relative_accuracy });
+            }
+        }
+        let (mut values, mut vectors, norm) = dense_diagonal(k.as_ref(), &scale)?;
+        let mut relative_accuracy = norm_bounds(&values, DENSE_ERROR_FACTOR, norm);
+        let mut method = EigenMethod::Dense;
+        if let Some(count) = &count {
+            // Acyclic but the fast vectors failed their check: dense vectors, accurate values.
+            if count.refine(&mut values, DENSE_ERROR_FACTOR * n as f64 * f64::EPSILON * norm).is_some() {
+                relative_accuracy = vec![count.relative_accuracy(); n];
+                method = EigenMethod::ForestAccurate;
+            }
+        } else if relative_accuracy.iter().any(|&b| b > DENSE_INVERSION_THRESHOLD)
+            && let Some((mu, psi, mu_norm)) = dense_inverted(k.as_ref(), inertias)
+        {
+            // μ = 1/λ ascending in λ means descending in μ: pair mode i with μ[n − 1 − i].
+            for i in 0..n {
+                let (m, bound) = (mu[n - 1 - i], DENSE_ERROR_FACTOR * n as f64 * f64::EPSILON * mu_norm);
+                if m > 0.0 && bound / m < relative_accuracy[i] {
+                    values[i] = 1.0 / m;
+                    relative_accuracy[i] = bound / m;
+                    for r in 0..n {
+                        vectors[(r, i)] = psi[(r, n - 1 - i)];
+                    }
+                    method = EigenMethod::DenseInverted;
+                }
+            }
+            // Both routes sort; mixing them keeps the order unless two bounds overlap.
+            if !values.windows(2).all(|w| w[0] <= w[1]) {
+                let mut order: Vec<usize> = (0..n).collect();
+                order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+                let v = order.iter().map(|&i| values[i]).collect();
+                let r = order.iter().map(|&i| relative_accuracy[i]).collect();
+                let phi = Mat::from_fn(n, n, |row, c| vectors[(row, order[c])]);
+                (values, relative_accuracy, vectors) = (v, r, phi);
+            }
+        }
+        Ok(Self { values, vectors, method, relative_accuracy })
     }
 
     /// Eigenvalues `λ = ω²`, nondecreasing.
@@ -227,10 +333,159 @@ impl SymmetricDefiniteEigen {
         self.method
     }
 
+    /// A bound on the relative error of each eigenvalue, `|λ̂ − λ| / λ` (in the order of
+    /// [`Self::values`]; infinite for a zero eigenvalue the dense route could not resolve,
+    /// 0 for an exact rigid-body one of the accurate route).
+    pub fn relative_accuracy(&self) -> &[f64] {
+        &self.relative_accuracy
+    }
+
     /// Consumes the solution, returning `(values, vectors)`.
     pub fn into_parts(self) -> (Vec<f64>, Mat<f64>) {
         (self.values, self.vectors)
     }
+}
+
+/// The dense route's bound above which [`SymmetricDefiniteEigen::of_springs`] also solves
+/// the inverted problem (numerical choice: below it the direct route's digits are already
+/// more than a printed result shows).
+pub const DENSE_INVERSION_THRESHOLD: f64 = 1e-12;
+
+/// `‖A‖ / λ_min` above which the accurate route polishes its eigenvectors by one series-form
+/// inverse-iteration step each (numerical choice: the scaled inverse iteration leaves strain
+/// errors of about `‖A‖/λ · ε` across the stiffest spring, below 1e-8 under this ratio; above
+/// it a rigid coupling's strain energy would be rounding noise).
+pub const GRADED_CONDITION: f64 = 1e8;
+
+/// Eigenvalues closer than this (relative) share an eigenspace for the polishing step, whose
+/// vectors are then `M`-orthogonalised against each other (numerical choice: far below any
+/// physical split, far above the accurate route's few `n ε`).
+const POLISH_CLUSTER_RELATIVE_GAP: f64 = 1e-8;
+
+/// One inverse-iteration step per eigenvector along the series-form tree,
+/// `φ ← (K − λM)⁻¹ M φ`, then `M`-normalisation (and `M`-orthogonalisation within a cluster):
+/// accurate strains across stiff springs and components on light bodies.
+fn polish_vectors(series: &acyclic::SeriesTree, inertias: &[f64], values: &[f64], vectors: &mut Mat<f64>) {
+    let n = values.len();
+    let (mut pivots, mut z, mut y) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut cluster_start = 0;
+    for j in 0..n {
+        if j > 0 && (values[j] - values[j - 1]).abs() > POLISH_CLUSTER_RELATIVE_GAP * values[j].abs() {
+            cluster_start = j;
+        }
+        if values[j] <= 0.0 {
+            continue;
+        }
+        let old: Vec<f64> = vectors.col_as_slice(j).to_vec();
+        for v in 0..n {
+            y[v] = inertias[v] * old[v];
+        }
+        series.solve(values[j], &mut y, &mut pivots, &mut z);
+        let m_dot = |a: &[f64], b: &[f64]| a.iter().zip(b).zip(inertias).map(|((x, y), m)| x * y * m).sum::<f64>();
+        for q in cluster_start..j {
+            let other: Vec<f64> = vectors.col_as_slice(q).to_vec();
+            let d = m_dot(&other, &y);
+            y.iter_mut().zip(&other).for_each(|(a, b)| *a -= d * b);
+        }
+        let norm = m_dot(&y, &y).sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            continue;
+        }
+        let sign = if m_dot(&old, &y) < 0.0 { -1.0 } else { 1.0 };
+        for (phi, yv) in vectors.col_as_slice_mut(j).iter_mut().zip(&y) {
+            *phi = sign * yv / norm;
+        }
+    }
+}
+
+/// `φᵀKφ / φᵀMφ` per column, `K` as its springs (`Σ k (strain)²`: no cancellation), or the
+/// given fallback where a column is zero; kept ascending (a quotient never leaves its
+/// eigenvalue's interval by more than its own error, but two equal ones may swap by rounding).
+fn rayleigh_quotients(
+    inertias: &[f64],
+    springs: &[SpringTerm],
+    vectors: MatRef<'_, f64>,
+    fallback: &[f64],
+) -> Vec<f64> {
+    let mut out: Vec<f64> = (0..vectors.ncols())
+        .map(|c| {
+            let phi = vectors.col(c);
+            let m: f64 = inertias.iter().enumerate().map(|(i, j)| j * phi[i] * phi[i]).sum();
+            let k: f64 = springs
+                .iter()
+                .map(|s| {
+                    let strain = s.first.1 * phi[s.first.0] + s.second.map_or(0.0, |(j, b)| b * phi[j]);
+                    s.stiffness * strain * strain
+                })
+                .sum();
+            if m > 0.0 && (k / m).is_finite() { k / m } else { fallback[c] }
+        })
+        .collect();
+    out.sort_by(f64::total_cmp);
+    out
+}
+
+/// `‖S K S‖∞` of the lower triangle of `k`.
+fn scaled_norm(k: MatRef<'_, f64>, scale: &[f64]) -> f64 {
+    let n = k.nrows();
+    (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    let (r, c) = if i >= j { (i, j) } else { (j, i) };
+                    (k[(r, c)] * scale[i] * scale[j]).abs()
+                })
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Relative bounds `factor · n ε ‖A‖ / λ` per eigenvalue (∞ at λ = 0).
+fn norm_bounds(values: &[f64], factor: f64, norm: f64) -> Vec<f64> {
+    let absolute = factor * values.len() as f64 * f64::EPSILON * norm;
+    values.iter().map(|&l| if l > 0.0 { absolute / l } else { f64::INFINITY }).collect()
+}
+
+/// Dense route for a diagonal `M = S⁻²`: values, `S`-scaled vectors and `‖A‖∞`.
+fn dense_diagonal(k: MatRef<'_, f64>, scale: &[f64]) -> Result<(Vec<f64>, Mat<f64>, f64)> {
+    let n = k.nrows();
+    let a = Mat::from_fn(n, n, |i, j| {
+        let (r, c) = if i >= j { (i, j) } else { (j, i) };
+        k[(r, c)] * scale[i] * scale[j]
+    });
+    let eig = a.self_adjoint_eigen(Side::Lower).map_err(|_| Error::NoConvergence)?;
+    let values = eig.S().column_vector().iter().copied().collect();
+    let u = eig.U();
+    let vectors = Mat::from_fn(n, n, |i, j| scale[i] * u[(i, j)]);
+    Ok((values, vectors, scaled_norm(k, scale)))
+}
+
+/// The inverted problem `M φ = μ K φ` for a positive definite `K = L Lᵀ`: ascending `μ`,
+/// `M`-normalised `φ`, and `‖L⁻¹ M L⁻ᵀ‖∞`; `None` when `K` is not positive definite.
+fn dense_inverted(k: MatRef<'_, f64>, inertias: &[f64]) -> Option<(Vec<f64>, Mat<f64>, f64)> {
+    let n = k.nrows();
+    let llt = k.llt(Side::Lower).ok()?;
+    let l = llt.L();
+    // B = X Xᵀ with X = L⁻¹ M^{1/2}.
+    let mut x = Mat::from_fn(n, n, |i, j| if i == j { inertias[i].sqrt() } else { 0.0 });
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, x.as_mut(), faer::Par::Seq);
+    let b = &x * x.transpose();
+    let eig = b.self_adjoint_eigen(Side::Lower).ok()?;
+    let mu: Vec<f64> = eig.S().column_vector().iter().copied().collect();
+    // φ = L⁻ᵀ w, then M-normalised.
+    let mut phi = eig.U().to_owned();
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), faer::Par::Seq);
+    for c in 0..n {
+        let norm = (0..n).map(|r| inertias[r] * phi[(r, c)] * phi[(r, c)]).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        for r in 0..n {
+            phi[(r, c)] /= norm;
+        }
+    }
+    let norm = (0..n).map(|i| (0..n).map(|j| b[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
+    Some((mu, phi, norm))
 }
 
 /// Eigenvalues and right eigenvectors of a real, generally non-symmetric matrix.

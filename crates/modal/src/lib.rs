@@ -29,6 +29,8 @@
 //! A driveline without ground has a rigid-body mode: it is returned at exactly 0 Hz with
 //! no strain energy and no damping ratio, never as NaN.
 
+mod condense;
+mod damped;
 mod sensitivity;
 
 pub use sensitivity::{RANK_RESOLUTION_PERCENT, Sensitivity, SensitivityEntry, sensitivity, sensitivity_in_set};
@@ -65,10 +67,6 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 /// (numerical choice: far above rounding, ~1e-16, and far below any physical split).
 pub const REPEATED_EIGENVALUE_RELATIVE_GAP: f64 = 1e-9;
 
-/// An eigenvalue `λ ≤ RIGID_BODY_TOLERANCE · λ_max` is a rigid-body mode and set to 0
-/// (numerical choice: rounding in `λ` is ~n·ε·λ_max ≈ 4e-15 λ_max for n = 19).
-pub const RIGID_BODY_TOLERANCE: f64 = 1e-10;
-
 /// The damped counterpart of an undamped mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DampedMode {
@@ -80,6 +78,18 @@ pub struct DampedMode {
     pub eigenvalue: c64,
 }
 
+/// How the damped modes of a [`Modes`] were found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum DampedRoute {
+    /// Not computed ([`Modes::undamped`]).
+    None,
+    /// Each undamped mode refined on `(s²M + sC + K)x = 0` along the tree, checked.
+    TreeRefined,
+    /// The dense `2n × 2n` first-order form.
+    FirstOrder,
+}
+
 /// Undamped and damped modes of an assembled driveline.
 ///
 /// Invariants: modes are sorted by undamped natural frequency, ascending; shapes are
@@ -89,8 +99,10 @@ pub struct DampedMode {
 #[derive(Debug, Clone)]
 pub struct Modes {
     eigenvalues: Vec<f64>,
+    relative_accuracy: Vec<f64>,
     shapes: Mat<f64>,
     damped: Vec<DampedMode>,
+    damped_route: DampedRoute,
     kinetic: Mat<f64>,
     strain: Mat<f64>,
     body_names: Arc<[String]>,
@@ -100,27 +112,51 @@ pub struct Modes {
 impl Modes {
     /// Undamped and damped modal analysis of `asm`.
     pub fn new(asm: &Assembly) -> Result<Self> {
-        let (eigenvalues, shapes) = undamped(asm.stiffness().as_ref(), asm.mass().as_ref())?;
+        let (eigenvalues, shapes, accuracy) = undamped(asm)?;
+        // The tree refinement of the undamped modes, checked; else the dense first-order form.
+        let (damped, route) = match damped::refine(asm, &eigenvalues, shapes.as_ref()) {
+            Some(d) => (d, DampedRoute::TreeRefined),
+            // The first-order form needs M⁻¹: with a massless junction off the tree route the
+            // damped modes are not computed (reported undamped, without a damping ratio).
+            None if asm.inertias().contains(&0.0) => (undamped_copies(&eigenvalues), DampedRoute::None),
+            None => (damped_modes(asm, &eigenvalues, shapes.as_ref())?, DampedRoute::FirstOrder),
+        };
+        let mut modes = Self::with_damped(asm, eigenvalues, shapes, damped, accuracy);
+        modes.damped_route = route;
+        Ok(modes)
+    }
+
+    /// As [`Modes::new`], with the damped modes from the dense first-order form only
+    /// (`2n × 2n` general eigen solve), whatever the structure: for cross-checks and
+    /// benchmarks. [`Modes::new`] refines the undamped modes on the quadratic problem along
+    /// the tree instead, checked, and falls back to this route.
+    pub fn new_first_order(asm: &Assembly) -> Result<Self> {
+        let (eigenvalues, shapes, accuracy) = undamped(asm)?;
+        if asm.inertias().contains(&0.0) {
+            // No M⁻¹ for the first-order form: reported undamped.
+            return Ok(Self::with_damped(asm, eigenvalues.clone(), shapes, undamped_copies(&eigenvalues), accuracy));
+        }
         let damped = damped_modes(asm, &eigenvalues, shapes.as_ref())?;
-        Ok(Self::with_damped(asm, eigenvalues, shapes, damped))
+        let mut modes = Self::with_damped(asm, eigenvalues, shapes, damped, accuracy);
+        modes.damped_route = DampedRoute::FirstOrder;
+        Ok(modes)
     }
 
     /// Undamped analysis only (damped modes are reported as `None`-damped copies of the
     /// undamped ones); cheaper, for sweeps and sensitivity studies.
     pub fn undamped(asm: &Assembly) -> Result<Self> {
-        let (eigenvalues, shapes) = undamped(asm.stiffness().as_ref(), asm.mass().as_ref())?;
-        let damped = eigenvalues
-            .iter()
-            .map(|&l| DampedMode {
-                frequency_hz: l.sqrt() / (2.0 * PI),
-                damping_ratio: None,
-                eigenvalue: c64::new(0.0, l.sqrt()),
-            })
-            .collect();
-        Ok(Self::with_damped(asm, eigenvalues, shapes, damped))
+        let (eigenvalues, shapes, accuracy) = undamped(asm)?;
+        let damped = undamped_copies(&eigenvalues);
+        Ok(Self::with_damped(asm, eigenvalues, shapes, damped, accuracy))
     }
 
-    fn with_damped(asm: &Assembly, eigenvalues: Vec<f64>, shapes: Mat<f64>, damped: Vec<DampedMode>) -> Self {
+    fn with_damped(
+        asm: &Assembly,
+        eigenvalues: Vec<f64>,
+        shapes: Mat<f64>,
+        damped: Vec<DampedMode>,
+        relative_accuracy: Vec<f64>,
+    ) -> Self {
         let n = eigenvalues.len();
         let inertias = asm.inertias();
         let kinetic = Mat::from_fn(asm.len(), n, |b, m| inertias[b] * shapes[(b, m)].powi(2));
@@ -138,8 +174,10 @@ impl Modes {
         }
         Self {
             eigenvalues,
+            relative_accuracy,
             shapes,
             damped,
+            damped_route: DampedRoute::None,
             kinetic,
             strain,
             body_names: asm.shared_body_names(),
@@ -147,7 +185,7 @@ impl Modes {
         }
     }
 
-    /// Number of modes (= degrees of freedom).
+    /// Number of modes: one per body with inertia (massless junctions are condensed out).
     pub fn len(&self) -> usize {
         self.eigenvalues.len()
     }
@@ -160,6 +198,14 @@ impl Modes {
     /// `λ = ω²` of mode `i` (0-based) [rad²/s²].
     pub fn eigenvalue(&self, i: usize) -> f64 {
         self.eigenvalues[i]
+    }
+
+    /// A bound on the relative error of mode `i`'s natural frequency (half that of its
+    /// eigenvalue): a few `n ε` on the accurate forest route whatever the scaling, the
+    /// a-priori bound of the dense route otherwise (`linalg::SymmetricDefiniteEigen::
+    /// relative_accuracy`). 0 for an exact rigid-body mode.
+    pub fn relative_accuracy(&self, i: usize) -> f64 {
+        if self.eigenvalues[i] == 0.0 { 0.0 } else { 0.5 * self.relative_accuracy[i] }
     }
 
     /// Undamped natural angular frequency of mode `i` [rad/s].
@@ -180,6 +226,11 @@ impl Modes {
     /// `M`-normalised mode shapes, one column per mode.
     pub fn shapes(&self) -> MatRef<'_, f64> {
         self.shapes.as_ref()
+    }
+
+    /// Which route produced the damped modes.
+    pub fn damped_route(&self) -> DampedRoute {
+        self.damped_route
     }
 
     /// The damped counterpart of mode `i`.
@@ -220,44 +271,76 @@ impl Modes {
     }
 }
 
+/// Damped modes reported as their undamped counterparts, with no damping ratio.
+fn undamped_copies(eigenvalues: &[f64]) -> Vec<DampedMode> {
+    eigenvalues
+        .iter()
+        .map(|&l| DampedMode {
+            frequency_hz: l.sqrt() / (2.0 * PI),
+            damping_ratio: None,
+            eigenvalue: c64::new(0.0, l.sqrt()),
+        })
+        .collect()
+}
+
 fn dominant(names: &[String], shares: impl Iterator<Item = f64>) -> (&str, f64) {
     let (idx, share) =
         shares.enumerate().fold((0, f64::NEG_INFINITY), |best, (i, s)| if s > best.1 { (i, s) } else { best });
     (names[idx].as_str(), share)
 }
 
-/// Solves `K φ = λ M φ`, clamps rigid-body eigenvalues to 0, localises repeated ones and
-/// fixes signs.
-fn undamped(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>)> {
-    let (mut values, mut vectors) = SymmetricDefiniteEigen::new(k, m)?.into_parts();
+/// Solves `K φ = λ M φ` from the springs (high relative accuracy on a forest), sets the
+/// rigid-body eigenvalues to 0, localises repeated ones and fixes signs. Returns the values,
+/// the shapes and each value's relative accuracy bound.
+fn undamped(asm: &Assembly) -> Result<(Vec<f64>, Mat<f64>, Vec<f64>)> {
+    let springs: Vec<linalg::SpringTerm> = asm
+        .springs()
+        .iter()
+        .map(|s| linalg::SpringTerm { stiffness: s.coefficient, first: s.first, second: s.second })
+        .collect();
+    let (accuracy, mut values, mut vectors) = if asm.inertias().contains(&0.0) {
+        // Massless junctions: the modes of the condensed driveline, shapes expanded to
+        // every body by static equilibrium (one mode per body with inertia).
+        let condensed = condense::Condensed::new(asm.inertias(), &springs);
+        let eig = condensed.solve(asm.inertias())?;
+        let accuracy = eig.relative_accuracy().to_vec();
+        let (values, reduced) = eig.into_parts();
+        (accuracy, values, condensed.expand(reduced.as_ref()))
+    } else {
+        let eig = SymmetricDefiniteEigen::of_springs(asm.inertias(), &springs)?;
+        let accuracy = eig.relative_accuracy().to_vec();
+        let (values, vectors) = eig.into_parts();
+        (accuracy, values, vectors)
+    };
+    let m = asm.mass().as_ref();
     let n = values.len();
-    let lmax = values.last().copied().unwrap_or(0.0).max(0.0);
-    for v in &mut values {
-        if *v <= RIGID_BODY_TOLERANCE * lmax {
-            *v = 0.0;
-        }
-    }
+    let rows = vectors.nrows();
+    // A valid driveline is connected through springs with ground as one node: without a
+    // ground spring it has exactly one rigid-body mode, with one none (structural, not a
+    // threshold on λ, which would swallow the low modes of a badly scaled model).
+    let rigid = usize::from(!asm.is_grounded()).min(n);
+    values[..rigid].iter_mut().for_each(|v| *v = 0.0);
     // Clusters of repeated eigenvalues: rotate the basis to diagonalise Φcᵀ M W Φc with
     // W = diag(1, 2, …, n), which separates vectors living in different parts of the chain.
     let mut start = 0;
     while start < n {
         let mut end = start + 1;
-        let scale = values[start].abs().max(RIGID_BODY_TOLERANCE * lmax).max(f64::MIN_POSITIVE);
+        let scale = values[start].abs().max(f64::MIN_POSITIVE);
         while end < n && (values[end] - values[start]).abs() <= REPEATED_EIGENVALUE_RELATIVE_GAP * scale {
             end += 1;
         }
         let size = end - start;
         if size > 1 {
             let b = Mat::from_fn(size, size, |p, q| {
-                (0..n).map(|r| vectors[(r, start + p)] * m[(r, r)] * (r + 1) as f64 * vectors[(r, start + q)]).sum()
+                (0..rows).map(|r| vectors[(r, start + p)] * m[(r, r)] * (r + 1) as f64 * vectors[(r, start + q)]).sum()
             });
             let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
             let q = eig.vectors();
-            let block = Mat::from_fn(n, size, |r, c| (0..size).map(|p| vectors[(r, start + p)] * q[(p, c)]).sum());
+            let block = Mat::from_fn(rows, size, |r, c| (0..size).map(|p| vectors[(r, start + p)] * q[(p, c)]).sum());
             let mean = values[start..end].iter().sum::<f64>() / size as f64;
             for c in 0..size {
                 values[start + c] = mean;
-                for r in 0..n {
+                for r in 0..rows {
                     vectors[(r, start + c)] = block[(r, c)];
                 }
             }
@@ -277,7 +360,7 @@ fn undamped(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64
             column.iter_mut().for_each(|x| *x = -*x);
         }
     }
-    Ok((values, vectors))
+    Ok((values, vectors, accuracy))
 }
 
 /// Modal assurance criterion between two real shapes: `(aᵀb)² / ((aᵀa)(bᵀb))` ∈ [0, 1].
@@ -288,7 +371,7 @@ pub fn mac(a: &[f64], b: &[f64]) -> f64 {
     if aa == 0.0 || bb == 0.0 { 0.0 } else { ab * ab / (aa * bb) }
 }
 
-fn mac_complex(a: &[f64], b: &[c64]) -> f64 {
+pub(crate) fn mac_complex(a: &[f64], b: &[c64]) -> f64 {
     let mut ab = c64::new(0.0, 0.0);
     for (x, y) in a.iter().zip(b) {
         ab += *y * *x;

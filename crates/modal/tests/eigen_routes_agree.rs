@@ -55,3 +55,34 @@ fn structured_and_dense_routes_agree_on_every_preset_and_gear() {
         }
     }
 }
+
+/// Issue 11: the damped modes refined on the quadratic problem along the tree agree with the
+/// dense first-order route on every preset and gear. The refined eigenvalues pass a residual
+/// test at rounding level inside `Modes::new`; the first-order route solves a non-symmetric
+/// `2n × 2n` problem whose eigenvalue errors are its backward error times condition numbers
+/// above one. Measured: at most 2.3e-9 |s| apart; the tolerance 1e-8 |s| leaves a factor 4.
+#[test]
+fn damped_modes_by_tree_refinement_agree_with_the_first_order_form() {
+    let mut worst = 0.0f64;
+    for (topology, _) in samples::presets() {
+        let name = topology.name.clone();
+        let driveline = Driveline::new(topology).unwrap();
+        let gears: Vec<Option<usize>> =
+            if driveline.gear_count() == 0 { vec![None] } else { (1..=driveline.gear_count()).map(Some).collect() };
+        for gear in gears {
+            let asm = driveline.assemble(gear).unwrap();
+            let tree = modal::Modes::new(&asm).unwrap();
+            assert_eq!(tree.damped_route(), modal::DampedRoute::TreeRefined, "{name} gear {gear:?}");
+            let dense = modal::Modes::new_first_order(&asm).unwrap();
+            assert_eq!(dense.damped_route(), modal::DampedRoute::FirstOrder);
+            for i in 0..asm.len() {
+                let (s, d) = (tree.damped(i).eigenvalue, dense.damped(i).eigenvalue);
+                let rel = (s - d).norm() / d.norm();
+                worst = worst.max(rel);
+                assert!(rel <= 1e-8, "{name} gear {gear:?} mode {}: {s} vs {d} ({rel:e})", i + 1);
+                assert!(tree.damped(i).damping_ratio.is_some());
+            }
+        }
+    }
+    eprintln!("largest relative difference {worst:e}");
+}

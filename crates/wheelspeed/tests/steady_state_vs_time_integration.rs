@@ -111,3 +111,71 @@ fn engine_and_driveline_must_fit() {
     assert!(car.steady_state(Some(4), 0.0, &Load::Preset, SteadyOptions::default()).is_err());
     assert!(car.steady_state(Some(9), 1500.0, &Load::Preset, SteadyOptions::default()).is_err());
 }
+
+/// Issue 11: a massless junction (the rear propeller-shaft spring k9 split in two through a
+/// body of zero inertia) is handled exactly by the steady state — it equals the unsplit car's,
+/// the two series springs being one — and by the time integration, whose massless row is the
+/// trapezoidal rule on `K x = f` (no acceleration of its own).
+#[test]
+fn a_massless_junction_in_the_steady_state_and_the_time_integration() {
+    let mut t = driveline::samples::a4_tdi_quattro();
+    let i = t.elements.iter().position(|e| e.name == "k9").unwrap();
+    let e = t.elements.remove(i);
+    t.bodies.push(driveline::Body { name: "k9_junction".into(), inertia_kg_m2: 0.0, note: String::new() });
+    for (name, from, to, k) in [
+        ("k9a", e.from.clone(), "k9_junction".to_owned(), e.stiffness_nm_per_rad / 0.4),
+        ("k9b", "k9_junction".to_owned(), e.to.clone(), e.stiffness_nm_per_rad / 0.6),
+    ] {
+        t.elements.push(driveline::Element {
+            name: name.into(),
+            from,
+            to,
+            stiffness_nm_per_rad: k,
+            damping_nm_s_per_rad: 0.0,
+            ratio: None,
+            note: String::new(),
+        });
+    }
+    t.parameter_sets.clear();
+    let engine = engine::Engine::new(engine::samples::a4_2_0_tdi()).unwrap();
+    let split = Car::new(driveline::Driveline::new(t).unwrap(), engine).unwrap();
+    let whole = a4();
+    let (rpm, gear) = (1500.0, Some(4));
+    let ss = split.steady_state(gear, rpm, &Load::Preset, SteadyOptions::default()).unwrap();
+    let reference = whole.steady_state(gear, rpm, &Load::Preset, SteadyOptions::default()).unwrap();
+    for (a, b) in ss.wheels.iter().zip(&reference.wheels) {
+        for (x, y) in a.speed.iter().zip(&b.speed) {
+            // Series springs recombine to the original within a few ulps; the solves differ by
+            // rounding only (measured ≤ 1e-13 relative to the largest order).
+            assert!(
+                (x - y).norm() <= 1e-10 * b.amplitudes().iter().cloned().fold(0.0, f64::max),
+                "{}: {x} vs {y}",
+                a.name
+            );
+        }
+    }
+    let opts = SimulationOptions { step_s: 1e-5, duration_s: 0.8, start: Start::SteadyState, ..Default::default() };
+    let sim = split.simulate(gear, &SpeedProfile::constant(rpm).unwrap(), &Load::Preset, &opts, &mut |_| {}).unwrap();
+    let samples = 8000;
+    let omega = units::rpm_to_rad_per_s(rpm);
+    let w = sim.wheels.iter().find(|w| w.name == "rear_left").unwrap();
+    let steady = ss.wheel("rear_left").unwrap();
+    let largest = steady.amplitudes().iter().cloned().fold(0.0, f64::max);
+    let mut compared = 0;
+    for (k, v) in steady.speed.iter().enumerate() {
+        if v.norm() < 0.01 * largest {
+            continue;
+        }
+        let wn = (k + 1) as f64 * omega / 2.0;
+        let mut acc = c64::new(0.0, 0.0);
+        for i in 0..samples {
+            acc += (w.speed_rad_s[i] - steady.mean_speed_rad_s) * c64::from_polar(1.0, -wn * sim.times_s[i]);
+        }
+        let measured = acc * (2.0 / samples as f64);
+        // The same 1 % as the test above, for the same reason.
+        let rel = (measured - v).norm() / v.norm();
+        assert!(rel < 0.01, "order {}: steady {v} vs integrated {measured} ({rel:.2e})", ss.orders[k]);
+        compared += 1;
+    }
+    assert!(compared >= 3);
+}

@@ -1,0 +1,332 @@
+//! Eigenvalue counts of `K φ = λ M φ` to high relative accuracy when `K` is a sum of springs
+//! whose bodies form a forest (Demmel and Gragg, *On computing accurate singular values and
+//! eigenvalues of matrices with acyclic graphs*, Linear Algebra Appl. 185, 1993).
+//!
+//! With `M = diag(J)` and `K = Σ_e k_e g_e g_eᵀ` (a spring's strain `g_eᵀθ` has one or two
+//! nonzeros: `a θ_i + b θ_j`, or `a θ_i` for a spring to ground), the eigenvalues are the
+//! squared singular values of `G = diag(√k) · B · diag(J)^{-1/2}`, `B` holding the strain
+//! coefficients. `G`'s bipartite graph (springs against bodies) is acyclic exactly when the
+//! springs between bodies form a forest: ground springs touch one body and close no loop.
+//! Then every singular value is determined to high *relative* accuracy by the entries, however
+//! they are graded (1e-12 kg m² against 10 kg m², 1 against 1e14 N m/rad), and the number of
+//! them below `σ` follows from the signs of the pivots of the Jordan–Wielandt matrix
+//! `[[−σI, G], [Gᵀ, −σI]]` eliminated leaves first along its forest:
+//! `#{λ < σ²} = #{negative pivots} − m` for `m` springs. The recurrence
+//! `d_p = −σ − Σ_children g²/d_c` uses only `g² = k b²/J` (no square root, no difference of
+//! large numbers), and its rounding errors are relative perturbations of the entries, so
+//! bisection on the count converges to every eigenvalue with a relative error of a few
+//! `n ε` ([`RELATIVE_ACCURACY_FACTOR`]) — where the dense QL's absolute error `n ε ‖A‖` can
+//! wipe out the small eigenvalues of a badly scaled model entirely.
+
+use crate::tree::Forest;
+
+/// Eigenvalues from bisection on the count are accurate to `RELATIVE_ACCURACY_FACTOR · n · ε`
+/// relative, `n` the number of bodies: each of the roughly three roundings per pivot is a
+/// relative perturbation of one entry of `G`, and relative entry perturbations `η` of an
+/// acyclic matrix move its singular values by at most a factor `(1 + η)^{2n}` (Demmel–Gragg),
+/// so `σ` moves by ~`6 n ε` and `λ = σ²` by ~`12 n ε` (numerical bound, with no margin taken
+/// beyond the count's own rounding).
+pub const RELATIVE_ACCURACY_FACTOR: f64 = 12.0;
+
+/// One spring of `K = Σ k g gᵀ`: stiffness and the strain coefficients `(body, coefficient)`
+/// of its one or two ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpringTerm {
+    /// Stiffness `k > 0`.
+    pub stiffness: f64,
+    /// First end: body index and strain coefficient.
+    pub first: (usize, f64),
+    /// Second end, `None` for a spring to ground.
+    pub second: Option<(usize, f64)>,
+}
+
+impl SpringTerm {
+    /// Adds `k g gᵀ` to the dense matrix `a` (column-major `n × n`).
+    pub(crate) fn add_to(&self, a: &mut faer::Mat<f64>) {
+        let (i, x) = self.first;
+        a[(i, i)] += self.stiffness * x * x;
+        if let Some((j, y)) = self.second {
+            a[(j, j)] += self.stiffness * y * y;
+            a[(i, j)] += self.stiffness * x * y;
+            a[(j, i)] += self.stiffness * x * y;
+        }
+    }
+}
+
+/// The Jordan–Wielandt elimination of `G` along its (acyclic) bipartite graph.
+#[derive(Debug, Clone)]
+pub(crate) struct AcyclicCount {
+    /// Number of bodies.
+    n: usize,
+    /// Number of (merged) springs.
+    m: usize,
+    /// `(vertex, parent, g²)` in elimination order over `m + n` vertices (springs first,
+    /// then bodies); a root has itself as parent and `g² = 0`.
+    steps: Vec<(usize, usize, f64)>,
+}
+
+impl AcyclicCount {
+    /// The elimination for `inertias` (all positive) and `springs`, or `None` when the
+    /// springs between bodies form a loop. Parallel springs whose strains are proportional
+    /// (two ground springs on one body, two elements with the same ratio) are merged first,
+    /// `k₁ g gᵀ + k₂ (c g)(c g)ᵀ = (k₁ + c² k₂) g gᵀ`: they add no loop to the physics.
+    pub(crate) fn new(inertias: &[f64], springs: &[SpringTerm]) -> Option<Self> {
+        let n = inertias.len();
+        let mut merged: Vec<SpringTerm> = Vec::with_capacity(springs.len());
+        let mut index = std::collections::HashMap::new();
+        for s in springs.iter().filter(|s| s.stiffness > 0.0) {
+            let key = match s.second {
+                None => (s.first.0, usize::MAX),
+                Some((j, _)) => (s.first.0.min(j), s.first.0.max(j)),
+            };
+            match index.get(&key) {
+                None => {
+                    index.insert(key, merged.len());
+                    merged.push(*s);
+                }
+                Some(&e) => {
+                    let t: &mut SpringTerm = &mut merged[e];
+                    // The coefficients of `s` at `t`'s first and second body.
+                    let at = |body: usize| {
+                        if s.first.0 == body { s.first.1 } else { s.second.map_or(0.0, |(_, b)| b) }
+                    };
+                    let c = at(t.first.0) / t.first.1;
+                    if let Some((j, b)) = t.second {
+                        let proportional = (at(j) - c * b).abs() <= 4.0 * f64::EPSILON * (c * b).abs();
+                        if !proportional {
+                            return None;
+                        }
+                    }
+                    t.stiffness += c * c * s.stiffness;
+                }
+            }
+        }
+        let m = merged.len();
+        let mut edges = Vec::with_capacity(2 * m);
+        let mut weight = std::collections::HashMap::with_capacity(2 * m);
+        for (e, s) in merged.iter().enumerate() {
+            for (body, coefficient) in std::iter::once(s.first).chain(s.second) {
+                edges.push((e, m + body));
+                weight.insert((e, m + body), s.stiffness * coefficient * coefficient / inertias[body]);
+            }
+        }
+        let forest = Forest::from_edges(m + n, &edges)?;
+        let steps = forest
+            .order()
+            .iter()
+            .map(|&v| match forest.parent(v) {
+                None => (v, v, 0.0),
+                Some(p) => (v, p, weight[&(v.min(p), v.max(p))]),
+            })
+            .collect();
+        Some(Self { n, m, steps })
+    }
+
+    /// For every shift `λ ≥ 0` in `lambdas`, the number of eigenvalues below it, written to
+    /// `counts`. All shifts run through the elimination together (lane-interleaved, so their
+    /// divisions overlap). `work` is scratch.
+    pub(crate) fn counts_below(&self, lambdas: &[f64], counts: &mut [usize], work: &mut Vec<f64>) {
+        let lanes = lambdas.len();
+        let size = self.m + self.n;
+        work.clear();
+        work.resize(size * lanes, 0.0);
+        let sigma: Vec<f64> = lambdas.iter().map(|l| l.max(0.0).sqrt()).collect();
+        for row in work.chunks_exact_mut(lanes) {
+            for (d, s) in row.iter_mut().zip(&sigma) {
+                *d = -s;
+            }
+        }
+        let mut negative = vec![0usize; lanes];
+        for &(v, p, w) in &self.steps {
+            let (row, parent) = if v == p {
+                (&mut work[v * lanes..(v + 1) * lanes], None)
+            } else if v < p {
+                let (a, b) = work.split_at_mut(p * lanes);
+                (&mut a[v * lanes..(v + 1) * lanes], Some(&mut b[..lanes]))
+            } else {
+                let (a, b) = work.split_at_mut(v * lanes);
+                (&mut b[..lanes], Some(&mut a[p * lanes..(p + 1) * lanes]))
+            };
+            // An exactly zero pivot is moved off zero by a relative ε of its shift (Kahan's
+            // device): the count is then that of a shift within rounding of the one asked for.
+            for (d, s) in row.iter_mut().zip(&sigma) {
+                if *d == 0.0 {
+                    *d = -f64::EPSILON * s.max(f64::MIN_POSITIVE);
+                }
+            }
+            for (c, d) in negative.iter_mut().zip(row.iter()) {
+                *c += usize::from(*d < 0.0);
+            }
+            if let Some(parent) = parent {
+                for (dp, d) in parent.iter_mut().zip(row.iter()) {
+                    *dp -= w / *d;
+                }
+            }
+        }
+        for (c, neg) in counts.iter_mut().zip(negative) {
+            *c = neg.saturating_sub(self.m);
+        }
+    }
+
+    /// Makes the ascending approximations `values` (absolute error below `bound` each, e.g.
+    /// QL's `O(n ε ‖A‖)`) accurate to relative [`Self::relative_accuracy`]: every value the
+    /// counts confirm is kept, every other one is found again by bisection. The exactly zero
+    /// eigenvalues (rigid-body modes: as many as the count finds below the smallest normal
+    /// shift) are set to 0. Returns `None` if the counts contradict themselves (non-finite
+    /// input).
+    pub(crate) fn refine(&self, values: &mut [f64], bound: f64) -> Option<()> {
+        let n = values.len();
+        debug_assert_eq!(n, self.n);
+        let delta = self.relative_accuracy();
+        let mut work = Vec::new();
+        let mut zero = [0usize];
+        self.counts_below(&[f64::MIN_POSITIVE.sqrt()], &mut zero, &mut work);
+        let rigid = zero[0].min(n);
+        values[..rigid].iter_mut().for_each(|v| *v = 0.0);
+        // Confirm all at once: N(λ(1 − δ)) ≤ j < N(λ(1 + δ)).
+        let rest = &values[rigid..];
+        let shifts: Vec<f64> =
+            rest.iter().flat_map(|&l| [l.max(0.0) * (1.0 - delta), l.max(0.0) * (1.0 + delta)]).collect();
+        let mut counts = vec![0usize; shifts.len()];
+        self.counts_below(&shifts, &mut counts, &mut work);
+        let mut one = [0usize];
+        let mut count = |lambda: f64, work: &mut Vec<f64>| {
+            self.counts_below(&[lambda], &mut one, work);
+            one[0]
+        };
+        let mut refined = Vec::with_capacity(n - rigid);
+        for (k, &l) in rest.iter().enumerate() {
+            let j = rigid + k;
+            if counts[2 * k] <= j && counts[2 * k + 1] > j && l > 0.0 {
+                refined.push(l);
+                continue;
+            }
+            // Bracket [lo, hi] with N(lo) ≤ j < N(hi), widened from the a-priori bound.
+            let mut e = bound.max(f64::MIN_POSITIVE);
+            let (mut lo, mut hi);
+            let mut tries = 0;
+            loop {
+                lo = (l - e).max(0.0);
+                hi = l.max(0.0) + e;
+                if count(lo, &mut work) <= j && count(hi, &mut work) > j {
+                    break;
+                }
+                e *= 8.0;
+                tries += 1;
+                if tries > 400 || !e.is_finite() {
+                    return None;
+                }
+            }
+            // Bisection to relative width δ: geometric midpoints once the bracket is away from
+            // zero, so the relative width halves in the exponent first.
+            while hi - lo > delta * hi {
+                let mid = if lo > 0.0 && hi / lo > 4.0 { (lo * hi).sqrt() } else { 0.5 * (lo + hi) };
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                if count(mid, &mut work) > j {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            refined.push(0.5 * (lo + hi));
+        }
+        values[rigid..].copy_from_slice(&refined);
+        // Each value is within δ of its own eigenvalue; two equal eigenvalues (identical
+        // wheels) may come out in either order by rounding.
+        values.sort_by(f64::total_cmp);
+        values.iter().all(|v| v.is_finite()).then_some(())
+    }
+
+    /// The relative accuracy of refined eigenvalues: [`RELATIVE_ACCURACY_FACTOR`]` · n · ε`.
+    pub(crate) fn relative_accuracy(&self) -> f64 {
+        RELATIVE_ACCURACY_FACTOR * self.n.max(1) as f64 * f64::EPSILON
+    }
+}
+
+/// `K − λM` along the forest of the springs between bodies, kept as its physical terms (per
+/// body its inertia and ground stiffness, per edge the spring to its parent with its two
+/// strain coefficients), so that elimination combines a subtree with its edge in series,
+/// `k b² Z / (Z + k a²)`, and never forms the difference of two large matrix entries that a
+/// stiff spring would cancel. Inverse iteration with it gives eigenvectors whose strains
+/// across stiff springs are as accurate as the rest.
+#[derive(Debug, Clone)]
+pub(crate) struct SeriesTree {
+    /// `(vertex, parent)` in elimination order; a root is its own parent.
+    steps: Vec<(usize, usize)>,
+    inertias: Vec<f64>,
+    ground: Vec<f64>,
+    /// Per vertex, its edge to the parent: `(k, own coefficient, parent's coefficient)`.
+    edge: Vec<(f64, f64, f64)>,
+}
+
+impl SeriesTree {
+    /// The series form, or `None` when the springs between bodies have a loop or two springs
+    /// on one edge strain it differently.
+    pub(crate) fn new(inertias: &[f64], springs: &[SpringTerm]) -> Option<Self> {
+        let n = inertias.len();
+        let mut edges: Vec<(usize, usize)> =
+            springs.iter().filter_map(|s| s.second.map(|(j, _)| (s.first.0.min(j), s.first.0.max(j)))).collect();
+        edges.sort_unstable();
+        edges.dedup();
+        let forest = Forest::from_edges(n, &edges)?;
+        let mut ground = vec![0.0; n];
+        let mut edge: Vec<Option<(f64, f64, f64)>> = vec![None; n];
+        for s in springs.iter().filter(|s| s.stiffness > 0.0) {
+            let (i, a) = s.first;
+            let Some((j, b)) = s.second else {
+                ground[i] += s.stiffness * a * a;
+                continue;
+            };
+            let (child, own, other) = if forest.parent(i) == Some(j) { (i, a, b) } else { (j, b, a) };
+            let e = edge[child].get_or_insert((0.0, own, other));
+            let factor = own / e.1;
+            if (other - factor * e.2).abs() > 4.0 * f64::EPSILON * (factor * e.2).abs() {
+                return None;
+            }
+            e.0 += s.stiffness * factor * factor;
+        }
+        let steps = forest.order().iter().map(|&v| (v, forest.parent(v).unwrap_or(v))).collect();
+        Some(Self {
+            steps,
+            inertias: inertias.to_vec(),
+            ground,
+            edge: edge.into_iter().map(|e| e.unwrap_or((0.0, 1.0, 0.0))).collect(),
+        })
+    }
+
+    /// Solves `(K − λM) y = r` in place; a vanishing pivot (λ an eigenvalue to working
+    /// precision) is raised to ε times the terms it sums, which is what inverse iteration
+    /// wants. `pivots` and `z` are scratch of length `n`.
+    pub(crate) fn solve(&self, lambda: f64, r: &mut [f64], pivots: &mut [f64], z: &mut [f64]) {
+        for (v, zv) in z.iter_mut().enumerate() {
+            *zv = self.ground[v] - lambda * self.inertias[v];
+        }
+        // "Zero" against the size of the terms the pivot sums (local, so that a stiff spring
+        // elsewhere does not swamp it).
+        let guard = |d: f64, size: f64| {
+            let floor = f64::EPSILON * size.max(f64::MIN_POSITIVE);
+            if d.abs() < floor { floor.copysign(d) } else { d }
+        };
+        for &(v, p) in &self.steps {
+            if v == p {
+                pivots[v] = guard(z[v], z[v].abs());
+                continue;
+            }
+            let (k, a, b) = self.edge[v];
+            let pivot = guard(z[v] + k * a * a, z[v].abs() + k * a * a);
+            pivots[v] = pivot;
+            z[p] += k * b * b * (z[v] / pivot);
+            r[p] -= k * a * b / pivot * r[v];
+        }
+        for &(v, p) in self.steps.iter().rev() {
+            if v == p {
+                r[v] /= pivots[v];
+            } else {
+                let (k, a, b) = self.edge[v];
+                r[v] = (r[v] - k * a * b * r[p]) / pivots[v];
+            }
+        }
+    }
+}

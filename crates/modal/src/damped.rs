@@ -1,0 +1,326 @@
+//! Damped modes of a tree-structured driveline by refining the undamped ones on the
+//! quadratic eigenproblem `Q(s) x = (s² M + s C + K) x = 0`.
+//!
+//! `Q(s)` is complex symmetric with the sparsity of the driveline's tree, so every step is
+//! an `O(n)` elimination along it. From each undamped mode `(ω, φ)` the iteration starts at
+//! the root of `φᵀ Q(s) φ = 0` (modal damping) and alternates an inverse-iteration step
+//! `x ← Q(s)⁻¹ Q'(s) x` with the two-sided Rayleigh functional — `s` the root of
+//! `xᵀ Q(s) x = 0` nearest the current one (for a complex-symmetric `Q` the left eigenvector
+//! is the transposed right one) — which converges cubically to a simple eigenvalue. A result
+//! is accepted only when its residual is at rounding level, it resembles its undamped mode
+//! and no two modes converged to the same eigenvector; otherwise the caller takes the dense
+//! first-order route, as the undamped forest route does.
+
+use crate::DampedMode;
+use driveline::Assembly;
+use linalg::tree::Forest;
+use linalg::{MatRef, c64};
+
+use std::f64::consts::PI;
+
+/// Iterations per mode before giving up (cubic convergence: three or four suffice from the
+/// modal-damping start of a lightly damped driveline).
+const MAX_ITERATIONS: usize = 10;
+
+/// Convergence: successive eigenvalue estimates within this relative distance (numerical
+/// choice: the Rayleigh functional of a converged vector still moves by rounding, a few
+/// hundred ε for the most damped mode). The eigenvalue converges cubically but the vector
+/// only linearly per step, so stopping earlier would fail the residual test below, which is
+/// the real check (the dense route takes over when it fails).
+const CONVERGENCE_RELATIVE: f64 = 1e-13;
+
+/// On a graded model the functional's rounding noise is larger (a stiff spring's strain from
+/// two nearly equal angles carries `ε |x|` and its energy `k ε² |x|²`): the iteration also
+/// stops once the steps no longer shrink and are below this (relative).
+const STAGNATION_RELATIVE: f64 = 1e-9;
+
+/// Magnitude `|re| + |im|`: within a factor √2 of the modulus and free of square roots, for
+/// norms that only scale and compare.
+fn l1(z: c64) -> f64 {
+    z.re.abs() + z.im.abs()
+}
+
+/// Accept `(s, x)` when `‖Q(s) x‖₁ ≤ RESIDUAL_FACTOR · n ε (|s|²‖M‖ + |s|‖C‖ + ‖K‖) ‖x‖₁`,
+/// a backward error of a few rounding units (numerical choice, as for the undamped route).
+const RESIDUAL_FACTOR: f64 = 16.0;
+
+/// A refined damped mode must keep at least this MAC with its undamped mode: lightly damped
+/// shapes barely rotate, and a lower value means the iteration ran to another mode.
+const MIN_MAC: f64 = 0.5;
+
+/// One spring or damper term: `(coefficient, (i, a), (j, b))`, strain `a xᵢ + b xⱼ` (`b = 0`
+/// and `j = i` for ground).
+type Term = (f64, (usize, f64), (usize, f64));
+
+/// `Q(s) = s² M + s C + K` along a forest, kept as its physical terms: per body its inertia
+/// and what ties it to ground, per edge the spring and damper to its parent. The elimination
+/// then combines a subtree with its edge in series, `w b² Z / (Z + w a²)`, and never forms
+/// the difference of two large matrix entries that a stiff spring would cancel.
+struct TreeQep {
+    n: usize,
+    /// `(vertex, parent)` in elimination order; a root is its own parent.
+    steps: Vec<(usize, usize)>,
+    mass: Vec<f64>,
+    /// Ground spring and damper per body (`Σ k a²`, `Σ c a²`).
+    ground: Vec<(f64, f64)>,
+    /// Per vertex, its edge to the parent: spring, damper, own and parent's coefficient.
+    edge: Vec<(f64, f64, f64, f64)>,
+    norms: (f64, f64, f64),
+    /// The springs and dampers themselves, for products and quadratic forms.
+    springs: Vec<Term>,
+    dampers: Vec<Term>,
+}
+
+impl TreeQep {
+    fn new(asm: &Assembly) -> Option<Self> {
+        let n = asm.len();
+        let terms = |list: &[driveline::Spring]| -> Vec<Term> {
+            list.iter().map(|s| (s.coefficient, s.first, s.second.unwrap_or((s.first.0, 0.0)))).collect()
+        };
+        let (springs, dampers) = (terms(asm.springs()), terms(asm.dampers()));
+        let mut edges: Vec<(usize, usize)> = springs
+            .iter()
+            .chain(&dampers)
+            .filter(|t| t.2.1 != 0.0)
+            .map(|t| (t.1.0.min(t.2.0), t.1.0.max(t.2.0)))
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        let forest = Forest::from_edges(n, &edges)?;
+        let steps: Vec<(usize, usize)> = forest.order().iter().map(|&v| (v, forest.parent(v).unwrap_or(v))).collect();
+        let mut ground = vec![(0.0, 0.0); n];
+        // (k, c, a, b) per child vertex; the coefficients are fixed by the first term seen.
+        let mut edge: Vec<Option<(f64, f64, f64, f64)>> = vec![None; n];
+        for (is_damper, list) in [(false, &springs), (true, &dampers)] {
+            for &(value, (i, a), (j, b)) in list.iter() {
+                if b == 0.0 {
+                    let g = &mut ground[i];
+                    if is_damper {
+                        g.1 += value * a * a
+                    } else {
+                        g.0 += value * a * a
+                    }
+                    continue;
+                }
+                // Orient: the child's coefficient first.
+                let (child, own, other) = if forest.parent(i) == Some(j) { (i, a, b) } else { (j, b, a) };
+                let e = edge[child].get_or_insert((0.0, 0.0, own, other));
+                // A second term on the same edge must strain it the same way (up to a factor).
+                let factor = own / e.2;
+                if (other - factor * e.3).abs() > 4.0 * f64::EPSILON * (factor * e.3).abs() {
+                    return None;
+                }
+                if is_damper { e.1 += value * factor * factor } else { e.0 += value * factor * factor }
+            }
+        }
+        let norm1 = |list: &[Term]| list.iter().map(|t| t.0 * (t.1.1.abs() + t.2.1.abs()).powi(2)).fold(0.0, f64::max);
+        Some(Self {
+            n,
+            steps,
+            mass: asm.inertias().to_vec(),
+            ground,
+            edge: edge.into_iter().map(|e| e.unwrap_or((0.0, 0.0, 1.0, 0.0))).collect(),
+            norms: (asm.inertias().iter().copied().fold(0.0, f64::max), norm1(&dampers), norm1(&springs)),
+            springs,
+            dampers,
+        })
+    }
+
+    /// `(xᵀMx, xᵀCx, xᵀKx)`, bilinear (no conjugation), summed over bodies, dampers and
+    /// springs.
+    fn forms(&self, x: &[c64]) -> (c64, c64, c64) {
+        let zero = c64::new(0.0, 0.0);
+        let m = self.mass.iter().zip(x).fold(zero, |acc, (&j, &xi)| acc + xi * xi * j);
+        let energy = |list: &[Term]| {
+            list.iter().fold(zero, |acc, &(k, (i, a), (j, b))| {
+                let strain = x[i] * a + x[j] * b;
+                acc + strain * strain * k
+            })
+        };
+        (m, energy(&self.dampers), energy(&self.springs))
+    }
+
+    /// `y = (α M + β C + γ K) x`.
+    fn apply(&self, alpha: c64, beta: c64, gamma: f64, x: &[c64], y: &mut [c64]) {
+        for v in 0..self.n {
+            y[v] = x[v] * alpha * self.mass[v];
+        }
+        for (factor, list) in [(beta, &self.dampers), (c64::new(gamma, 0.0), &self.springs)] {
+            if factor == c64::new(0.0, 0.0) {
+                continue;
+            }
+            for &(k, (i, a), (j, b)) in list.iter() {
+                let force = (x[i] * a + x[j] * b) * factor * k;
+                y[i] += force * a;
+                if b != 0.0 {
+                    y[j] += force * b;
+                }
+            }
+        }
+    }
+
+    /// Solves `Q(s) y = r` in place by elimination along the forest, in series form; a pivot
+    /// that vanishes (the shift is an eigenvalue to working precision) is raised to
+    /// `ε`-level, which is what inverse iteration wants. `pivots` and `z` are scratch.
+    fn solve(&self, s: c64, r: &mut [c64], pivots: &mut [c64], z: &mut [c64]) {
+        let s2 = s * s;
+        for v in 0..self.n {
+            let (k, c) = self.ground[v];
+            z[v] = s2 * self.mass[v] + s * c + k;
+        }
+        // A pivot is "zero" against the size of the terms it sums, not against the stiffest
+        // spring of the driveline (which would swamp every ordinary pivot of a graded model).
+        let guard = |d: c64, size: f64| {
+            let floor = f64::EPSILON * size;
+            if d.norm() < floor { c64::new(floor, 0.0) } else { d }
+        };
+        for &(v, p) in &self.steps {
+            let (k, c, a, b) = self.edge[v];
+            if v == p {
+                pivots[v] = guard(z[v], z[v].norm().max(f64::MIN_POSITIVE));
+                continue;
+            }
+            let w = s * c + k;
+            let pivot = guard(z[v] + w * (a * a), (z[v].norm() + w.norm() * a * a).max(f64::MIN_POSITIVE));
+            pivots[v] = pivot;
+            // The subtree below v in series with its edge, seen from p.
+            z[p] += w * (b * b) * z[v] / pivot;
+            r[p] -= w * (a * b) / pivot * r[v];
+        }
+        for &(v, p) in self.steps.iter().rev() {
+            if v == p {
+                r[v] /= pivots[v];
+            } else {
+                let (k, c, a, b) = self.edge[v];
+                let w = s * c + k;
+                r[v] = (r[v] - w * (a * b) * r[p]) / pivots[v];
+            }
+        }
+    }
+}
+
+/// The root of `m s² + c s + k = 0` nearest `near`.
+fn nearest_root(m: c64, c: c64, k: c64, near: c64) -> c64 {
+    let disc = (c * c - m * k * 4.0).sqrt();
+    // The larger-magnitude root first (no cancellation), the other from the product k/m.
+    let q = if (c.conj() * disc).re >= 0.0 { -(c + disc) * 0.5 } else { -(c - disc) * 0.5 };
+    let (r1, r2) = (q / m, k / q);
+    if (r1 - near).norm() <= (r2 - near).norm() { r1 } else { r2 }
+}
+
+/// Damped modes refined from the undamped `(eigenvalues, shapes)`, or `None` when the
+/// pattern is not a forest or any check fails.
+pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> Option<Vec<DampedMode>> {
+    let q = TreeQep::new(asm)?;
+    let n = q.n;
+    let mut out = Vec::with_capacity(n);
+    let mut vectors: Vec<Vec<c64>> = Vec::with_capacity(n);
+    let zero = c64::new(0.0, 0.0);
+    let (mut y, mut pivots, mut z, mut r) = (vec![zero; n], vec![zero; n], vec![zero; n], vec![zero; n]);
+    for (mode, &lambda) in eigenvalues.iter().enumerate() {
+        if lambda == 0.0 {
+            out.push(DampedMode { frequency_hz: 0.0, damping_ratio: None, eigenvalue: c64::new(0.0, 0.0) });
+            vectors.push(Vec::new());
+            continue;
+        }
+        let phi: Vec<f64> = shapes.col(mode).iter().copied().collect();
+        let mut x: Vec<c64> = phi.iter().map(|&p| c64::new(p, 0.0)).collect();
+        let (m, c, k) = q.forms(&x);
+        let mut s = nearest_root(m, c, k, c64::new(0.0, lambda.sqrt()));
+        let mut converged = false;
+        let mut previous_step = f64::INFINITY;
+        for _ in 0..MAX_ITERATIONS {
+            // y = Q'(s) x = (2s M + C) x, then x ← Q(s)⁻¹ y normalised.
+            q.apply(s * 2.0, c64::new(1.0, 0.0), 0.0, &x, &mut y);
+            q.solve(s, &mut y, &mut pivots, &mut z);
+            let norm = y.iter().map(|&v| l1(v)).sum::<f64>();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            // A fixed phase: the entry of largest magnitude real and positive.
+            let big =
+                y.iter().copied().fold(c64::new(0.0, 0.0), |a, v| if v.norm_sqr() > a.norm_sqr() { v } else { a });
+            let phase = big.conj() / (big.norm() * norm);
+            x.iter_mut().zip(&y).for_each(|(xi, yi)| *xi = yi * phase);
+            let (m, c, k) = q.forms(&x);
+            let next = nearest_root(m, c, k, s);
+            let step = (next - s).norm();
+            let done = step <= CONVERGENCE_RELATIVE * next.norm()
+                || (step <= STAGNATION_RELATIVE * next.norm() && step >= 0.5 * previous_step);
+            previous_step = step;
+            s = next;
+            if done {
+                converged = true;
+                break;
+            }
+        }
+        // A passive driveline (C positive semi-definite) has no growing mode: Re s ≤ 0.
+        let passive = s.re <= CONVERGENCE_RELATIVE * s.norm();
+        if !converged || s.im <= 0.0 || !passive {
+            return None;
+        }
+        // Residual at rounding level.
+        q.apply(s * s, s, 1.0, &x, &mut r);
+        let residual: f64 = r.iter().map(|&v| l1(v)).sum();
+        let scale = s.norm_sqr() * q.norms.0 + s.norm() * q.norms.1 + q.norms.2;
+        let x_norm: f64 = x.iter().map(|&v| l1(v)).sum();
+        if residual > RESIDUAL_FACTOR * n as f64 * f64::EPSILON * scale * x_norm {
+            return None;
+        }
+        if crate::mac_complex(&phi, &x) < MIN_MAC {
+            return None;
+        }
+        out.push(DampedMode { frequency_hz: s.im / (2.0 * PI), damping_ratio: Some(-s.re / s.norm()), eigenvalue: s });
+        vectors.push(x);
+    }
+    // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
+    // independent vectors.
+    for i in 0..out.len() {
+        for j in i + 1..out.len() {
+            let (a, b) = (out[i].eigenvalue, out[j].eigenvalue);
+            if a.norm() > 0.0 && (a - b).norm() <= 1e-6 * a.norm() && complex_mac(&vectors[i], &vectors[j]) > MIN_MAC {
+                return None;
+            }
+        }
+    }
+    Some(out)
+}
+
+/// `|xᴴy|² / (‖x‖² ‖y‖²)`.
+fn complex_mac(x: &[c64], y: &[c64]) -> f64 {
+    let dot = x.iter().zip(y).fold(c64::new(0.0, 0.0), |a, (p, q)| a + p.conj() * q);
+    let (nx, ny): (f64, f64) = (x.iter().map(|v| v.norm_sqr()).sum(), y.iter().map(|v| v.norm_sqr()).sum());
+    if nx == 0.0 || ny == 0.0 { 0.0 } else { dot.norm_sqr() / (nx * ny) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The series-form solve of a stiff model converges to the rigid limit as the spring
+    /// stiffens: the solutions for k7 = 1e12, 1e16, 1e20 agree with the one for 1e24 to
+    /// O(k/k7) relative, k ≤ 2e6 N m/rad the springs next to k7 (Table 4.1) — where an
+    /// elimination on matrix entries loses everything to cancellation.
+    #[test]
+    fn series_solve_is_accurate_on_a_stiff_model() {
+        let solve = |k7: f64| {
+            let mut t = driveline::samples::rabeih_2wd();
+            t.elements.iter_mut().find(|e| e.name == "k7").unwrap().stiffness_nm_per_rad = k7;
+            let asm = driveline::Driveline::new(t).unwrap().assemble(None).unwrap();
+            let q = TreeQep::new(&asm).unwrap();
+            let n = q.n;
+            let s = c64::new(-3.0, 25.0);
+            let mut y: Vec<c64> = (0..n).map(|i| c64::new(1.0 + i as f64, 0.5 * i as f64)).collect();
+            let (mut p, mut z) = (vec![c64::new(0.0, 0.0); n], vec![c64::new(0.0, 0.0); n]);
+            q.solve(s, &mut y, &mut p, &mut z);
+            y
+        };
+        let limit = solve(1e24);
+        for k7 in [1e12, 1e16, 1e20] {
+            let y = solve(k7);
+            let err: f64 = y.iter().zip(&limit).map(|(a, b)| (a - b).norm()).sum::<f64>();
+            let size: f64 = limit.iter().map(|v| v.norm()).sum();
+            assert!(err <= (1e7 / k7 + 1e-13) * size, "k7 = {k7}: {err:e} against {size}");
+        }
+    }
+}
