@@ -50,12 +50,36 @@ fn shares(names: &[String], values: Vec<f64>) -> Value {
     Value::Object(names.iter().cloned().zip(values.into_iter().map(Value::from)).collect::<Map<_, _>>())
 }
 
+/// A mode whose frequency may be off by more than this (relative) gets a warning: the tables
+/// print four to six significant digits (numerical choice, a margin of ten below the last).
+pub const ACCURACY_WARNING_RELATIVE: f64 = 1e-7;
+
+/// One warning per run of modes whose frequency bound exceeds [`ACCURACY_WARNING_RELATIVE`].
+fn accuracy_warnings(modes: &modal::Modes) -> Vec<String> {
+    (0..modes.len())
+        .filter(|&i| modes.relative_accuracy(i) > ACCURACY_WARNING_RELATIVE)
+        .map(|i| {
+            format!(
+                "mode {} ({:.4} Hz) is accurate to only {:.1e} relative: the model is too badly scaled for the \
+                 dense eigen route (a loop in the driveline with extreme inertias or stiffnesses)",
+                i + 1,
+                modes.frequency_hz(i),
+                modes.relative_accuracy(i)
+            )
+        })
+        .collect()
+}
+
 /// `wheelspeed modes VEHICLE [--gear N] [--json]`
 pub fn modes(arg: &str, gear: Option<usize>, as_json: bool) -> Result<String> {
     let v = vehicle::load(arg)?;
     let asm = v.assemble(gear)?;
     let modes = modal::Modes::new(&asm).map_err(|e| anyhow!("{}: {e}", v.origin))?;
     let t = v.line.topology();
+    let warnings = accuracy_warnings(&modes);
+    for w in &warnings {
+        eprintln!("warning: {}: {w}", v.origin);
+    }
     if as_json {
         let list: Vec<Value> = (0..modes.len())
             .map(|i| {
@@ -65,6 +89,7 @@ pub fn modes(arg: &str, gear: Option<usize>, as_json: bool) -> Result<String> {
                     "frequency_hz": modes.frequency_hz(i),
                     "damped_frequency_hz": d.frequency_hz,
                     "damping_ratio": d.damping_ratio,
+                    "frequency_relative_accuracy": modes.relative_accuracy(i),
                     "kinetic_energy_share": shares(modes.body_names(), modes.kinetic_energy_shares(i)),
                     "strain_energy_share": shares(modes.spring_names(), modes.strain_energy_shares(i)),
                 })
@@ -77,11 +102,15 @@ pub fn modes(arg: &str, gear: Option<usize>, as_json: bool) -> Result<String> {
             "gear_description": v.gear_label(gear),
             "natural_frequencies_hz": modes.frequencies_hz(),
             "modes": list,
+            "warnings": warnings,
         });
         return Ok(format!("{}\n", serde_json::to_string_pretty(&out)?));
     }
     let mut out = String::new();
-    writeln!(out, "{} — {} bodies; {}", t.name, asm.len(), v.gear_label(gear))?;
+    let massless = asm.inertias().iter().filter(|&&j| j == 0.0).count();
+    let condensed =
+        if massless > 0 { format!(" ({massless} massless, condensed: {} modes)", modes.len()) } else { String::new() };
+    writeln!(out, "{} — {} bodies{condensed}; {}", t.name, asm.len(), v.gear_label(gear))?;
     writeln!(out, "{}\n", t.description)?;
     writeln!(
         out,

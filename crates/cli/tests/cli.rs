@@ -46,6 +46,27 @@ fn modes_json_has_the_specified_fields() {
     assert!(m["strain_energy_share"]["k6"].is_number());
 }
 
+/// Issue 11: a near-massless pulley (J1 = 1e-9 kg m²) used to turn the three lowest modes
+/// into 0 Hz "rigid-body" modes. Now: the condensed model's ≈ 4.16, 9.42, 13.44 Hz, every
+/// damping ratio a number, each frequency with its accuracy bound, no warning.
+#[test]
+fn modes_of_a_badly_scaled_model() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/rabeih-2wd.ron")).unwrap();
+    let path = temp_file("near-massless-pulley.ron", &text.replacen("inertia_kg_m2: 0.3,", "inertia_kg_m2: 1e-9,", 1));
+    let v = json(&["modes", path.to_str().unwrap(), "--json"]);
+    let f: Vec<String> = v["natural_frequencies_hz"].as_array().unwrap()[..3]
+        .iter()
+        .map(|x| format!("{:.2}", x.as_f64().unwrap()))
+        .collect();
+    assert_eq!(f, ["4.16", "9.42", "13.44"]);
+    for m in v["modes"].as_array().unwrap() {
+        assert!(m["damping_ratio"].is_number(), "{m}");
+        assert!(m["frequency_relative_accuracy"].as_f64().unwrap() < 1e-12);
+    }
+    assert_eq!(v["warnings"], serde_json::json!([]));
+    std::fs::remove_file(path).ok();
+}
+
 #[test]
 fn modes_in_a_gear_and_the_assumed_label() {
     let v = json(&["modes", "a4-tdi-quattro", "--gear", "4", "--json"]);

@@ -588,6 +588,25 @@ mod tests {
         }
     }
 
+    /// A loop (no forest: the dense route) spanning thirty decades: the direct route is
+    /// accurate at the top, the inverted one at the bottom, neither in the middle — and the
+    /// reported bound says so instead of printing a wrong digit silently.
+    #[test]
+    fn the_dense_route_reports_what_it_cannot_resolve() {
+        let spring = |i, j| SpringTerm { stiffness: 1.0, first: (i, 1.0), second: Some((j, -1.0)) };
+        let springs =
+            [spring(0, 1), spring(1, 2), spring(2, 0), SpringTerm { stiffness: 1.0, first: (0, 1.0), second: None }];
+        let eig = SymmetricDefiniteEigen::of_springs(&[1.0, 1e-15, 1e-30], &springs).unwrap();
+        assert!(matches!(eig.method(), EigenMethod::Dense | EigenMethod::DenseInverted));
+        let bounds = eig.relative_accuracy();
+        // Bottom (≈ 1) from the inverted problem, top (≈ 2e30) from the direct one.
+        assert!(bounds[0] < 1e-12 && bounds[2] < 1e-12, "{bounds:?}");
+        // The middle eigenvalue (≈ 1e15) is 15 decades from both ends: n ε 1e15 ≈ 0.7.
+        assert!(bounds[1] > 1e-3, "{bounds:?}");
+        let values = eig.values();
+        assert!((values[0] - 1.0).abs() < 1e-6 && values.iter().all(|v| v.is_finite()), "{values:?}");
+    }
+
     #[test]
     fn rejects_massless_dof_and_nan() {
         let k = sample_k();
