@@ -35,7 +35,10 @@ fn expected(root: &Path) -> Vec<(PathBuf, String)> {
     let engines = engine::samples::presets()
         .into_iter()
         .map(|s| (data.join("engines").join(format!("{}.ron", s.name)), engine_preset_text(&s)));
-    vehicles.chain(engines).collect()
+    let examples = driveline::samples::examples()
+        .into_iter()
+        .map(|(name, t)| (data.join("examples").join(format!("{name}.ron")), preset_text(&t)));
+    vehicles.chain(engines).chain(examples).collect()
 }
 
 /// Writes `text` to `path` through a temporary file and a rename: never a half-written file.

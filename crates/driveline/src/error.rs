@@ -162,6 +162,14 @@ pub enum Error {
         /// The body.
         body: String,
     },
+    /// A shaft's geometry or material is not physical.
+    #[error("shaft `{shaft}`: {reason}")]
+    InvalidShaft {
+        /// The shaft.
+        shaft: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// Every body is massless.
     #[error("every body has inertia_kg_m2 = 0: at least one body needs an inertia")]
     NoInertia,

@@ -41,7 +41,7 @@ pub use error::Error;
 pub use linalg::Mat;
 pub use parameters::{DERIVED_VALUE_RELATIVE_TOLERANCE, ELEMENT_SET, Parameter, ParameterKind};
 pub use topology::{
-    Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, Power, Scalar, Topology,
+    Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, Power, Scalar, Shaft, Topology,
     VehicleData,
 };
 
@@ -216,9 +216,90 @@ fn check_ratio(place: impl Fn() -> String + Copy, value: f64) -> Result<()> {
     Ok(())
 }
 
+/// Replaces every shaft of `t` by its segments (see [`Shaft`]), after checking it.
+fn expand_shafts(mut t: Topology) -> Result<Topology> {
+    let shafts = std::mem::take(&mut t.shafts);
+    for s in &shafts {
+        let place = || format!("shaft `{}`", s.name);
+        for (field, value) in [
+            ("length_m", s.length_m),
+            ("outer_diameter_m", s.outer_diameter_m),
+            ("shear_modulus_pa", s.shear_modulus_pa),
+            ("density_kg_m3", s.density_kg_m3),
+        ] {
+            check_finite(place, field, value)?;
+            if value <= 0.0 {
+                return Err(Error::InvalidShaft {
+                    shaft: s.name.clone(),
+                    reason: format!("{field} = {value} must be positive"),
+                });
+            }
+        }
+        check_non_negative(place, "inner_diameter_m", s.inner_diameter_m)?;
+        if s.inner_diameter_m >= s.outer_diameter_m {
+            return Err(Error::InvalidShaft {
+                shaft: s.name.clone(),
+                reason: format!(
+                    "inner_diameter_m = {} must be below outer_diameter_m = {}",
+                    s.inner_diameter_m, s.outer_diameter_m
+                ),
+            });
+        }
+        if s.segments == 0 {
+            return Err(Error::InvalidShaft { shaft: s.name.clone(), reason: "segments must be at least 1".into() });
+        }
+        for (field, body) in [("from", &s.from), ("to", &s.to)] {
+            if !t.bodies.iter().any(|b| &b.name == body) {
+                return Err(Error::UnknownBody {
+                    place: format!("shaft `{}` field `{field}`", s.name),
+                    name: body.clone(),
+                    known: t.bodies.iter().map(|b| b.name.clone()).collect(),
+                });
+            }
+        }
+        let n = s.segments;
+        let segment_inertia = s.inertia_kg_m2() / n as f64;
+        let segment_stiffness = s.stiffness_nm_per_rad() * n as f64;
+        let node = |j: usize| {
+            if j == 0 {
+                s.from.clone()
+            } else if j == n {
+                s.to.clone()
+            } else {
+                format!("{}_{j}", s.name)
+            }
+        };
+        for end in [&s.from, &s.to] {
+            let b = t.bodies.iter_mut().find(|b| &b.name == end).expect("checked above");
+            b.inertia_kg_m2 += 0.5 * segment_inertia;
+        }
+        for j in 1..n {
+            t.bodies.push(Body {
+                name: node(j),
+                inertia_kg_m2: segment_inertia,
+                note: format!("shaft `{}` node {j} of {n} (lumped segment inertia)", s.name),
+            });
+        }
+        for j in 1..=n {
+            t.elements.push(Element {
+                name: format!("{}_k{j}", s.name),
+                from: node(j - 1),
+                to: node(j),
+                stiffness_nm_per_rad: segment_stiffness,
+                damping_nm_s_per_rad: 0.0,
+                ratio: None,
+                note: format!("shaft `{}` segment {j} of {n}; {}", s.name, s.note),
+            });
+        }
+    }
+    Ok(t)
+}
+
 impl Driveline {
-    /// Validates a topology.
+    /// Validates a topology. Shafts are expanded into their segments first: the validated
+    /// [`Driveline::topology`] lists the generated bodies and springs instead of the shafts.
     pub fn new(topology: Topology) -> Result<Self> {
+        let topology = expand_shafts(topology)?;
         let t = &topology;
         if t.bodies.is_empty() {
             return Err(Error::NoBodies);
@@ -577,6 +658,7 @@ mod tests {
             final_drive: None,
             vehicle: None,
             parameter_sets: vec![],
+            shafts: vec![],
         }
     }
 

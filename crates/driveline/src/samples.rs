@@ -11,7 +11,7 @@
 //! index shifts by `N − 4`.
 
 use crate::topology::{
-    Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, Power, Scalar, Topology,
+    Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, Power, Scalar, Shaft, Topology,
     VehicleData,
 };
 
@@ -387,6 +387,7 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
         final_drive,
         vehicle: opts.vehicle.clone(),
         parameter_sets,
+        shafts: vec![],
     }
 }
 
@@ -629,6 +630,67 @@ pub mod thesis {
     pub const TEST4_GEARS: [usize; 3] = [4, 5, 6];
     /// Test3 (§5.1.3): the run-up excites the firing order over this band \[Hz\].
     pub const TEST3_BAND_HZ: (f64, f64) = (33.0, 100.0);
+}
+
+/// Shear modulus of steel \[Pa\] (a typical handbook value for carbon steel; used by the
+/// shaft example).
+pub const STEEL_SHEAR_MODULUS_PA: f64 = 79.3e9;
+/// Density of steel \[kg/m³\] (typical handbook value).
+pub const STEEL_DENSITY_KG_M3: f64 = 7850.0;
+/// Stiffness of the ground spring that clamps the shaft example's fixed end \[N m/rad\]: 5e7
+/// times the whole shaft's 2.0e4, so the clamp moves the modes by ~2e-8 relative (assumed:
+/// "fixed" for any printed digit; the accurate eigen route resolves the spread).
+pub const SHAFT_CLAMP_STIFFNESS_NM_PER_RAD: f64 = 1e12;
+
+/// A steel shaft, 1 m long and 40 mm in diameter, fixed at one end by a stiff ground spring
+/// and free at the other, in `segments` segments: the continuous shaft's modes are
+/// `f_n = (2n − 1)/(4L) · √(G/ρ)` (794.6, 2384, 3973 Hz), which the discretisation approaches
+/// as `O(1/N²)`. The source of `data/examples/steel-shaft-fixed-free.ron` (200 segments).
+pub fn steel_shaft_fixed_free(segments: usize) -> Topology {
+    let body = |name: &str, note: &str| Body { name: name.into(), inertia_kg_m2: 0.0, note: note.into() };
+    Topology {
+        name: "steel-shaft-fixed-free".into(),
+        description: format!(
+            "A uniform steel shaft (1 m, 40 mm, G = {STEEL_SHEAR_MODULUS_PA:e} Pa, ρ = {STEEL_DENSITY_KG_M3} kg/m³) \
+             fixed at `root` and free at `tip`, {segments} segments: f_n = (2n − 1)/(4L)·√(G/ρ)."
+        ),
+        bodies: vec![
+            body("root", "fixed end: half a segment's inertia from the shaft, clamped to ground"),
+            body("tip", "free end: half a segment's inertia from the shaft"),
+        ],
+        elements: vec![],
+        grounds: vec![Ground {
+            name: "clamp".into(),
+            body: "root".into(),
+            stiffness_nm_per_rad: SHAFT_CLAMP_STIFFNESS_NM_PER_RAD,
+            damping_nm_s_per_rad: 0.0,
+            note: "a stiff ground spring for the fixed end (assumed, see SHAFT_CLAMP_STIFFNESS_NM_PER_RAD)".into(),
+        }],
+        dampers: vec![],
+        excitations: vec![],
+        outputs: vec![],
+        gearbox: None,
+        final_drive: None,
+        vehicle: None,
+        parameter_sets: vec![],
+        shafts: vec![Shaft {
+            name: "shaft".into(),
+            from: "root".into(),
+            to: "tip".into(),
+            length_m: 1.0,
+            outer_diameter_m: 0.04,
+            inner_diameter_m: 0.0,
+            shear_modulus_pa: STEEL_SHEAR_MODULUS_PA,
+            density_kg_m3: STEEL_DENSITY_KG_M3,
+            segments,
+            note: "steel, handbook values".into(),
+        }],
+    }
+}
+
+/// The examples in `data/examples/` (file name without `.ron`, topology).
+pub fn examples() -> Vec<(&'static str, Topology)> {
+    vec![("steel-shaft-fixed-free", steel_shaft_fixed_free(200))]
 }
 
 /// The bundled presets, by name, with a one-line summary each.

@@ -47,6 +47,66 @@ pub struct Topology {
     /// follow (the thesis's J1…J14, k1…k15 and x for its 4WD car, Table 4.2).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub parameter_sets: Vec<ParameterSet>,
+    /// Distributed-mass shafts between two bodies, each expanded into segments (lumped
+    /// bodies and springs with generated names) when the driveline is validated.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub shafts: Vec<Shaft>,
+}
+
+/// A uniform circular shaft (solid, or hollow with `inner_diameter_m > 0`) of distributed
+/// mass and stiffness between two bodies, discretised into `segments` equal parts (thesis
+/// (4.2)–(4.4) as corrected in MODEL.md: `J = ρ l π (D⁴ − d⁴)/32`, `k = G π (D⁴ − d⁴)/(32 l)`).
+///
+/// Segment `j` (of length `l/N`) is a spring `{name}_k{j}`; the `N − 1` inner nodes are bodies
+/// `{name}_{j}` with one segment's inertia each, and each end body receives half a segment's
+/// inertia (the lumped-mass discretisation: second-order accurate in `1/N`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Shaft {
+    /// Unique name; the generated bodies and springs start with it.
+    pub name: String,
+    /// The body at one end.
+    pub from: String,
+    /// The body at the other end.
+    pub to: String,
+    /// Length \[m\].
+    pub length_m: f64,
+    /// Outer diameter \[m\].
+    pub outer_diameter_m: f64,
+    /// Inner diameter \[m\] (0 for a solid shaft).
+    #[serde(default)]
+    pub inner_diameter_m: f64,
+    /// Shear modulus G \[Pa\] (steel ≈ 79.3e9).
+    pub shear_modulus_pa: f64,
+    /// Density ρ \[kg/m³\] (steel ≈ 7850).
+    pub density_kg_m3: f64,
+    /// Number of segments `N ≥ 1`.
+    pub segments: usize,
+    /// Where the values come from.
+    #[serde(default)]
+    pub note: String,
+}
+
+impl Shaft {
+    /// Polar second moment of area `π (D⁴ − d⁴) / 32` \[m⁴\].
+    pub fn polar_moment_m4(&self) -> f64 {
+        std::f64::consts::PI * (self.outer_diameter_m.powi(4) - self.inner_diameter_m.powi(4)) / 32.0
+    }
+
+    /// The whole shaft's inertia `ρ l π (D⁴ − d⁴)/32` \[kg m²\].
+    pub fn inertia_kg_m2(&self) -> f64 {
+        self.density_kg_m3 * self.length_m * self.polar_moment_m4()
+    }
+
+    /// The whole shaft's torsional stiffness `G π (D⁴ − d⁴)/(32 l)` \[N m/rad\].
+    pub fn stiffness_nm_per_rad(&self) -> f64 {
+        self.shear_modulus_pa * self.polar_moment_m4() / self.length_m
+    }
+
+    /// The continuous shaft's torsional wave speed `√(G/ρ)` \[m/s\].
+    pub fn wave_speed_m_s(&self) -> f64 {
+        (self.shear_modulus_pa / self.density_kg_m3).sqrt()
+    }
 }
 
 /// A named set of independent parameters. Its parameters are every inertia and stiffness

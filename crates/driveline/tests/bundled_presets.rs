@@ -41,3 +41,43 @@ fn thesis_structure() {
     assert!(gb.source.contains("assumed"));
     assert_eq!(a4.final_drive.as_ref().unwrap().ratio, 1.0);
 }
+
+#[test]
+fn example_files_equal_the_generator() {
+    for (name, generated) in samples::examples() {
+        let path = data_dir().join("examples").join(format!("{name}.ron"));
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let parsed = topology_from_ron_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_eq!(parsed, generated, "{} is stale: run `cargo xtask presets`", path.display());
+        Driveline::new(parsed).unwrap();
+    }
+}
+
+/// A shaft's expansion: N springs, N − 1 inner bodies, the whole inertia shared out (half a
+/// segment to each end), and bad geometry refused with the shaft named.
+#[test]
+fn shafts_expand_into_segments() {
+    let t = samples::steel_shaft_fixed_free(10);
+    let s = t.shafts[0].clone();
+    let line = Driveline::new(t.clone()).unwrap();
+    let e = line.topology();
+    assert!(e.shafts.is_empty());
+    assert_eq!(e.bodies.len(), 2 + 9);
+    assert_eq!(e.elements.len(), 10);
+    let total: f64 = e.bodies.iter().map(|b| b.inertia_kg_m2).sum();
+    assert!((total - s.inertia_kg_m2()).abs() <= 1e-15 * total);
+    // Ten springs of 10 k in series are k.
+    let compliance: f64 = e.elements.iter().map(|x| 1.0 / x.stiffness_nm_per_rad).sum();
+    assert!((1.0 / compliance / s.stiffness_nm_per_rad() - 1.0).abs() < 1e-14);
+    for (edit, needle) in [
+        (Box::new(|s: &mut driveline::Shaft| s.segments = 0) as Box<dyn Fn(&mut driveline::Shaft)>, "segments"),
+        (Box::new(|s: &mut driveline::Shaft| s.inner_diameter_m = 0.05), "inner_diameter_m"),
+        (Box::new(|s: &mut driveline::Shaft| s.density_kg_m3 = -1.0), "density_kg_m3"),
+        (Box::new(|s: &mut driveline::Shaft| s.to = "nowhere".into()), "nowhere"),
+    ] {
+        let mut bad = t.clone();
+        edit(&mut bad.shafts[0]);
+        let err = Driveline::new(bad).unwrap_err().to_string();
+        assert!(err.contains("shaft `shaft`") && err.contains(needle), "{err}");
+    }
+}

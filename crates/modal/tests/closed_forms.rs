@@ -39,6 +39,7 @@ fn two_inertias(j1: f64, j2: f64, k: f64, ratio: Option<f64>) -> Topology {
         final_drive: None,
         vehicle: None,
         parameter_sets: vec![],
+        shafts: vec![],
     }
 }
 
@@ -144,6 +145,7 @@ fn single_damped_oscillator() {
         final_drive: None,
         vehicle: None,
         parameter_sets: vec![],
+        shafts: vec![],
     };
     let modes = modal::Modes::new(&Driveline::new(t).unwrap().assemble(None).unwrap()).unwrap();
     let wn = (k / j).sqrt();

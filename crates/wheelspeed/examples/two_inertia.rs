@@ -38,6 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         final_drive: None,
         vehicle: None,
         parameter_sets: vec![],
+        shafts: vec![],
     };
     let asm = Driveline::new(topology)?.assemble(None)?;
     let modes = modal::Modes::new(&asm)?;
