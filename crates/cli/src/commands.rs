@@ -70,11 +70,42 @@ fn accuracy_warnings(modes: &modal::Modes) -> Vec<String> {
         .collect()
 }
 
-/// `wheelspeed modes VEHICLE [--gear N] [--json]`
-pub fn modes(arg: &str, gear: Option<usize>, as_json: bool) -> Result<String> {
+/// Models up to this many bodies get every mode by default (numerical choice: the full
+/// spectrum of such a tree takes well under a second).
+pub const FULL_SPECTRUM_BODIES: usize = 500;
+
+/// The modes shown by default for larger models (the lowest; `--modes all` for every one).
+pub const DEFAULT_LARGE_MODEL_MODES: usize = 30;
+
+/// `wheelspeed modes VEHICLE [--gear N] [--modes K|all | --max-frequency HZ] [--json]`
+pub fn modes(
+    arg: &str,
+    gear: Option<usize>,
+    count: Option<crate::ModeCount>,
+    max_frequency: Option<f64>,
+    as_json: bool,
+) -> Result<String> {
     let v = vehicle::load(arg)?;
     let asm = v.assemble(gear)?;
-    let modes = modal::Modes::new(&asm).map_err(|e| anyhow!("{}: {e}", v.origin))?;
+    let selection = match (count, max_frequency) {
+        (_, Some(f)) if !(f.is_finite() && f > 0.0) => {
+            bail!("--max-frequency {f}: give a positive frequency in Hz")
+        }
+        (_, Some(f)) => modal::ModeSelection::BelowHz(f),
+        (Some(crate::ModeCount::All), None) => modal::ModeSelection::All,
+        (Some(crate::ModeCount::Lowest(k)), None) => modal::ModeSelection::Lowest(k),
+        (None, None) if asm.len() <= FULL_SPECTRUM_BODIES => modal::ModeSelection::All,
+        (None, None) => {
+            eprintln!(
+                "note: {} has {} bodies: showing the lowest {DEFAULT_LARGE_MODEL_MODES} modes (--modes all for every one, \
+                 --max-frequency HZ for a band)",
+                v.origin,
+                asm.len()
+            );
+            modal::ModeSelection::Lowest(DEFAULT_LARGE_MODEL_MODES)
+        }
+    };
+    let modes = modal::Modes::selected(&asm, selection).map_err(|e| anyhow!("{}: {e}", v.origin))?;
     let t = v.line.topology();
     let warnings = accuracy_warnings(&modes);
     for w in &warnings {

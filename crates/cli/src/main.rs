@@ -22,6 +22,25 @@ struct Cli {
     command: Command,
 }
 
+/// `--modes K` or `--modes all`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModeCount {
+    /// Every mode.
+    All,
+    /// The lowest this many.
+    Lowest(usize),
+}
+
+fn parse_mode_count(text: &str) -> Result<ModeCount, String> {
+    if text.eq_ignore_ascii_case("all") {
+        return Ok(ModeCount::All);
+    }
+    match text.parse::<usize>() {
+        Ok(k) if k >= 1 => Ok(ModeCount::Lowest(k)),
+        _ => Err(format!("`{text}` is neither a number of modes (1, 2, …) nor `all`")),
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// List the bundled vehicle and engine presets.
@@ -33,6 +52,13 @@ enum Command {
         /// Gear (1 = first) for a driveline with a gearbox.
         #[arg(long)]
         gear: Option<usize>,
+        /// How many modes, from the lowest: a number or `all` (default: all up to 500 bodies,
+        /// the lowest 30 above).
+        #[arg(long, value_parser = parse_mode_count)]
+        modes: Option<ModeCount>,
+        /// Only the modes below this natural frequency [Hz].
+        #[arg(long, conflicts_with = "modes", allow_negative_numbers = true)]
+        max_frequency: Option<f64>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -305,7 +331,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Presets => commands::presets(),
-        Command::Modes { vehicle, gear, json } => commands::modes(&vehicle, gear, json),
+        Command::Modes { vehicle, gear, modes, max_frequency, json } => {
+            commands::modes(&vehicle, gear, modes, max_frequency, json)
+        }
         Command::Sensitivity { vehicle, mode, change, gear, parameter_set, json } => {
             commands::sensitivity(&vehicle, mode, &change, gear, &parameter_set, json)
         }

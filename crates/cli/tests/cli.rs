@@ -67,6 +67,40 @@ fn modes_of_a_badly_scaled_model() {
     std::fs::remove_file(path).ok();
 }
 
+/// Issue 11: a 1000-body chain (the steel shaft in 999 segments) finishes at once and prints
+/// the frequencies a dense solve gives; by default the lowest 30 (with a note), all with
+/// `--modes all`, a band with `--max-frequency`.
+#[test]
+fn modes_of_a_thousand_body_shaft() {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/examples/steel-shaft-fixed-free.ron"))
+            .unwrap();
+    let path = temp_file("shaft-1000.ron", &text.replace("segments: 200,", "segments: 999,"));
+    let p = path.to_str().unwrap();
+    let out = run(&["modes", p, "--json"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("lowest 30 modes"));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let f: Vec<f64> = v["natural_frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert_eq!(f.len(), 30);
+    let line = driveline::Driveline::from_ron_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let asm = line.assemble(None).unwrap();
+    let dense = linalg::SymmetricDefiniteEigen::dense(asm.stiffness().as_ref(), asm.mass().as_ref()).unwrap();
+    // The dense route's backward error: a small multiple of n ε ‖A‖ on λ (absolute).
+    let tol = 64.0 * 1000.0 * f64::EPSILON * dense.values()[999];
+    for (i, fi) in f.iter().enumerate() {
+        let l = (2.0 * std::f64::consts::PI * fi).powi(2);
+        assert!((l - dense.values()[i]).abs() <= tol, "mode {}", i + 1);
+    }
+    let all = String::from_utf8(run(&["modes", p, "--modes", "all"]).stdout).unwrap();
+    assert_eq!(all.lines().filter(|l| l.trim_start().starts_with(char::is_numeric)).count(), 1000);
+    let band = json(&["modes", p, "--max-frequency", "3000", "--json"]);
+    assert_eq!(band["natural_frequencies_hz"].as_array().unwrap().len(), 2, "794.6 and 2384 Hz");
+    assert!(failure(&["modes", p, "--modes", "none"]).contains("`none`"));
+    assert!(failure(&["modes", p, "--max-frequency", "-5"]).contains("positive"));
+    std::fs::remove_file(path).ok();
+}
+
 #[test]
 fn modes_in_a_gear_and_the_assumed_label() {
     let v = json(&["modes", "a4-tdi-quattro", "--gear", "4", "--json"]);

@@ -46,7 +46,14 @@ pub use topology::{
 };
 
 use std::collections::HashMap;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
+
+/// `Σ c g gᵀ` of `terms` as a dense `n × n` matrix.
+fn dense_of(n: usize, terms: &[Spring]) -> Mat<f64> {
+    let mut m = Mat::zeros(n, n);
+    terms.iter().for_each(|s| s.add_to(&mut m));
+    m
+}
 
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
@@ -121,9 +128,11 @@ pub struct Assembly {
     inertias: Vec<f64>,
     springs: Vec<Spring>,
     dampers: Vec<Spring>,
-    mass: Mat<f64>,
-    damping: Mat<f64>,
-    stiffness: Mat<f64>,
+    /// The dense matrices, built on first use: the spring lists are the assembly; a model of
+    /// thousands of bodies that is only solved along its tree never allocates `n²`.
+    mass: OnceLock<Mat<f64>>,
+    damping: OnceLock<Mat<f64>>,
+    stiffness: OnceLock<Mat<f64>>,
     grounded: bool,
 }
 
@@ -169,19 +178,22 @@ impl Assembly {
         &self.dampers
     }
 
-    /// The mass (inertia) matrix `M`, diagonal.
+    /// The mass (inertia) matrix `M`, diagonal (dense, built on first use).
     pub fn mass(&self) -> &Mat<f64> {
-        &self.mass
+        self.mass.get_or_init(|| {
+            let n = self.inertias.len();
+            Mat::from_fn(n, n, |i, j| if i == j { self.inertias[i] } else { 0.0 })
+        })
     }
 
-    /// The damping matrix `C`.
+    /// The damping matrix `C` (dense, built on first use from [`Assembly::dampers`]).
     pub fn damping(&self) -> &Mat<f64> {
-        &self.damping
+        self.damping.get_or_init(|| dense_of(self.inertias.len(), &self.dampers))
     }
 
-    /// The stiffness matrix `K`.
+    /// The stiffness matrix `K` (dense, built on first use from [`Assembly::springs`]).
     pub fn stiffness(&self) -> &Mat<f64> {
-        &self.stiffness
+        self.stiffness.get_or_init(|| dense_of(self.inertias.len(), &self.springs))
     }
 
     /// Whether any spring ties the driveline to ground. Without one, `K` is singular and
@@ -517,11 +529,7 @@ impl Driveline {
             }
         }
         let inertias: Vec<f64> = t.bodies.iter().map(|b| b.inertia_kg_m2).collect();
-        let mass = Mat::from_fn(n, n, |i, j| if i == j { inertias[i] } else { 0.0 });
-        let mut stiffness = Mat::zeros(n, n);
-        let mut damping = Mat::zeros(n, n);
-        springs.iter().for_each(|s| s.add_to(&mut stiffness));
-        dampers.iter().for_each(|s| s.add_to(&mut damping));
+        debug_assert_eq!(inertias.len(), n);
         let grounded = springs.iter().any(|s| s.second.is_none());
         Ok(Assembly {
             body_names: t.bodies.iter().map(|b| b.name.clone()).collect(),
@@ -529,9 +537,9 @@ impl Driveline {
             inertias,
             springs,
             dampers,
-            mass,
-            damping,
-            stiffness,
+            mass: OnceLock::new(),
+            damping: OnceLock::new(),
+            stiffness: OnceLock::new(),
             grounded,
         })
     }

@@ -688,6 +688,53 @@ pub fn steel_shaft_fixed_free(segments: usize) -> Topology {
     }
 }
 
+/// A synthetic driveline of `n` bodies for scaling studies: a chain grounded at its first
+/// body (or, with `branched`, a comb: every fourth body hangs off the body two before it),
+/// inertias 0.01–0.91 kg m² and stiffnesses 1e4–1.01e6 N m/rad in repeating patterns, a
+/// relative damper of 0.5 N m s/rad on every element. All values assumed (test data).
+pub fn lumped_chain(n: usize, branched: bool) -> Topology {
+    assert!(n >= 1, "at least one body");
+    let bodies = (0..n)
+        .map(|i| Body {
+            name: format!("b{i}"),
+            inertia_kg_m2: 0.01 * (1.0 + (i % 7) as f64 * 15.0),
+            note: String::new(),
+        })
+        .collect();
+    let elements = (1..n)
+        .map(|i| Element {
+            name: format!("k{i}"),
+            from: format!("b{}", if branched && i % 4 == 3 { i - 2 } else { i - 1 }),
+            to: format!("b{i}"),
+            stiffness_nm_per_rad: 1e4 * (1.0 + (i % 5) as f64 * 25.0),
+            damping_nm_s_per_rad: 0.5,
+            ratio: None,
+            note: String::new(),
+        })
+        .collect();
+    Topology {
+        name: format!("{}-{n}", if branched { "comb" } else { "chain" }),
+        description: "synthetic scaling-study driveline (assumed values)".into(),
+        bodies,
+        elements,
+        grounds: vec![Ground {
+            name: "ground".into(),
+            body: "b0".into(),
+            stiffness_nm_per_rad: 1e3,
+            damping_nm_s_per_rad: 1.0,
+            note: String::new(),
+        }],
+        dampers: vec![],
+        excitations: vec![],
+        outputs: vec![],
+        gearbox: None,
+        final_drive: None,
+        vehicle: None,
+        parameter_sets: vec![],
+        shafts: vec![],
+    }
+}
+
 /// The examples in `data/examples/` (file name without `.ron`, topology).
 pub fn examples() -> Vec<(&'static str, Topology)> {
     vec![("steel-shaft-fixed-free", steel_shaft_fixed_free(200))]

@@ -28,6 +28,10 @@ use crate::tree::Forest;
 /// beyond the count's own rounding).
 pub const RELATIVE_ACCURACY_FACTOR: f64 = 12.0;
 
+/// Shifts counted together in one pass along the forest (numerical choice: enough to keep the
+/// divisions pipelined, few enough that `lanes × (m + n)` values stay in cache).
+const COUNT_BLOCK: usize = 64;
+
 /// One spring of `K = Σ k g gᵀ`: stiffness and the strain coefficients `(body, coefficient)`
 /// of its one or two ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,6 +130,14 @@ impl AcyclicCount {
     /// `counts`. All shifts run through the elimination together (lane-interleaved, so their
     /// divisions overlap). `work` is scratch.
     pub(crate) fn counts_below(&self, lambdas: &[f64], counts: &mut [usize], work: &mut Vec<f64>) {
+        // Blocks of lanes: the work array stays small (cache-resident for a driveline, and
+        // bounded for a model of thousands of bodies with thousands of wanted modes).
+        if lambdas.len() > COUNT_BLOCK {
+            for (l, c) in lambdas.chunks(COUNT_BLOCK).zip(counts.chunks_mut(COUNT_BLOCK)) {
+                self.counts_below(l, c, work);
+            }
+            return;
+        }
         let lanes = lambdas.len();
         let size = self.m + self.n;
         work.clear();
@@ -245,6 +257,9 @@ impl AcyclicCount {
     }
 }
 
+/// Entries above this are scaled down during a series solve (far below overflow).
+const RESCALE_ABOVE: f64 = 1e150;
+
 /// `K − λM` along the forest of the springs between bodies, kept as its physical terms (per
 /// body its inertia and ground stiffness, per edge the spring to its parent with its two
 /// strain coefficients), so that elimination combines a subtree with its edge in series,
@@ -319,6 +334,11 @@ impl SeriesTree {
             pivots[v] = pivot;
             z[p] += k * b * b * (z[v] / pivot);
             r[p] -= k * a * b / pivot * r[v];
+            // Near an eigenvalue the eliminated right-hand side grows level by level; inverse
+            // iteration needs its direction only, so it is scaled down before it can overflow.
+            if r[p].abs() > RESCALE_ABOVE {
+                r.iter_mut().for_each(|x| *x *= 1.0 / RESCALE_ABOVE);
+            }
         }
         for &(v, p) in self.steps.iter().rev() {
             if v == p {
@@ -327,6 +347,80 @@ impl SeriesTree {
                 let (k, a, b) = self.edge[v];
                 r[v] = (r[v] - k * a * b * r[p]) / pivots[v];
             }
+            if r[v].abs() > RESCALE_ABOVE {
+                r.iter_mut().for_each(|x| *x *= 1.0 / RESCALE_ABOVE);
+            }
         }
     }
+}
+
+impl AcyclicCount {
+    /// The eigenvalues with indices `from..to` (ascending, 0-based), each by bisection on the
+    /// counts to relative [`Self::relative_accuracy`], all of them in one lane-interleaved
+    /// sweep per bisection step; `upper` bounds the spectrum from above. Indices below the
+    /// number of zero eigenvalues come out exactly 0.
+    pub(crate) fn eigenvalues(&self, from: usize, to: usize, upper: f64) -> Option<Vec<f64>> {
+        let delta = self.relative_accuracy();
+        let mut work = Vec::new();
+        let mut zero = [0usize];
+        self.counts_below(&[f64::MIN_POSITIVE.sqrt()], &mut zero, &mut work);
+        let rigid = zero[0];
+        let lanes: Vec<usize> = (from..to).filter(|&j| j >= rigid).collect();
+        let mut lo = vec![0.0f64; lanes.len()];
+        let mut hi = vec![upper; lanes.len()];
+        let mut counts = vec![0usize; lanes.len()];
+        // Every step halves each bracket (in the exponent once away from zero): at most a
+        // few hundred steps from [0, upper] to relative δ in double precision.
+        for _ in 0..2200 {
+            let active: Vec<usize> = (0..lanes.len()).filter(|&l| hi[l] - lo[l] > delta * hi[l]).collect();
+            if active.is_empty() {
+                break;
+            }
+            let mids: Vec<f64> =
+                active
+                    .iter()
+                    .map(|&l| {
+                        if lo[l] > 0.0 && hi[l] / lo[l] > 4.0 { (lo[l] * hi[l]).sqrt() } else { 0.5 * (lo[l] + hi[l]) }
+                    })
+                    .collect();
+            self.counts_below(&mids, &mut counts[..active.len()], &mut work);
+            for (a, &l) in active.iter().enumerate() {
+                let mid = mids[a];
+                if mid <= lo[l] || mid >= hi[l] {
+                    lo[l] = hi[l];
+                } else if counts[a] > lanes[l] {
+                    hi[l] = mid;
+                } else {
+                    lo[l] = mid;
+                }
+            }
+        }
+        let mut out = vec![0.0; to - from];
+        for (l, &j) in lanes.iter().enumerate() {
+            out[j - from] = 0.5 * (lo[l] + hi[l]);
+        }
+        out.iter().all(|v| v.is_finite()).then_some(out)
+    }
+
+    /// The number of eigenvalues below `lambda`.
+    pub(crate) fn count_below(&self, lambda: f64) -> usize {
+        let mut one = [0usize];
+        self.counts_below(&[lambda], &mut one, &mut Vec::new());
+        one[0]
+    }
+}
+
+/// An upper bound on the spectrum of `K φ = λ M φ` from the springs: Gershgorin on
+/// `M^{-1/2} K M^{-1/2}`, row sums of `|k a b| / √(J_i J_j)`.
+pub(crate) fn spectrum_bound(inertias: &[f64], springs: &[SpringTerm]) -> f64 {
+    let mut rows = vec![0.0f64; inertias.len()];
+    for s in springs {
+        let ends: Vec<(usize, f64)> = std::iter::once(s.first).chain(s.second).collect();
+        for &(p, x) in &ends {
+            for &(q, y) in &ends {
+                rows[p] += (s.stiffness * x * y).abs() / (inertias[p] * inertias[q]).sqrt();
+            }
+        }
+    }
+    rows.iter().copied().fold(0.0, f64::max) * (1.0 + 1e-12)
 }

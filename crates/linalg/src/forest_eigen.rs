@@ -542,7 +542,7 @@ fn solve_lanes(
 }
 
 /// SplitMix64 (Steele, Lea and Flood 2014) of `i`, mapped to `[−1, 1)`.
-fn splitmix64(i: u64) -> f64 {
+pub(crate) fn splitmix64(i: u64) -> f64 {
     let mut z = i.wrapping_add(1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);

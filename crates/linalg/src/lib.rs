@@ -80,6 +80,17 @@ pub enum Error {
     /// A complex system is singular to working precision.
     #[error("the complex system matrix is singular to working precision")]
     Singular,
+    /// The tree route failed its checks on a model too large for the dense route.
+    #[error(
+        "the tree eigen route failed its accuracy checks on this {n}-body model and the dense route is limited to \
+         {limit} bodies: ask for fewer modes (--modes K) or a band (--max-frequency), or report the model"
+    )]
+    TooLargeForDense {
+        /// Bodies.
+        n: usize,
+        /// The dense route's limit.
+        limit: usize,
+    },
     /// A tree elimination met a (near-)zero pivot; a pivoting dense solve may still work.
     #[error("zero pivot at degree of freedom {index} in the tree elimination")]
     ZeroPivot {
@@ -144,6 +155,20 @@ pub enum EigenMethod {
     /// The dense solver on the problem and on its inverse `M φ = μ K φ`, each eigenvalue
     /// taken from the one with the smaller error bound (a grounded driveline with a loop).
     DenseInverted,
+    /// A selection of the spectrum on a forest: eigenvalues by bisection on acyclic counts,
+    /// vectors by inverse iteration along the series-form tree, `O(n)` per mode.
+    ForestBand,
+}
+
+/// Which eigenpairs [`SymmetricDefiniteEigen::of_springs_selected`] computes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Selection {
+    /// Every one.
+    All,
+    /// The lowest `k` (or all, if there are fewer).
+    Lowest(usize),
+    /// Every eigenvalue `λ < bound` (`bound = ω²` of a frequency limit).
+    Below(f64),
 }
 
 impl SymmetricDefiniteEigen {
@@ -328,6 +353,75 @@ impl SymmetricDefiniteEigen {
         self.vectors.as_ref()
     }
 
+    /// As [`Self::of_springs`], for a [`Selection`] of the spectrum. On a forest with every
+    /// inertia positive a selection costs `O(n)` per eigenpair and no `n × n` storage:
+    /// eigenvalues by bisection on the acyclic counts (all wanted ones in one interleaved
+    /// sweep per step, to [`RELATIVE_ACCURACY_FACTOR`]` · n · ε` relative), each vector by
+    /// two steps of inverse iteration along the series-form tree from a fixed pseudo-random
+    /// start, `M`-orthogonalised within clusters of equal eigenvalues and accepted only after
+    /// a componentwise residual test ([`BAND_RESIDUAL_FACTOR`]). Anything else, or a failed
+    /// test, solves the whole problem by [`Self::of_springs`] and keeps the selection.
+    ///
+    /// # Panics
+    /// As [`Self::of_springs`].
+    #[track_caller]
+    pub fn of_springs_selected(inertias: &[f64], springs: &[SpringTerm], selection: Selection) -> Result<Self> {
+        let n = inertias.len();
+        let truncate = |full: Self, k: usize| -> Self {
+            let k = k.min(full.values.len());
+            Self {
+                values: full.values[..k].to_vec(),
+                vectors: full.vectors.subcols(0, k).to_owned(),
+                method: full.method,
+                relative_accuracy: full.relative_accuracy[..k].to_vec(),
+            }
+        };
+        let wanted = |values: &[f64]| match selection {
+            Selection::All => values.len(),
+            Selection::Lowest(k) => k.min(values.len()),
+            Selection::Below(bound) => values.iter().take_while(|&&v| v < bound).count(),
+        };
+        // Above this size the whole spectrum is also cheaper by bisection and tree inverse
+        // iteration (O(n²)) than by the tridiagonal route, whose Gram–Schmidt within dense
+        // clusters grows as n³ on long chains.
+        let selection = match selection {
+            Selection::All if n > BAND_ROUTE_BODIES => Selection::Lowest(n),
+            other => other,
+        };
+        if selection == Selection::All || inertias.iter().any(|&j| !(j.is_finite() && j > 0.0)) {
+            let full = Self::of_springs(inertias, springs)?;
+            let k = wanted(&full.values);
+            return Ok(truncate(full, k));
+        }
+        let fast = (|| {
+            let count = acyclic::AcyclicCount::new(inertias, springs)?;
+            let series = acyclic::SeriesTree::new(inertias, springs)?;
+            let k = match selection {
+                Selection::Lowest(k) => k.min(n),
+                Selection::Below(bound) => count.count_below(bound).min(n),
+                Selection::All => n,
+            };
+            let bound = acyclic::spectrum_bound(inertias, springs);
+            let values = count.eigenvalues(0, k, bound)?;
+            let vectors = band_vectors(&series, inertias, springs, &values, bound)?;
+            Some(Self {
+                values,
+                vectors,
+                method: EigenMethod::ForestBand,
+                relative_accuracy: vec![count.relative_accuracy(); k],
+            })
+        })();
+        match fast {
+            Some(result) => Ok(result),
+            None if n > DENSE_EIGEN_BODIES => Err(Error::TooLargeForDense { n, limit: DENSE_EIGEN_BODIES }),
+            None => {
+                let full = Self::of_springs(inertias, springs)?;
+                let k = wanted(&full.values);
+                Ok(truncate(full, k))
+            }
+        }
+    }
+
     /// The algorithm that produced this solution.
     pub fn method(&self) -> EigenMethod {
         self.method
@@ -423,6 +517,101 @@ fn rayleigh_quotients(
         .collect();
     out.sort_by(f64::total_cmp);
     out
+}
+
+/// Inverse-iteration sweeps per band vector before it is refused (numerical choice: two
+/// suffice for an isolated eigenvalue; tight clusters of a large model need a few more).
+const BAND_SWEEPS: usize = 6;
+
+/// Above this many bodies the dense eigen route is not tried when the tree route fails
+/// (`O(n³)`: ~10 s and 0.2 GB at 3000): an error says so instead.
+pub const DENSE_EIGEN_BODIES: usize = 3000;
+
+/// Models with more bodies than this take the band route for the whole spectrum too
+/// (numerical choice: measured crossover of the two routes on chains, ≈ 150–300 bodies).
+pub const BAND_ROUTE_BODIES: usize = 200;
+
+/// A band eigenvector `y` of `λ` is accepted when `‖K y − λ M y‖₁ ≤ BAND_RESIDUAL_FACTOR · n ε ·
+/// (Σ_e k_e |g_e|ᵀ|g_eᵀ y| + λ Σ J |y|)`: a componentwise backward error of a few rounding
+/// units per term (numerical choice), which a graded model passes as easily as a plain one.
+pub const BAND_RESIDUAL_FACTOR: f64 = 16.0;
+
+/// Vectors for accurate `values` by inverse iteration along the series-form tree (see
+/// [`SymmetricDefiniteEigen::of_springs_selected`]); `None` if one fails its residual test.
+fn band_vectors(
+    series: &acyclic::SeriesTree,
+    inertias: &[f64],
+    springs: &[SpringTerm],
+    values: &[f64],
+    norm_bound: f64,
+) -> Option<Mat<f64>> {
+    let n = inertias.len();
+    let k = values.len();
+    let mut vectors = Mat::zeros(n, k);
+    let (mut pivots, mut z, mut y, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let m_dot = |a: &[f64], b: &[f64]| a.iter().zip(b).zip(inertias).map(|((x, y), m)| x * y * m).sum::<f64>();
+    let mut cluster_start = 0;
+    for j in 0..k {
+        if j > 0 && (values[j] - values[j - 1]).abs() > POLISH_CLUSTER_RELATIVE_GAP * values[j].abs() {
+            cluster_start = j;
+        }
+        for (v, yv) in y.iter_mut().enumerate() {
+            *yv = forest_eigen::splitmix64((v * 7919 + j) as u64);
+        }
+        let mut accepted = false;
+        for _ in 0..BAND_SWEEPS {
+            for v in 0..n {
+                y[v] *= inertias[v];
+            }
+            series.solve(values[j], &mut y, &mut pivots, &mut z);
+            for q in cluster_start..j {
+                let other = vectors.col_as_slice(q);
+                let d = m_dot(other, &y);
+                y.iter_mut().zip(other).for_each(|(a, b)| *a -= d * b);
+            }
+            let norm = m_dot(&y, &y).sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            y.iter_mut().for_each(|v| *v /= norm);
+            // Residual r = K y − λ M y and its componentwise scale, from the springs.
+            let mut scale = 0.0;
+            for v in 0..n {
+                r[v] = -values[j] * inertias[v] * y[v];
+                scale += values[j] * inertias[v] * y[v].abs();
+            }
+            for s in springs {
+                let strain = s.first.1 * y[s.first.0] + s.second.map_or(0.0, |(i, b)| b * y[i]);
+                let size = s.first.1.abs() * y[s.first.0].abs() + s.second.map_or(0.0, |(i, b)| b.abs() * y[i].abs());
+                r[s.first.0] += s.stiffness * s.first.1 * strain;
+                scale += s.stiffness * s.first.1.abs() * size;
+                if let Some((i, b)) = s.second {
+                    r[i] += s.stiffness * b * strain;
+                    scale += s.stiffness * b.abs() * size;
+                }
+            }
+            let residual: f64 = r.iter().map(|x| x.abs()).sum();
+            // Componentwise where it holds; else the normwise backward error of a dense
+            // solver, ‖r‖₂ ≤ 4 n ε ‖A‖ with y M-normalised (tight clusters of a large model).
+            let r2 = r.iter().zip(inertias).map(|(x, m)| x * x / m).sum::<f64>().sqrt();
+            if residual <= BAND_RESIDUAL_FACTOR * n as f64 * f64::EPSILON * scale
+                || r2 <= DENSE_ERROR_FACTOR * n as f64 * f64::EPSILON * norm_bound
+            {
+                accepted = true;
+                break;
+            }
+        }
+        if !accepted {
+            return None;
+        }
+        // The largest entry positive (deterministic sign).
+        let big = y.iter().copied().fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
+        let sign = if big < 0.0 { -1.0 } else { 1.0 };
+        for (phi, yv) in vectors.col_as_slice_mut(j).iter_mut().zip(&y) {
+            *phi = sign * yv;
+        }
+    }
+    Some(vectors)
 }
 
 /// `‖S K S‖∞` of the lower triangle of `k`.

@@ -119,9 +119,15 @@ impl Condensed {
     }
 
     /// Solves the condensed problem; the shapes are expanded to every body.
-    pub(crate) fn solve(&self, inertias: &[f64]) -> linalg::Result<SymmetricDefiniteEigen> {
+    pub(crate) fn solve(
+        &self,
+        inertias: &[f64],
+        selection: linalg::Selection,
+    ) -> linalg::Result<SymmetricDefiniteEigen> {
         match &self.schur {
-            None => SymmetricDefiniteEigen::of_springs(&self.reduced_inertias, &self.reduced_springs),
+            None => {
+                SymmetricDefiniteEigen::of_springs_selected(&self.reduced_inertias, &self.reduced_springs, selection)
+            }
             Some((zero, live)) => {
                 let k = self.schur_complement(zero, live)?;
                 let r = self.kept.len();

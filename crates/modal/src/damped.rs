@@ -7,9 +7,9 @@
 //! `x ← Q(s)⁻¹ Q'(s) x` with the two-sided Rayleigh functional — `s` the root of
 //! `xᵀ Q(s) x = 0` nearest the current one (for a complex-symmetric `Q` the left eigenvector
 //! is the transposed right one) — which converges cubically to a simple eigenvalue. A result
-//! is accepted only when its residual is at rounding level, it resembles its undamped mode
-//! and no two modes converged to the same eigenvector; otherwise the caller takes the dense
-//! first-order route, as the undamped forest route does.
+//! is accepted only when its residual is at rounding level and no two modes converged to the
+//! same eigenvector; otherwise the caller takes the dense first-order route, as the undamped
+//! forest route does.
 
 use crate::DampedMode;
 use driveline::Assembly;
@@ -34,6 +34,10 @@ const CONVERGENCE_RELATIVE: f64 = 1e-13;
 /// stops once the steps no longer shrink and are below this (relative).
 const STAGNATION_RELATIVE: f64 = 1e-9;
 
+/// Entries above this are scaled down during a solve (far below overflow, far above any
+/// value a solve of a well-posed system produces).
+const RESCALE_ABOVE: f64 = 1e150;
+
 /// Magnitude `|re| + |im|`: within a factor √2 of the modulus and free of square roots, for
 /// norms that only scale and compare.
 fn l1(z: c64) -> f64 {
@@ -44,9 +48,13 @@ fn l1(z: c64) -> f64 {
 /// a backward error of a few rounding units (numerical choice, as for the undamped route).
 const RESIDUAL_FACTOR: f64 = 16.0;
 
-/// A refined damped mode must keep at least this MAC with its undamped mode: lightly damped
-/// shapes barely rotate, and a lower value means the iteration ran to another mode.
-const MIN_MAC: f64 = 0.5;
+/// Two refined modes with eigenvalues this close and complex MAC above [`SAME_VECTOR_MAC`]
+/// converged to one eigenpair: the result is refused (the dense route takes over).
+const SAME_EIGENVALUE_RELATIVE: f64 = 1e-6;
+
+/// See [`SAME_EIGENVALUE_RELATIVE`]: parallel to rounding (two independent vectors of a
+/// repeated eigenvalue are never that close).
+const SAME_VECTOR_MAC: f64 = 1.0 - 1e-8;
 
 /// One spring or damper term: `(coefficient, (i, a), (j, b))`, strain `a xᵢ + b xⱼ` (`b = 0`
 /// and `j = i` for ground).
@@ -186,6 +194,12 @@ impl TreeQep {
             // The subtree below v in series with its edge, seen from p.
             z[p] += w * (b * b) * z[v] / pivot;
             r[p] -= w * (a * b) / pivot * r[v];
+            // Near an eigenvalue the eliminated right-hand side grows level by level (that is
+            // the wanted solution's size); inverse iteration needs its direction only, so it
+            // is scaled down before it can overflow.
+            if l1(r[p]) > RESCALE_ABOVE {
+                r.iter_mut().for_each(|x| *x *= 1.0 / RESCALE_ABOVE);
+            }
         }
         for &(v, p) in self.steps.iter().rev() {
             if v == p {
@@ -194,6 +208,9 @@ impl TreeQep {
                 let (k, c, a, b) = self.edge[v];
                 let w = s * c + k;
                 r[v] = (r[v] - w * (a * b) * r[p]) / pivots[v];
+            }
+            if l1(r[v]) > RESCALE_ABOVE {
+                r.iter_mut().for_each(|x| *x *= 1.0 / RESCALE_ABOVE);
             }
         }
     }
@@ -208,26 +225,48 @@ fn nearest_root(m: c64, c: c64, k: c64, near: c64) -> c64 {
     if (r1 - near).norm() <= (r2 - near).norm() { r1 } else { r2 }
 }
 
-/// Damped modes refined from the undamped `(eigenvalues, shapes)`, or `None` when the
-/// pattern is not a forest or any check fails.
-pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> Option<Vec<DampedMode>> {
+/// Damped modes refined from the undamped `(eigenvalues, shapes)`, one per mode (`None` for a
+/// mode that failed its checks), or `None` altogether when the pattern is not a forest.
+pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> Option<Vec<Option<DampedMode>>> {
+    if asm.dampers().is_empty() {
+        // No damping at all: every damped mode is its undamped one, ζ = 0, exactly.
+        return Some(
+            eigenvalues
+                .iter()
+                .map(|&l| {
+                    Some(DampedMode {
+                        frequency_hz: l.sqrt() / (2.0 * PI),
+                        damping_ratio: (l > 0.0).then_some(0.0),
+                        eigenvalue: c64::new(0.0, l.sqrt()),
+                    })
+                })
+                .collect(),
+        );
+    }
     let q = TreeQep::new(asm)?;
     let n = q.n;
     let mut out = Vec::with_capacity(n);
     let mut vectors: Vec<Vec<c64>> = Vec::with_capacity(n);
     let zero = c64::new(0.0, 0.0);
     let (mut y, mut pivots, mut z, mut r) = (vec![zero; n], vec![zero; n], vec![zero; n], vec![zero; n]);
+    let starts = cluster_starts(&q, eigenvalues, shapes)?;
     for (mode, &lambda) in eigenvalues.iter().enumerate() {
         if lambda == 0.0 {
-            out.push(DampedMode { frequency_hz: 0.0, damping_ratio: None, eigenvalue: c64::new(0.0, 0.0) });
+            out.push(Some(DampedMode { frequency_hz: 0.0, damping_ratio: None, eigenvalue: c64::new(0.0, 0.0) }));
             vectors.push(Vec::new());
             continue;
         }
-        let phi: Vec<f64> = shapes.col(mode).iter().copied().collect();
-        let mut x: Vec<c64> = phi.iter().map(|&p| c64::new(p, 0.0)).collect();
-        let (m, c, k) = q.forms(&x);
-        let mut s = nearest_root(m, c, k, c64::new(0.0, lambda.sqrt()));
+        let (mut x, mut s) = match &starts[mode] {
+            Some((x, s)) => (x.clone(), *s),
+            None => {
+                let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
+                let (m, c, k) = q.forms(&x);
+                let s = nearest_root(m, c, k, c64::new(0.0, lambda.sqrt()));
+                (x, s)
+            }
+        };
         let mut converged = false;
+        let mut finite = true;
         let mut previous_step = f64::INFINITY;
         for _ in 0..MAX_ITERATIONS {
             // y = Q'(s) x = (2s M + C) x, then x ← Q(s)⁻¹ y normalised.
@@ -235,7 +274,8 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             q.solve(s, &mut y, &mut pivots, &mut z);
             let norm = y.iter().map(|&v| l1(v)).sum::<f64>();
             if !(norm.is_finite() && norm > 0.0) {
-                return None;
+                finite = false;
+                break;
             }
             // A fixed phase: the entry of largest magnitude real and positive.
             let big =
@@ -256,34 +296,121 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
         }
         // A passive driveline (C positive semi-definite) has no growing mode: Re s ≤ 0.
         let passive = s.re <= CONVERGENCE_RELATIVE * s.norm();
-        if !converged || s.im <= 0.0 || !passive {
-            return None;
-        }
         // Residual at rounding level.
         q.apply(s * s, s, 1.0, &x, &mut r);
         let residual: f64 = r.iter().map(|&v| l1(v)).sum();
         let scale = s.norm_sqr() * q.norms.0 + s.norm() * q.norms.1 + q.norms.2;
         let x_norm: f64 = x.iter().map(|&v| l1(v)).sum();
-        if residual > RESIDUAL_FACTOR * n as f64 * f64::EPSILON * scale * x_norm {
-            return None;
+        let small = residual <= RESIDUAL_FACTOR * n as f64 * f64::EPSILON * scale * x_norm;
+        // No MAC test against the undamped shape: near-repeated modes (identical branches)
+        // mix under damping and legitimately rotate within their cluster. Every result is a
+        // genuine eigenpair by its residual, and the duplicate test below makes them distinct.
+        if finite && converged && s.im > 0.0 && passive && small {
+            out.push(Some(DampedMode {
+                frequency_hz: s.im / (2.0 * PI),
+                damping_ratio: Some(-s.re / s.norm()),
+                eigenvalue: s,
+            }));
+            vectors.push(x);
+        } else {
+            out.push(None);
+            vectors.push(Vec::new());
         }
-        if crate::mac_complex(&phi, &x) < MIN_MAC {
-            return None;
-        }
-        out.push(DampedMode { frequency_hz: s.im / (2.0 * PI), damping_ratio: Some(-s.re / s.norm()), eigenvalue: s });
-        vectors.push(x);
     }
     // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
-    // independent vectors.
+    // independent vectors. Both members of a duplicate are refused.
     for i in 0..out.len() {
         for j in i + 1..out.len() {
-            let (a, b) = (out[i].eigenvalue, out[j].eigenvalue);
-            if a.norm() > 0.0 && (a - b).norm() <= 1e-6 * a.norm() && complex_mac(&vectors[i], &vectors[j]) > MIN_MAC {
-                return None;
+            let (Some(a), Some(b)) = (out[i], out[j]) else { continue };
+            let (a, b) = (a.eigenvalue, b.eigenvalue);
+            if a.norm() > 0.0
+                && (a - b).norm() <= SAME_EIGENVALUE_RELATIVE * a.norm()
+                && complex_mac(&vectors[i], &vectors[j]) > SAME_VECTOR_MAC
+            {
+                out[i] = None;
+                out[j] = None;
             }
         }
     }
     Some(out)
+}
+
+/// A start for one mode's iteration: vector and eigenvalue.
+type Start = (Vec<c64>, c64);
+
+/// Undamped modes closer than this (relative) start from the damped Ritz pairs of their
+/// cluster instead of from themselves: damping mixes near-equal modes (identical branches),
+/// and separate starts from the undamped shapes could run to the same damped mode (numerical
+/// choice, far wider than the mixing a light damping causes).
+const CLUSTER_RELATIVE_GAP: f64 = 1e-3;
+
+/// Eigenvalues this close are one repeated eigenvalue (as in `crate::REPEATED_EIGENVALUE_RELATIVE_GAP`).
+const REPEATED_RELATIVE_GAP: f64 = crate::REPEATED_EIGENVALUE_RELATIVE_GAP;
+
+/// Start vectors and eigenvalues for the modes in clusters: the quadratic problem projected
+/// on the cluster's undamped shapes `V` (`VᵀMV = I`, `VᵀKV = diag λ`, `VᵀCV` from the
+/// dampers), solved densely in first-order form (`2c × 2c`), its upper-half-plane Ritz pairs
+/// `(s, V y)` assigned to the cluster's modes in ascending `Im s`. `None` per isolated mode.
+fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> Option<Vec<Option<Start>>> {
+    let n_modes = eigenvalues.len();
+    let mut starts = vec![None; n_modes];
+    let mut start = 0;
+    while start < n_modes {
+        let mut end = start + 1;
+        while end < n_modes
+            && eigenvalues[end - 1] > 0.0
+            && (eigenvalues[end] / eigenvalues[end - 1] - 1.0) <= CLUSTER_RELATIVE_GAP
+        {
+            end += 1;
+        }
+        let c = end - start;
+        // An exactly repeated eigenvalue (symmetric branches) keeps its localised undamped
+        // shapes as starts: damping that respects the symmetry cannot mix them.
+        let repeated = (start + 1..end).all(|i| eigenvalues[i] / eigenvalues[i - 1] - 1.0 <= REPEATED_RELATIVE_GAP);
+        if c > 1 && eigenvalues[start] > 0.0 && !repeated {
+            let col = |p: usize| shapes.col(start + p);
+            // VᵀCV from the dampers: Σ_d c_d (g_dᵀ v_p)(g_dᵀ v_q).
+            let strain = |p: usize, t: &Term| {
+                let v = col(p);
+                t.1.1 * v[t.1.0] + t.2.1 * v[t.2.0]
+            };
+            let mut cc = vec![0.0; c * c];
+            for t in &q.dampers {
+                let g: Vec<f64> = (0..c).map(|p| strain(p, t)).collect();
+                for a in 0..c {
+                    for b in 0..c {
+                        cc[a * c + b] += t.0 * g[a] * g[b];
+                    }
+                }
+            }
+            let a = linalg::Mat::from_fn(2 * c, 2 * c, |i, j| match (i < c, j < c) {
+                (true, true) => 0.0,
+                (true, false) => f64::from(u8::from(j - c == i)),
+                (false, true) => {
+                    if i - c == j {
+                        -eigenvalues[start + j]
+                    } else {
+                        0.0
+                    }
+                }
+                (false, false) => -cc[(i - c) * c + (j - c)],
+            });
+            let (values, vectors) = linalg::general_eigen(a.as_ref()).ok()?;
+            let mut upper: Vec<usize> = (0..2 * c).filter(|&i| values[i].im > 0.0).collect();
+            if upper.len() != c {
+                return None; // an overdamped pair in the cluster: the dense route handles it
+            }
+            upper.sort_by(|&x, &y| values[x].im.total_cmp(&values[y].im));
+            for (p, &i) in upper.iter().enumerate() {
+                let x: Vec<c64> = (0..q.n)
+                    .map(|r| (0..c).fold(c64::new(0.0, 0.0), |acc, m| acc + vectors[(m, i)] * col(m)[r]))
+                    .collect();
+                starts[start + p] = Some((x, values[i]));
+            }
+        }
+        start = end;
+    }
+    Some(starts)
 }
 
 /// `|xᴴy|² / (‖x‖² ‖y‖²)`.

@@ -78,16 +78,48 @@ pub struct DampedMode {
     pub eigenvalue: c64,
 }
 
+/// Which modes to compute: every one, or a part of the spectrum for models of thousands of
+/// bodies (a discretised shaft), where the search pattern and the report need only the
+/// modes below a few hundred hertz. On a tree a selection costs `O(n)` per mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ModeSelection {
+    /// Every mode.
+    All,
+    /// The lowest `k` modes.
+    Lowest(usize),
+    /// Every mode below this natural frequency \[Hz\].
+    BelowHz(f64),
+}
+
+impl ModeSelection {
+    fn eigen(self) -> linalg::Selection {
+        match self {
+            ModeSelection::All => linalg::Selection::All,
+            ModeSelection::Lowest(k) => linalg::Selection::Lowest(k),
+            ModeSelection::BelowHz(f) => linalg::Selection::Below((2.0 * PI * f).powi(2)),
+        }
+    }
+}
+
+/// Above this many bodies a failed tree refinement of the damped modes is not followed by the
+/// dense first-order route (`2n × 2n`, `O(n³)`: ~1 s at 400 bodies, a minute at 1000); the damped
+/// modes are then reported as not computed ([`DampedRoute::None`]).
+pub const DENSE_DAMPED_BODIES: usize = 400;
+
 /// How the damped modes of a [`Modes`] were found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum DampedRoute {
-    /// Not computed ([`Modes::undamped`]).
+    /// Not computed ([`Modes::undamped`], or no route could: a massless junction off the
+    /// tree, or a model above [`DENSE_DAMPED_BODIES`] whose tree refinement failed).
     None,
     /// Each undamped mode refined on `(s²M + sC + K)x = 0` along the tree, checked.
     TreeRefined,
     /// The dense `2n × 2n` first-order form.
     FirstOrder,
+    /// [`DampedRoute::TreeRefined`] for every mode that passed its checks; the others (tight
+    /// clusters of a model above [`DENSE_DAMPED_BODIES`]) have no damping ratio.
+    TreeRefinedPartly,
 }
 
 /// Undamped and damped modes of an assembled driveline.
@@ -112,14 +144,26 @@ pub struct Modes {
 impl Modes {
     /// Undamped and damped modal analysis of `asm`.
     pub fn new(asm: &Assembly) -> Result<Self> {
-        let (eigenvalues, shapes, accuracy) = undamped(asm)?;
+        Self::selected(asm, ModeSelection::All)
+    }
+
+    /// As [`Modes::new`], for a [`ModeSelection`] of the modes (ascending from the lowest).
+    pub fn selected(asm: &Assembly, selection: ModeSelection) -> Result<Self> {
+        let (eigenvalues, shapes, accuracy) = undamped(asm, selection)?;
         // The tree refinement of the undamped modes, checked; else the dense first-order form.
-        let (damped, route) = match damped::refine(asm, &eigenvalues, shapes.as_ref()) {
-            Some(d) => (d, DampedRoute::TreeRefined),
-            // The first-order form needs M⁻¹: with a massless junction off the tree route the
-            // damped modes are not computed (reported undamped, without a damping ratio).
-            None if asm.inertias().contains(&0.0) => (undamped_copies(&eigenvalues), DampedRoute::None),
-            None => (damped_modes(asm, &eigenvalues, shapes.as_ref())?, DampedRoute::FirstOrder),
+        let refined = damped::refine(asm, &eigenvalues, shapes.as_ref());
+        // The first-order form needs M⁻¹ (no massless junction) and is O(n³) (not for models
+        // of thousands of bodies): where it cannot run, a mode without a refined damped
+        // counterpart is reported undamped, without a damping ratio.
+        let dense_possible = !asm.inertias().contains(&0.0) && asm.len() <= DENSE_DAMPED_BODIES;
+        let (damped, route) = match refined {
+            Some(d) if d.iter().all(Option::is_some) => (d.into_iter().flatten().collect(), DampedRoute::TreeRefined),
+            Some(d) if !dense_possible => {
+                let copies = undamped_copies(&eigenvalues);
+                (d.into_iter().zip(copies).map(|(r, u)| r.unwrap_or(u)).collect(), DampedRoute::TreeRefinedPartly)
+            }
+            None if !dense_possible => (undamped_copies(&eigenvalues), DampedRoute::None),
+            _ => (damped_modes(asm, &eigenvalues, shapes.as_ref())?, DampedRoute::FirstOrder),
         };
         let mut modes = Self::with_damped(asm, eigenvalues, shapes, damped, accuracy);
         modes.damped_route = route;
@@ -131,7 +175,7 @@ impl Modes {
     /// benchmarks. [`Modes::new`] refines the undamped modes on the quadratic problem along
     /// the tree instead, checked, and falls back to this route.
     pub fn new_first_order(asm: &Assembly) -> Result<Self> {
-        let (eigenvalues, shapes, accuracy) = undamped(asm)?;
+        let (eigenvalues, shapes, accuracy) = undamped(asm, ModeSelection::All)?;
         if asm.inertias().contains(&0.0) {
             // No M⁻¹ for the first-order form: reported undamped.
             return Ok(Self::with_damped(asm, eigenvalues.clone(), shapes, undamped_copies(&eigenvalues), accuracy));
@@ -145,7 +189,12 @@ impl Modes {
     /// Undamped analysis only (damped modes are reported as `None`-damped copies of the
     /// undamped ones); cheaper, for sweeps and sensitivity studies.
     pub fn undamped(asm: &Assembly) -> Result<Self> {
-        let (eigenvalues, shapes, accuracy) = undamped(asm)?;
+        Self::undamped_selected(asm, ModeSelection::All)
+    }
+
+    /// As [`Modes::undamped`], for a [`ModeSelection`] of the modes.
+    pub fn undamped_selected(asm: &Assembly, selection: ModeSelection) -> Result<Self> {
+        let (eigenvalues, shapes, accuracy) = undamped(asm, selection)?;
         let damped = undamped_copies(&eigenvalues);
         Ok(Self::with_damped(asm, eigenvalues, shapes, damped, accuracy))
     }
@@ -292,7 +341,7 @@ fn dominant(names: &[String], shares: impl Iterator<Item = f64>) -> (&str, f64) 
 /// Solves `K φ = λ M φ` from the springs (high relative accuracy on a forest), sets the
 /// rigid-body eigenvalues to 0, localises repeated ones and fixes signs. Returns the values,
 /// the shapes and each value's relative accuracy bound.
-fn undamped(asm: &Assembly) -> Result<(Vec<f64>, Mat<f64>, Vec<f64>)> {
+fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f64>, Vec<f64>)> {
     let springs: Vec<linalg::SpringTerm> = asm
         .springs()
         .iter()
@@ -302,17 +351,28 @@ fn undamped(asm: &Assembly) -> Result<(Vec<f64>, Mat<f64>, Vec<f64>)> {
         // Massless junctions: the modes of the condensed driveline, shapes expanded to
         // every body by static equilibrium (one mode per body with inertia).
         let condensed = condense::Condensed::new(asm.inertias(), &springs);
-        let eig = condensed.solve(asm.inertias())?;
+        let eig = condensed.solve(asm.inertias(), selection.eigen())?;
         let accuracy = eig.relative_accuracy().to_vec();
         let (values, reduced) = eig.into_parts();
         (accuracy, values, condensed.expand(reduced.as_ref()))
     } else {
-        let eig = SymmetricDefiniteEigen::of_springs(asm.inertias(), &springs)?;
+        let eig = SymmetricDefiniteEigen::of_springs_selected(asm.inertias(), &springs, selection.eigen())?;
         let accuracy = eig.relative_accuracy().to_vec();
         let (values, vectors) = eig.into_parts();
         (accuracy, values, vectors)
     };
-    let m = asm.mass().as_ref();
+    // Every route returns at least the selection (the dense ones return everything).
+    let keep = match selection {
+        ModeSelection::All => values.len(),
+        ModeSelection::Lowest(k) => k.min(values.len()),
+        ModeSelection::BelowHz(f) => values.iter().take_while(|&&l| l < (2.0 * PI * f).powi(2)).count(),
+    };
+    if keep < values.len() {
+        values.truncate(keep);
+        vectors = vectors.subcols(0, keep).to_owned();
+    }
+    let accuracy = accuracy[..keep.min(accuracy.len())].to_vec();
+    let m = asm.inertias();
     let n = values.len();
     let rows = vectors.nrows();
     // A valid driveline is connected through springs with ground as one node: without a
@@ -332,7 +392,7 @@ fn undamped(asm: &Assembly) -> Result<(Vec<f64>, Mat<f64>, Vec<f64>)> {
         let size = end - start;
         if size > 1 {
             let b = Mat::from_fn(size, size, |p, q| {
-                (0..rows).map(|r| vectors[(r, start + p)] * m[(r, r)] * (r + 1) as f64 * vectors[(r, start + q)]).sum()
+                (0..rows).map(|r| vectors[(r, start + p)] * m[r] * (r + 1) as f64 * vectors[(r, start + q)]).sum()
             });
             let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
             let q = eig.vectors();
@@ -400,7 +460,7 @@ fn damped_modes(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64>) ->
     let candidates: Vec<usize> = (0..values.len()).filter(|&i| values[i].im >= -1e-12 * scale).collect();
     let mut used = vec![false; values.len()];
     let mut out = Vec::with_capacity(n);
-    for mode in 0..n {
+    for mode in 0..eigenvalues.len() {
         if eigenvalues[mode] == 0.0 {
             out.push(DampedMode { frequency_hz: 0.0, damping_ratio: None, eigenvalue: c64::new(0.0, 0.0) });
             continue;

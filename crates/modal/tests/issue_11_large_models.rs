@@ -1,0 +1,67 @@
+//! Issue 11: models of thousands of bodies. A selection of the modes (the lowest k, or those
+//! below a frequency) costs O(n) per mode on a tree: bisection on the acyclic counts and
+//! inverse iteration along the series-form tree. Checked against the full solve on every
+//! preset, and against faer's dense solver on a 1000-body chain and a 1000-body branched
+//! tree (the same frequencies to the dense route's backward error).
+
+use driveline::Driveline;
+use modal::ModeSelection;
+
+fn synthetic(n: usize, branch: bool) -> driveline::Topology {
+    driveline::samples::lumped_chain(n, branch)
+}
+
+#[test]
+fn a_selection_equals_the_full_solve_on_every_preset() {
+    for (topology, _) in driveline::samples::presets() {
+        let line = Driveline::new(topology).unwrap();
+        let gear = (line.gear_count() > 0).then_some(1);
+        let asm = line.assemble(gear).unwrap();
+        let full = modal::Modes::new(&asm).unwrap();
+        for selection in [ModeSelection::Lowest(7), ModeSelection::BelowHz(120.0)] {
+            let part = modal::Modes::selected(&asm, selection).unwrap();
+            assert!(part.len() >= 3 && part.len() < full.len());
+            for i in 0..part.len() {
+                // Both to the accurate route's few n ε.
+                assert!((part.frequency_hz(i) / full.frequency_hz(i) - 1.0).abs() < 1e-12, "mode {}", i + 1);
+                let (a, b) = (part.damped(i).eigenvalue, full.damped(i).eigenvalue);
+                assert!((a - b).norm() <= 1e-10 * b.norm(), "damped mode {}: {a} vs {b}", i + 1);
+                // Shapes: repeated pairs may rotate, single modes are the same up to rounding.
+                let mac = modal::mac(
+                    part.shapes().col(i).try_as_col_major().unwrap().as_slice(),
+                    full.shapes().col(i).try_as_col_major().unwrap().as_slice(),
+                );
+                let repeated = (i > 0 && (full.frequency_hz(i) / full.frequency_hz(i - 1) - 1.0).abs() < 1e-9)
+                    || (i + 1 < full.len() && (full.frequency_hz(i + 1) / full.frequency_hz(i) - 1.0).abs() < 1e-9);
+                assert!(repeated || mac > 1.0 - 1e-10, "mode {} MAC {mac}", i + 1);
+            }
+            if let ModeSelection::BelowHz(f) = selection {
+                assert!(part.frequency_hz(part.len() - 1) < f && full.frequency_hz(part.len()) >= f);
+            }
+        }
+    }
+}
+
+#[test]
+fn thousand_body_chain_and_tree_match_the_dense_solver() {
+    for branch in [false, true] {
+        let asm = Driveline::new(synthetic(1000, branch)).unwrap().assemble(None).unwrap();
+        let part = modal::Modes::undamped_selected(&asm, ModeSelection::Lowest(30)).unwrap();
+        let dense = linalg::SymmetricDefiniteEigen::dense(asm.stiffness().as_ref(), asm.mass().as_ref()).unwrap();
+        let lmax = dense.values()[999];
+        for i in 0..30 {
+            // The dense route's backward error: a small multiple of n ε ‖A‖ (absolute).
+            let tol = 64.0 * 1000.0 * f64::EPSILON * lmax;
+            assert!((part.eigenvalue(i) - dense.values()[i]).abs() <= tol, "branch {branch}, mode {}", i + 1);
+        }
+        // M-orthonormal to rounding of the inverse iteration.
+        let phi = part.shapes();
+        for a in 0..30 {
+            for b in 0..=a {
+                let g: f64 = (0..1000).map(|r| phi[(r, a)] * asm.inertias()[r] * phi[(r, b)]).sum();
+                let want = if a == b { 1.0 } else { 0.0 };
+                assert!((g - want).abs() < 1e-9, "branch {branch}: Φᵀ M Φ [{a}, {b}] = {g}");
+            }
+        }
+    }
+}
