@@ -201,48 +201,80 @@ impl AcyclicCount {
             rest.iter().flat_map(|&l| [l.max(0.0) * (1.0 - delta), l.max(0.0) * (1.0 + delta)]).collect();
         let mut counts = vec![0usize; shifts.len()];
         self.counts_below(&shifts, &mut counts, &mut work);
-        let mut one = [0usize];
-        let mut count = |lambda: f64, work: &mut Vec<f64>| {
-            self.counts_below(&[lambda], &mut one, work);
-            one[0]
-        };
-        let mut refined = Vec::with_capacity(n - rigid);
-        for (k, &l) in rest.iter().enumerate() {
-            let j = rigid + k;
-            if counts[2 * k] <= j && counts[2 * k + 1] > j && l > 0.0 {
-                refined.push(l);
-                continue;
-            }
-            // Bracket [lo, hi] with N(lo) ≤ j < N(hi), widened from the a-priori bound.
-            let mut e = bound.max(f64::MIN_POSITIVE);
-            let (mut lo, mut hi);
-            let mut tries = 0;
-            loop {
-                lo = (l - e).max(0.0);
-                hi = l.max(0.0) + e;
-                if count(lo, &mut work) <= j && count(hi, &mut work) > j {
+        let mut refined: Vec<f64> = rest.to_vec();
+        // The values the counts do not confirm: brackets [lo, hi] with N(lo) ≤ j < N(hi),
+        // widened from the a-priori bound, then bisection — every failing value in the same
+        // interleaved sweeps.
+        let failing: Vec<usize> = (0..rest.len())
+            .filter(|&k| !(counts[2 * k] <= rigid + k && counts[2 * k + 1] > rigid + k && rest[k] > 0.0))
+            .collect();
+        if !failing.is_empty() {
+            let f = failing.len();
+            let mut e = vec![bound.max(f64::MIN_POSITIVE); f];
+            let (mut lo, mut hi) = (vec![0.0; f], vec![0.0; f]);
+            let mut open: Vec<usize> = (0..f).collect();
+            let mut bracket_counts = Vec::new();
+            for _ in 0..400 {
+                if open.is_empty() {
                     break;
                 }
-                e *= 8.0;
-                tries += 1;
-                if tries > 400 || !e.is_finite() {
-                    return None;
+                let mut ends = Vec::with_capacity(2 * open.len());
+                for &i in &open {
+                    let l = rest[failing[i]];
+                    lo[i] = (l - e[i]).max(0.0);
+                    hi[i] = l.max(0.0) + e[i];
+                    ends.extend([lo[i], hi[i]]);
                 }
+                bracket_counts.clear();
+                bracket_counts.resize(ends.len(), 0);
+                self.counts_below(&ends, &mut bracket_counts, &mut work);
+                let mut still = Vec::new();
+                for (a, &i) in open.iter().enumerate() {
+                    let j = rigid + failing[i];
+                    if !(bracket_counts[2 * a] <= j && bracket_counts[2 * a + 1] > j) {
+                        e[i] *= 8.0;
+                        if !e[i].is_finite() {
+                            return None;
+                        }
+                        still.push(i);
+                    }
+                }
+                open = still;
             }
-            // Bisection to relative width δ: geometric midpoints once the bracket is away from
-            // zero, so the relative width halves in the exponent first.
-            while hi - lo > delta * hi {
-                let mid = if lo > 0.0 && hi / lo > 4.0 { (lo * hi).sqrt() } else { 0.5 * (lo + hi) };
-                if mid <= lo || mid >= hi {
+            if !open.is_empty() {
+                return None;
+            }
+            // Bisection to relative width δ: geometric midpoints while the bracket spans more
+            // than a factor 4, so the relative width halves in the exponent first.
+            let mut mid_counts = Vec::new();
+            for _ in 0..2200 {
+                let active: Vec<usize> = (0..f).filter(|&i| hi[i] - lo[i] > delta * hi[i]).collect();
+                if active.is_empty() {
                     break;
                 }
-                if count(mid, &mut work) > j {
-                    hi = mid;
-                } else {
-                    lo = mid;
+                let mids: Vec<f64> = active
+                    .iter()
+                    .map(|&i| {
+                        if lo[i] > 0.0 && hi[i] / lo[i] > 4.0 { (lo[i] * hi[i]).sqrt() } else { 0.5 * (lo[i] + hi[i]) }
+                    })
+                    .collect();
+                mid_counts.clear();
+                mid_counts.resize(mids.len(), 0);
+                self.counts_below(&mids, &mut mid_counts, &mut work);
+                for (a, &i) in active.iter().enumerate() {
+                    let j = rigid + failing[i];
+                    if mids[a] <= lo[i] || mids[a] >= hi[i] {
+                        lo[i] = hi[i];
+                    } else if mid_counts[a] > j {
+                        hi[i] = mids[a];
+                    } else {
+                        lo[i] = mids[a];
+                    }
                 }
             }
-            refined.push(0.5 * (lo + hi));
+            for (i, &k) in failing.iter().enumerate() {
+                refined[k] = 0.5 * (lo[i] + hi[i]);
+            }
         }
         values[rigid..].copy_from_slice(&refined);
         // Each value is within δ of its own eigenvalue; two equal eigenvalues (identical

@@ -62,6 +62,57 @@ pub(crate) fn solve(k: MatRef<'_, f64>, scale: &[f64]) -> Option<(Vec<f64>, Mat<
     Some((values, vectors))
 }
 
+/// The eigenvalues only (Householder and QL, no vectors) and `‖A‖∞`, or `None` for a loop.
+pub(crate) fn eigenvalues_only(k: MatRef<'_, f64>, scale: &[f64]) -> Option<(Vec<f64>, f64)> {
+    if k.nrows() == 0 {
+        return Some((Vec::new(), 0.0));
+    }
+    let tree = ScaledForest::new(k, scale)?;
+    let tree = tree.relabelled_depth_first();
+    Some((eigenvalues(&tree)?, tree.norm))
+}
+
+impl ScaledForest {
+    /// The same matrix with its vertices numbered depth first from a leaf (each component in
+    /// turn): a chain becomes tridiagonal and a tree nearly so, so that the Householder
+    /// reduction skips almost every column. Eigenvalues are unchanged (a permutation).
+    fn relabelled_depth_first(&self) -> Self {
+        let n = self.n;
+        let mut adjacency = vec![Vec::new(); n];
+        for &(v, p) in &self.steps {
+            if v != p {
+                adjacency[v].push(p);
+                adjacency[p].push(v);
+            }
+        }
+        let mut new_of = vec![usize::MAX; n];
+        let mut next = 0;
+        // Leaves first in the elimination order: start each component at its first leaf.
+        for &(start, _) in &self.steps {
+            if new_of[start] != usize::MAX {
+                continue;
+            }
+            let mut stack = vec![start];
+            while let Some(v) = stack.pop() {
+                if new_of[v] != usize::MAX {
+                    continue;
+                }
+                new_of[v] = next;
+                next += 1;
+                stack.extend(adjacency[v].iter().copied().filter(|&w| new_of[w] == usize::MAX));
+            }
+        }
+        let mut diagonal = vec![0.0; n];
+        let mut coupling = vec![0.0; n];
+        for v in 0..n {
+            diagonal[new_of[v]] = self.diagonal[v];
+            coupling[new_of[v]] = self.coupling[v];
+        }
+        let steps = self.steps.iter().map(|&(v, p)| (new_of[v], new_of[p])).collect();
+        Self { n, diagonal, steps, coupling, norm: self.norm }
+    }
+}
+
 /// A-priori absolute error of the QL eigenvalues, in units of `n ε ‖A‖∞` (Householder and
 /// QL are backward stable with a backward error of a few `n ε ‖A‖`; numerical bound with a
 /// margin, the brackets the refinement starts from).

@@ -402,7 +402,32 @@ impl SymmetricDefiniteEigen {
                 Selection::All => n,
             };
             let bound = acyclic::spectrum_bound(inertias, springs);
-            let values = count.eigenvalues(0, k, bound)?;
+            // The whole spectrum of a model the dense storage still fits: QL's eigenvalues,
+            // confirmed or re-found by the counts, are far cheaper than bisection from scratch.
+            // (A chain only: numbered depth first it is tridiagonal and the reduction is free;
+            // a branched tree fills in and bisection is cheaper.)
+            let mut degree = vec![0usize; n];
+            for s in springs.iter().filter(|s| s.stiffness > 0.0) {
+                if let Some((j, _)) = s.second {
+                    degree[s.first.0] += 1;
+                    degree[j] += 1;
+                }
+            }
+            let chain = degree.iter().all(|&d| d <= 2);
+            let from_ql = (k == n && n <= DENSE_EIGEN_BODIES && chain)
+                .then(|| {
+                    let mut dense = Mat::zeros(n, n);
+                    springs.iter().for_each(|s| s.add_to(&mut dense));
+                    let scale: Vec<f64> = inertias.iter().map(|j| 1.0 / j.sqrt()).collect();
+                    let (mut values, norm) = forest_eigen::eigenvalues_only(dense.as_ref(), &scale)?;
+                    count.refine(&mut values, forest_eigen::QL_ERROR_FACTOR * n as f64 * f64::EPSILON * norm)?;
+                    Some(values)
+                })
+                .flatten();
+            let values = match from_ql {
+                Some(values) => values,
+                None => count.eigenvalues(0, k, bound)?,
+            };
             let vectors = band_vectors(&series, inertias, springs, &values, bound)?;
             Some(Self {
                 values,
@@ -519,6 +544,12 @@ fn rayleigh_quotients(
     out
 }
 
+/// Band vectors of eigenvalues closer than this (relative) are `M`-orthogonalised against each
+/// other (numerical choice, the relative counterpart of LAPACK `dstein`'s 1e-3‖A‖: inverse
+/// iteration leaves two vectors orthogonal to about `ε/gap`, so beyond 1e-4 they are
+/// orthogonal to ~1e-12 on their own).
+const BAND_CLUSTER_RELATIVE_GAP: f64 = 1e-4;
+
 /// Inverse-iteration sweeps per band vector before it is refused (numerical choice: two
 /// suffice for an isolated eigenvalue; tight clusters of a large model need a few more).
 const BAND_SWEEPS: usize = 6;
@@ -552,7 +583,7 @@ fn band_vectors(
     let m_dot = |a: &[f64], b: &[f64]| a.iter().zip(b).zip(inertias).map(|((x, y), m)| x * y * m).sum::<f64>();
     let mut cluster_start = 0;
     for j in 0..k {
-        if j > 0 && (values[j] - values[j - 1]).abs() > POLISH_CLUSTER_RELATIVE_GAP * values[j].abs() {
+        if j > 0 && (values[j] - values[j - 1]).abs() > BAND_CLUSTER_RELATIVE_GAP * values[j].abs() {
             cluster_start = j;
         }
         for (v, yv) in y.iter_mut().enumerate() {

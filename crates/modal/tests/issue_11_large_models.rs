@@ -65,3 +65,33 @@ fn thousand_body_chain_and_tree_match_the_dense_solver() {
         }
     }
 }
+
+/// The whole spectrum of 600 bodies (the band route above 200 bodies: QL values confirmed
+/// by the counts on a chain, bisection on a tree; tree inverse iteration for the vectors)
+/// equals the dense solver's. The shapes are M-orthonormal to 1e-7: inverse iteration without
+/// MRRR's representation trees leaves vectors of close eigenvalues orthogonal to about
+/// ε‖A‖/gap (measured 5e-8 on the 1000-body chain, against 1e-14 of the forest route on the
+/// presets); clusters within 1e-4 are orthogonalised.
+#[test]
+fn every_mode_of_a_large_chain_and_tree() {
+    let n = 600;
+    for branch in [false, true] {
+        let asm = Driveline::new(synthetic(n, branch)).unwrap().assemble(None).unwrap();
+        let modes = modal::Modes::undamped(&asm).unwrap();
+        assert_eq!(modes.len(), n);
+        let dense = linalg::SymmetricDefiniteEigen::dense(asm.stiffness().as_ref(), asm.mass().as_ref()).unwrap();
+        let tol = 64.0 * n as f64 * f64::EPSILON * dense.values()[n - 1];
+        for i in 0..n {
+            assert!((modes.eigenvalue(i) - dense.values()[i]).abs() <= tol, "branch {branch}, mode {}", i + 1);
+        }
+        let phi = modes.shapes();
+        let gram = phi.transpose() * (asm.mass() * phi);
+        let mut worst = 0.0f64;
+        for a in 0..n {
+            for b in 0..n {
+                worst = worst.max((gram[(a, b)] - if a == b { 1.0 } else { 0.0 }).abs());
+            }
+        }
+        assert!(worst < 1e-7, "branch {branch}: |ΦᵀMΦ − I| = {worst:e}");
+    }
+}
