@@ -12,6 +12,39 @@ fn a4() -> Car {
     Car::new(line, engine).unwrap()
 }
 
+/// Projects `wheel`'s simulated speed deviation on e^{−iωₙt} over `samples` output samples
+/// (whole cycles: exact for the periodic part, the mean is orthogonal) and compares every
+/// order above 1 % of the largest with the steady state to 1 % (issue 4; measured agreement
+/// 1e-5 to 4e-4). Returns how many orders were compared.
+fn compare_orders(
+    sim: &wheelspeed::Simulation,
+    ss: &wheelspeed::SteadyState,
+    wheel: &str,
+    rpm: f64,
+    samples: usize,
+) -> usize {
+    let omega = units::rpm_to_rad_per_s(rpm);
+    let w = sim.wheels.iter().find(|w| w.name == wheel).unwrap();
+    let steady = ss.wheel(wheel).unwrap();
+    let largest = steady.amplitudes().iter().cloned().fold(0.0, f64::max);
+    let mut compared = 0;
+    for (k, v) in steady.speed.iter().enumerate() {
+        if v.norm() < 0.01 * largest {
+            continue;
+        }
+        let wn = (k + 1) as f64 * omega / 2.0;
+        let mut acc = c64::new(0.0, 0.0);
+        for i in 0..samples {
+            acc += (w.speed_rad_s[i] - steady.mean_speed_rad_s) * c64::from_polar(1.0, -wn * sim.times_s[i]);
+        }
+        let measured = acc * (2.0 / samples as f64);
+        let rel = (measured - v).norm() / v.norm();
+        assert!(rel < 0.01, "{wheel} order {}: steady {v} vs integrated {measured} ({rel:.2e})", ss.orders[k]);
+        compared += 1;
+    }
+    compared
+}
+
 #[test]
 fn time_integration_at_constant_speed_reproduces_every_order() {
     let car = a4();
@@ -27,29 +60,8 @@ fn time_integration_at_constant_speed_reproduces_every_order() {
     assert_eq!(sim.steps, 80_000);
     let cycle_samples = 800; // at the 10 kHz output rate
     let samples = 10 * cycle_samples;
-    let omega = units::rpm_to_rad_per_s(rpm);
     for wheel in ["rear_left", "front_right"] {
-        let w = sim.wheels.iter().find(|w| w.name == wheel).unwrap();
-        let steady = ss.wheel(wheel).unwrap();
-        let largest = steady.amplitudes().iter().cloned().fold(0.0, f64::max);
-        let mut compared = 0;
-        for (k, v) in steady.speed.iter().enumerate() {
-            if v.norm() < 0.01 * largest {
-                continue;
-            }
-            let wn = (k + 1) as f64 * omega / 2.0;
-            // Project the speed deviation on e^{−iωₙt} over 10 whole cycles (exact for the
-            // periodic part; the mean is orthogonal). Measured agreement: 1e-5 to 4e-4.
-            let mut acc = c64::new(0.0, 0.0);
-            for i in 0..samples {
-                let t = sim.times_s[i];
-                acc += (w.speed_rad_s[i] - steady.mean_speed_rad_s) * c64::from_polar(1.0, -wn * t);
-            }
-            let measured = acc * (2.0 / samples as f64);
-            let rel = (measured - v).norm() / v.norm();
-            assert!(rel < 0.01, "{wheel} order {}: steady {v} vs integrated {measured} ({rel:.2e})", ss.orders[k]);
-            compared += 1;
-        }
+        let compared = compare_orders(&sim, &ss, wheel, rpm, samples);
         assert!(compared >= 3, "{wheel}: {compared} orders compared");
     }
 }
@@ -156,26 +168,6 @@ fn a_massless_junction_in_the_steady_state_and_the_time_integration() {
     }
     let opts = SimulationOptions { step_s: 1e-5, duration_s: 0.8, start: Start::SteadyState, ..Default::default() };
     let sim = split.simulate(gear, &SpeedProfile::constant(rpm).unwrap(), &Load::Preset, &opts, &mut |_| {}).unwrap();
-    let samples = 8000;
-    let omega = units::rpm_to_rad_per_s(rpm);
-    let w = sim.wheels.iter().find(|w| w.name == "rear_left").unwrap();
-    let steady = ss.wheel("rear_left").unwrap();
-    let largest = steady.amplitudes().iter().cloned().fold(0.0, f64::max);
-    let mut compared = 0;
-    for (k, v) in steady.speed.iter().enumerate() {
-        if v.norm() < 0.01 * largest {
-            continue;
-        }
-        let wn = (k + 1) as f64 * omega / 2.0;
-        let mut acc = c64::new(0.0, 0.0);
-        for i in 0..samples {
-            acc += (w.speed_rad_s[i] - steady.mean_speed_rad_s) * c64::from_polar(1.0, -wn * sim.times_s[i]);
-        }
-        let measured = acc * (2.0 / samples as f64);
-        // The same 1 % as the test above, for the same reason.
-        let rel = (measured - v).norm() / v.norm();
-        assert!(rel < 0.01, "order {}: steady {v} vs integrated {measured} ({rel:.2e})", ss.orders[k]);
-        compared += 1;
-    }
+    let compared = compare_orders(&sim, &ss, "rear_left", rpm, 8000);
     assert!(compared >= 3);
 }
