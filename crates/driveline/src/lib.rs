@@ -51,7 +51,7 @@ use std::sync::{Arc, OnceLock};
 /// `Σ c g gᵀ` of `terms` as a dense `n × n` matrix.
 fn dense_of(n: usize, terms: &[Spring]) -> Mat<f64> {
     let mut m = Mat::zeros(n, n);
-    terms.iter().for_each(|s| s.add_to(&mut m));
+    terms.iter().for_each(|s| s.term().add_to(&mut m));
     m
 }
 
@@ -105,21 +105,16 @@ impl Spring {
         a * x[i] + self.second.map_or(0.0, |(j, b)| b * x[j])
     }
 
-    fn add_to(&self, m: &mut Mat<f64>) {
-        let (i, a) = self.first;
-        m[(i, i)] += self.coefficient * a * a;
-        if let Some((j, b)) = self.second {
-            m[(j, j)] += self.coefficient * b * b;
-            m[(i, j)] += self.coefficient * a * b;
-            m[(j, i)] += self.coefficient * a * b;
-        }
+    /// The spring as the linear-algebra core takes it (name dropped).
+    pub fn term(&self) -> linalg::SpringTerm {
+        linalg::SpringTerm { stiffness: self.coefficient, first: self.first, second: self.second }
     }
 }
 
 /// `M`, `C`, `K` of a driveline in one gear, with the names of bodies and springs.
 ///
 /// Invariants: all three matrices are symmetric and `n × n` with `n = len()`; `M` is
-/// diagonal and positive; `K` is positive semi-definite (definite when grounded).
+/// diagonal and non-negative (0 for a massless junction); `K` is positive semi-definite (definite when grounded).
 #[derive(Debug, Clone)]
 pub struct Assembly {
     body_names: Arc<[String]>,

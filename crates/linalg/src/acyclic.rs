@@ -45,8 +45,8 @@ pub struct SpringTerm {
 }
 
 impl SpringTerm {
-    /// Adds `k g gᵀ` to the dense matrix `a` (column-major `n × n`).
-    pub(crate) fn add_to(&self, a: &mut faer::Mat<f64>) {
+    /// Adds `k g gᵀ` to the dense matrix `a`.
+    pub fn add_to(&self, a: &mut faer::Mat<f64>) {
         let (i, x) = self.first;
         a[(i, i)] += self.stiffness * x * x;
         if let Some((j, y)) = self.second {

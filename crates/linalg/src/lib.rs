@@ -356,11 +356,14 @@ impl SymmetricDefiniteEigen {
     /// As [`Self::of_springs`], for a [`Selection`] of the spectrum. On a forest with every
     /// inertia positive a selection costs `O(n)` per eigenpair and no `n × n` storage:
     /// eigenvalues by bisection on the acyclic counts (all wanted ones in one interleaved
-    /// sweep per step, to [`RELATIVE_ACCURACY_FACTOR`]` · n · ε` relative), each vector by
-    /// two steps of inverse iteration along the series-form tree from a fixed pseudo-random
-    /// start, `M`-orthogonalised within clusters of equal eigenvalues and accepted only after
-    /// a componentwise residual test ([`BAND_RESIDUAL_FACTOR`]). Anything else, or a failed
-    /// test, solves the whole problem by [`Self::of_springs`] and keeps the selection.
+    /// sweep per step, to [`RELATIVE_ACCURACY_FACTOR`]` · n · ε` relative; for the whole
+    /// spectrum of a chain, QL's values confirmed by the counts), each vector by inverse
+    /// iteration along the series-form tree from a fixed pseudo-random start (at most
+    /// `BAND_SWEEPS` steps), `M`-orthogonalised within clusters of relative gap `1e-4` and
+    /// accepted only after a componentwise residual test ([`BAND_RESIDUAL_FACTOR`]) or the
+    /// normwise one of a dense solver. Anything else, or a failed test, solves the whole
+    /// problem by [`Self::of_springs`] and keeps the selection (above [`DENSE_EIGEN_BODIES`]
+    /// an error instead). Above [`BAND_ROUTE_BODIES`] the whole spectrum takes this route too.
     ///
     /// # Panics
     /// As [`Self::of_springs`].
@@ -481,6 +484,40 @@ pub const GRADED_CONDITION: f64 = 1e8;
 /// physical split, far above the accurate route's few `n ε`).
 const POLISH_CLUSTER_RELATIVE_GAP: f64 = 1e-8;
 
+/// `aᵀ M b` for `M = diag(inertias)`.
+fn m_dot(inertias: &[f64], a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).zip(inertias).map(|((x, y), m)| x * y * m).sum()
+}
+
+/// One inverse-iteration step along the series-form tree, `y ← (K − λM)⁻¹ M y`, then
+/// `M`-orthogonalised against the columns `others` of `vectors` and `M`-normalised. `false`
+/// if nothing finite is left. `pivots` and `z` are scratch.
+#[allow(clippy::too_many_arguments)]
+fn inverse_step(
+    series: &acyclic::SeriesTree,
+    inertias: &[f64],
+    lambda: f64,
+    y: &mut [f64],
+    vectors: &Mat<f64>,
+    others: std::ops::Range<usize>,
+    pivots: &mut [f64],
+    z: &mut [f64],
+) -> bool {
+    y.iter_mut().zip(inertias).for_each(|(v, m)| *v *= m);
+    series.solve(lambda, y, pivots, z);
+    for q in others {
+        let other = vectors.col_as_slice(q);
+        let d = m_dot(inertias, other, y);
+        y.iter_mut().zip(other).for_each(|(a, b)| *a -= d * b);
+    }
+    let norm = m_dot(inertias, y, y).sqrt();
+    if !(norm.is_finite() && norm > 0.0) {
+        return false;
+    }
+    y.iter_mut().for_each(|v| *v /= norm);
+    true
+}
+
 /// One inverse-iteration step per eigenvector along the series-form tree,
 /// `φ ← (K − λM)⁻¹ M φ`, then `M`-normalisation (and `M`-orthogonalisation within a cluster):
 /// accurate strains across stiff springs and components on light bodies.
@@ -496,23 +533,13 @@ fn polish_vectors(series: &acyclic::SeriesTree, inertias: &[f64], values: &[f64]
             continue;
         }
         let old: Vec<f64> = vectors.col_as_slice(j).to_vec();
-        for v in 0..n {
-            y[v] = inertias[v] * old[v];
-        }
-        series.solve(values[j], &mut y, &mut pivots, &mut z);
-        let m_dot = |a: &[f64], b: &[f64]| a.iter().zip(b).zip(inertias).map(|((x, y), m)| x * y * m).sum::<f64>();
-        for q in cluster_start..j {
-            let other: Vec<f64> = vectors.col_as_slice(q).to_vec();
-            let d = m_dot(&other, &y);
-            y.iter_mut().zip(&other).for_each(|(a, b)| *a -= d * b);
-        }
-        let norm = m_dot(&y, &y).sqrt();
-        if !(norm.is_finite() && norm > 0.0) {
+        y.copy_from_slice(&old);
+        if !inverse_step(series, inertias, values[j], &mut y, vectors, cluster_start..j, &mut pivots, &mut z) {
             continue;
         }
-        let sign = if m_dot(&old, &y) < 0.0 { -1.0 } else { 1.0 };
+        let sign = if m_dot(inertias, &old, &y) < 0.0 { -1.0 } else { 1.0 };
         for (phi, yv) in vectors.col_as_slice_mut(j).iter_mut().zip(&y) {
-            *phi = sign * yv / norm;
+            *phi = sign * yv;
         }
     }
 }
@@ -580,7 +607,6 @@ fn band_vectors(
     let k = values.len();
     let mut vectors = Mat::zeros(n, k);
     let (mut pivots, mut z, mut y, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let m_dot = |a: &[f64], b: &[f64]| a.iter().zip(b).zip(inertias).map(|((x, y), m)| x * y * m).sum::<f64>();
     let mut cluster_start = 0;
     for j in 0..k {
         if j > 0 && (values[j] - values[j - 1]).abs() > BAND_CLUSTER_RELATIVE_GAP * values[j].abs() {
@@ -591,20 +617,9 @@ fn band_vectors(
         }
         let mut accepted = false;
         for _ in 0..BAND_SWEEPS {
-            for v in 0..n {
-                y[v] *= inertias[v];
-            }
-            series.solve(values[j], &mut y, &mut pivots, &mut z);
-            for q in cluster_start..j {
-                let other = vectors.col_as_slice(q);
-                let d = m_dot(other, &y);
-                y.iter_mut().zip(other).for_each(|(a, b)| *a -= d * b);
-            }
-            let norm = m_dot(&y, &y).sqrt();
-            if !(norm.is_finite() && norm > 0.0) {
+            if !inverse_step(series, inertias, values[j], &mut y, &vectors, cluster_start..j, &mut pivots, &mut z) {
                 return None;
             }
-            y.iter_mut().for_each(|v| *v /= norm);
             // Residual r = K y − λ M y and its componentwise scale, from the springs.
             let mut scale = 0.0;
             for v in 0..n {

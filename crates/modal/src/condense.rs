@@ -139,14 +139,7 @@ impl Condensed {
 
     fn dense_k(&self, live: &[SpringTerm]) -> Mat<f64> {
         let mut k = Mat::zeros(self.n, self.n);
-        for s in live {
-            let ends: Vec<(usize, f64)> = std::iter::once(s.first).chain(s.second).collect();
-            for &(p, x) in &ends {
-                for &(q, y) in &ends {
-                    k[(p, q)] += s.stiffness * x * y;
-                }
-            }
-        }
+        live.iter().for_each(|s| s.add_to(&mut k));
         k
     }
 

@@ -342,11 +342,7 @@ fn dominant(names: &[String], shares: impl Iterator<Item = f64>) -> (&str, f64) 
 /// rigid-body eigenvalues to 0, localises repeated ones and fixes signs. Returns the values,
 /// the shapes and each value's relative accuracy bound.
 fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f64>, Vec<f64>)> {
-    let springs: Vec<linalg::SpringTerm> = asm
-        .springs()
-        .iter()
-        .map(|s| linalg::SpringTerm { stiffness: s.coefficient, first: s.first, second: s.second })
-        .collect();
+    let springs: Vec<linalg::SpringTerm> = asm.springs().iter().map(driveline::Spring::term).collect();
     let (accuracy, mut values, mut vectors) = if asm.inertias().contains(&0.0) {
         // Massless junctions: the modes of the condensed driveline, shapes expanded to
         // every body by static equilibrium (one mode per body with inertia).

@@ -6,52 +6,60 @@
 use driveline::{Driveline, samples};
 use linalg::{EigenMethod, SymmetricDefiniteEigen};
 
-#[test]
-fn structured_and_dense_routes_agree_on_every_preset_and_gear() {
+/// Every bundled preset assembled in each of its gears (or once, without a gearbox).
+fn every_preset_and_gear() -> Vec<(String, Option<usize>, driveline::Assembly)> {
+    let mut out = Vec::new();
     for (topology, _) in samples::presets() {
         let name = topology.name.clone();
         let driveline = Driveline::new(topology).unwrap();
         let gears: Vec<Option<usize>> =
             if driveline.gear_count() == 0 { vec![None] } else { (1..=driveline.gear_count()).map(Some).collect() };
         for gear in gears {
-            let asm = driveline.assemble(gear).unwrap();
-            let (k, m) = (asm.stiffness(), asm.mass());
-            let fast = SymmetricDefiniteEigen::new(k.as_ref(), m.as_ref()).unwrap();
-            assert_eq!(fast.method(), EigenMethod::Forest, "{name} gear {gear:?}");
-            let dense = SymmetricDefiniteEigen::dense(k.as_ref(), m.as_ref()).unwrap();
-            let n = asm.len();
-            let lmax = dense.values()[n - 1];
-            // ‖A‖₂ = λmax; both routes are backward stable to a small multiple of n ε ‖A‖.
-            let eig_tol = 64.0 * n as f64 * f64::EPSILON * lmax;
-            for (a, b) in fast.values().iter().zip(dense.values()) {
-                assert!((a - b).abs() <= eig_tol, "{name} gear {gear:?}: {a} vs {b}");
+            out.push((name.clone(), gear, driveline.assemble(gear).unwrap()));
+        }
+    }
+    out
+}
+
+#[test]
+fn structured_and_dense_routes_agree_on_every_preset_and_gear() {
+    for (name, gear, asm) in every_preset_and_gear() {
+        let (k, m) = (asm.stiffness(), asm.mass());
+        let fast = SymmetricDefiniteEigen::new(k.as_ref(), m.as_ref()).unwrap();
+        assert_eq!(fast.method(), EigenMethod::Forest, "{name} gear {gear:?}");
+        let dense = SymmetricDefiniteEigen::dense(k.as_ref(), m.as_ref()).unwrap();
+        let n = asm.len();
+        let lmax = dense.values()[n - 1];
+        // ‖A‖₂ = λmax; both routes are backward stable to a small multiple of n ε ‖A‖.
+        let eig_tol = 64.0 * n as f64 * f64::EPSILON * lmax;
+        for (a, b) in fast.values().iter().zip(dense.values()) {
+            assert!((a - b).abs() <= eig_tol, "{name} gear {gear:?}: {a} vs {b}");
+        }
+        // Group eigenvalues that are equal to rounding; compare each group's subspace via
+        // the M-inner products of the two bases: Σ (φ_fᵀ M φ_d)² = group size.
+        let mut start = 0;
+        while start < n {
+            let mut end = start + 1;
+            while end < n && dense.values()[end] - dense.values()[end - 1] <= 1e3 * eig_tol {
+                end += 1;
             }
-            // Group eigenvalues that are equal to rounding; compare each group's subspace via
-            // the M-inner products of the two bases: Σ (φ_fᵀ M φ_d)² = group size.
-            let mut start = 0;
-            while start < n {
-                let mut end = start + 1;
-                while end < n && dense.values()[end] - dense.values()[end - 1] <= 1e3 * eig_tol {
-                    end += 1;
-                }
-                let below = start.checked_sub(1).map(|o| dense.values()[start] - dense.values()[o]);
-                let above = (end < n).then(|| dense.values()[end] - dense.values()[end - 1]);
-                let gap = below.into_iter().chain(above).fold(f64::INFINITY, f64::min);
-                let captured: f64 = (start..end)
-                    .flat_map(|i| (start..end).map(move |j| (i, j)))
-                    .map(|(i, j)| {
-                        let (a, b) = (fast.vectors(), dense.vectors());
-                        (0..n).map(|r| a[(r, i)] * m[(r, r)] * b[(r, j)]).sum::<f64>().powi(2)
-                    })
-                    .sum();
-                // sin²θ ≤ (c n ε ‖A‖ / gap)² per vector, summed over the group.
-                let bound = (end - start) as f64 * (eig_tol / gap).powi(2) * 4.0 + 1e-13;
-                assert!(
-                    ((end - start) as f64 - captured).abs() <= bound,
-                    "{name} gear {gear:?}, modes {start}..{end}: captured {captured}, bound {bound:e}"
-                );
-                start = end;
-            }
+            let below = start.checked_sub(1).map(|o| dense.values()[start] - dense.values()[o]);
+            let above = (end < n).then(|| dense.values()[end] - dense.values()[end - 1]);
+            let gap = below.into_iter().chain(above).fold(f64::INFINITY, f64::min);
+            let captured: f64 = (start..end)
+                .flat_map(|i| (start..end).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    let (a, b) = (fast.vectors(), dense.vectors());
+                    (0..n).map(|r| a[(r, i)] * m[(r, r)] * b[(r, j)]).sum::<f64>().powi(2)
+                })
+                .sum();
+            // sin²θ ≤ (c n ε ‖A‖ / gap)² per vector, summed over the group.
+            let bound = (end - start) as f64 * (eig_tol / gap).powi(2) * 4.0 + 1e-13;
+            assert!(
+                ((end - start) as f64 - captured).abs() <= bound,
+                "{name} gear {gear:?}, modes {start}..{end}: captured {captured}, bound {bound:e}"
+            );
+            start = end;
         }
     }
 }
@@ -64,24 +72,17 @@ fn structured_and_dense_routes_agree_on_every_preset_and_gear() {
 #[test]
 fn damped_modes_by_tree_refinement_agree_with_the_first_order_form() {
     let mut worst = 0.0f64;
-    for (topology, _) in samples::presets() {
-        let name = topology.name.clone();
-        let driveline = Driveline::new(topology).unwrap();
-        let gears: Vec<Option<usize>> =
-            if driveline.gear_count() == 0 { vec![None] } else { (1..=driveline.gear_count()).map(Some).collect() };
-        for gear in gears {
-            let asm = driveline.assemble(gear).unwrap();
-            let tree = modal::Modes::new(&asm).unwrap();
-            assert_eq!(tree.damped_route(), modal::DampedRoute::TreeRefined, "{name} gear {gear:?}");
-            let dense = modal::Modes::new_first_order(&asm).unwrap();
-            assert_eq!(dense.damped_route(), modal::DampedRoute::FirstOrder);
-            for i in 0..asm.len() {
-                let (s, d) = (tree.damped(i).eigenvalue, dense.damped(i).eigenvalue);
-                let rel = (s - d).norm() / d.norm();
-                worst = worst.max(rel);
-                assert!(rel <= 1e-8, "{name} gear {gear:?} mode {}: {s} vs {d} ({rel:e})", i + 1);
-                assert!(tree.damped(i).damping_ratio.is_some());
-            }
+    for (name, gear, asm) in every_preset_and_gear() {
+        let tree = modal::Modes::new(&asm).unwrap();
+        assert_eq!(tree.damped_route(), modal::DampedRoute::TreeRefined, "{name} gear {gear:?}");
+        let dense = modal::Modes::new_first_order(&asm).unwrap();
+        assert_eq!(dense.damped_route(), modal::DampedRoute::FirstOrder);
+        for i in 0..asm.len() {
+            let (s, d) = (tree.damped(i).eigenvalue, dense.damped(i).eigenvalue);
+            let rel = (s - d).norm() / d.norm();
+            worst = worst.max(rel);
+            assert!(rel <= 1e-8, "{name} gear {gear:?} mode {}: {s} vs {d} ({rel:e})", i + 1);
+            assert!(tree.damped(i).damping_ratio.is_some());
         }
     }
     eprintln!("largest relative difference {worst:e}");

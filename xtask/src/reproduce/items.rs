@@ -281,8 +281,9 @@ pub fn registry() -> Vec<Item> {
 /// spread, within what production engines show; the thesis does not say its cylinders differ).
 const WEAK_CYLINDER_CHARGE: f64 = 0.97;
 
-/// Test4's highest tabulated speed: the thesis's four speeds D:RPM1–4 are hidden; up to
-/// this speed the firing order stays below the sensor's Nyquist frequency in gear 6 \[rpm\].
+/// Test4's highest swept speed \[rpm\]: the thesis's four speeds D:RPM1–4 are hidden; 1000 to
+/// 3500 rpm puts the firing order at 33–117 Hz, across the ≈ 40–46 Hz mode of gears 4–6
+/// (assumed range).
 const TEST4_TOP_RPM: f64 = 3500.0;
 
 /// Duration of the `test3` run-up \[s\] (the thesis gives none).
