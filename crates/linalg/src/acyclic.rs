@@ -415,12 +415,23 @@ impl AcyclicCount {
                         if lo[l] > 0.0 && hi[l] / lo[l] > 4.0 { (lo[l] * hi[l]).sqrt() } else { 0.5 * (lo[l] + hi[l]) }
                     })
                     .collect();
-            self.counts_below(&mids, &mut counts[..active.len()], &mut work);
+            // Lanes of one cluster (and all lanes in the first steps) share their bracket and
+            // so their midpoint: each distinct shift is counted once. Brackets are monotone in
+            // the eigenvalue index, so equal ones are neighbours.
+            let mut shifts: Vec<f64> = Vec::with_capacity(mids.len());
+            let mut which = Vec::with_capacity(mids.len());
+            for &mid in &mids {
+                if shifts.last() != Some(&mid) {
+                    shifts.push(mid);
+                }
+                which.push(shifts.len() - 1);
+            }
+            self.counts_below(&shifts, &mut counts[..shifts.len()], &mut work);
             for (a, &l) in active.iter().enumerate() {
                 let mid = mids[a];
                 if mid <= lo[l] || mid >= hi[l] {
                     lo[l] = hi[l];
-                } else if counts[a] > lanes[l] {
+                } else if counts[which[a]] > lanes[l] {
                     hi[l] = mid;
                 } else {
                     lo[l] = mid;

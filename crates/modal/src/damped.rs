@@ -169,7 +169,8 @@ impl TreeQep {
 
     /// Solves `Q(s) y = r` in place by elimination along the forest, in series form; a pivot
     /// that vanishes (the shift is an eigenvalue to working precision) is raised to
-    /// `ε`-level, which is what inverse iteration wants. `pivots` and `z` are scratch.
+    /// `ε`-level, which is what inverse iteration wants. `pivots` (the reciprocal pivots) and
+    /// `z` are scratch.
     fn solve(&self, s: c64, r: &mut [c64], pivots: &mut [c64], z: &mut [c64]) {
         let s2 = s * s;
         for v in 0..self.n {
@@ -178,22 +179,30 @@ impl TreeQep {
         }
         // A pivot is "zero" against the size of the terms it sums, not against the stiffest
         // spring of the driveline (which would swamp every ordinary pivot of a graded model).
-        let guard = |d: c64, size: f64| {
+        // Sizes are `|re| + |im|` (no square root; within √2 of the modulus, which an
+        // ε-level floor does not care about). `pivots` keeps the reciprocals: one real
+        // division per vertex instead of two complex ones.
+        let inverse_guarded = |d: c64, size: f64| {
             let floor = f64::EPSILON * size;
-            if d.norm() < floor { c64::new(floor, 0.0) } else { d }
+            let d = if l1(d) < floor { c64::new(floor, 0.0) } else { d };
+            // 1/d = conj(e) / (|e|² · |d|₁) with e = d / |d|₁: no overflow or underflow of |d|².
+            let inverse_size = 1.0 / l1(d);
+            let e = d * inverse_size;
+            e.conj() * (inverse_size / e.norm_sqr())
         };
         for &(v, p) in &self.steps {
             let (k, c, a, b) = self.edge[v];
             if v == p {
-                pivots[v] = guard(z[v], z[v].norm().max(f64::MIN_POSITIVE));
+                pivots[v] = inverse_guarded(z[v], l1(z[v]).max(f64::MIN_POSITIVE));
                 continue;
             }
             let w = s * c + k;
-            let pivot = guard(z[v] + w * (a * a), (z[v].norm() + w.norm() * a * a).max(f64::MIN_POSITIVE));
-            pivots[v] = pivot;
+            let inverse = inverse_guarded(z[v] + w * (a * a), (l1(z[v]) + l1(w) * a * a).max(f64::MIN_POSITIVE));
+            pivots[v] = inverse;
             // The subtree below v in series with its edge, seen from p.
-            z[p] += w * (b * b) * z[v] / pivot;
-            r[p] -= w * (a * b) / pivot * r[v];
+            let wi = w * inverse;
+            z[p] += wi * (b * b) * z[v];
+            r[p] -= wi * (a * b) * r[v];
             // Near an eigenvalue the eliminated right-hand side grows level by level (that is
             // the wanted solution's size); inverse iteration needs its direction only, so it
             // is scaled down before it can overflow.
@@ -203,11 +212,11 @@ impl TreeQep {
         }
         for &(v, p) in self.steps.iter().rev() {
             if v == p {
-                r[v] /= pivots[v];
+                r[v] *= pivots[v];
             } else {
                 let (k, c, a, b) = self.edge[v];
                 let w = s * c + k;
-                r[v] = (r[v] - w * (a * b) * r[p]) / pivots[v];
+                r[v] = (r[v] - w * (a * b) * r[p]) * pivots[v];
             }
             if l1(r[v]) > RESCALE_ABOVE {
                 r.iter_mut().for_each(|x| *x *= 1.0 / RESCALE_ABOVE);
@@ -222,7 +231,7 @@ fn nearest_root(m: c64, c: c64, k: c64, near: c64) -> c64 {
     // The larger-magnitude root first (no cancellation), the other from the product k/m.
     let q = if (c.conj() * disc).re >= 0.0 { -(c + disc) * 0.5 } else { -(c - disc) * 0.5 };
     let (r1, r2) = (q / m, k / q);
-    if (r1 - near).norm() <= (r2 - near).norm() { r1 } else { r2 }
+    if (r1 - near).norm_sqr() <= (r2 - near).norm_sqr() { r1 } else { r2 }
 }
 
 /// Damped modes refined from the undamped `(eigenvalues, shapes)`, one per mode (`None` for a
@@ -284,9 +293,10 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             x.iter_mut().zip(&y).for_each(|(xi, yi)| *xi = yi * phase);
             let (m, c, k) = q.forms(&x);
             let next = nearest_root(m, c, k, s);
-            let step = (next - s).norm();
-            let done = step <= CONVERGENCE_RELATIVE * next.norm()
-                || (step <= STAGNATION_RELATIVE * next.norm() && step >= 0.5 * previous_step);
+            // Squared moduli: no square root in the loop.
+            let (step, size) = ((next - s).norm_sqr(), next.norm_sqr());
+            let done = step <= CONVERGENCE_RELATIVE.powi(2) * size
+                || (step <= STAGNATION_RELATIVE.powi(2) * size && step >= 0.25 * previous_step);
             previous_step = step;
             s = next;
             if done {
@@ -323,8 +333,8 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
         for j in i + 1..out.len() {
             let (Some(a), Some(b)) = (out[i], out[j]) else { continue };
             let (a, b) = (a.eigenvalue, b.eigenvalue);
-            if a.norm() > 0.0
-                && (a - b).norm() <= SAME_EIGENVALUE_RELATIVE * a.norm()
+            if a.norm_sqr() > 0.0
+                && (a - b).norm_sqr() <= SAME_EIGENVALUE_RELATIVE.powi(2) * a.norm_sqr()
                 && complex_mac(&vectors[i], &vectors[j]) > SAME_VECTOR_MAC
             {
                 out[i] = None;

@@ -387,18 +387,21 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
         }
         let size = end - start;
         if size > 1 {
-            let b = Mat::from_fn(size, size, |p, q| {
-                (0..rows).map(|r| vectors[(r, start + p)] * m[r] * (r + 1) as f64 * vectors[(r, start + q)]).sum()
-            });
+            // Products by faer (this runs on every cluster of a large model's spectrum).
+            let cluster = vectors.subcols(start, size);
+            let weighted = Mat::from_fn(rows, size, |r, c| m[r] * (r + 1) as f64 * cluster[(r, c)]);
+            let b = cluster.transpose() * &weighted;
             let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
-            let q = eig.vectors();
-            let block = Mat::from_fn(rows, size, |r, c| (0..size).map(|p| vectors[(r, start + p)] * q[(p, c)]).sum());
-            let mean = values[start..end].iter().sum::<f64>() / size as f64;
-            for c in 0..size {
-                values[start + c] = mean;
-                for r in 0..rows {
-                    vectors[(r, start + c)] = block[(r, c)];
-                }
+            let block = cluster * eig.vectors();
+            vectors.subcols_mut(start, size).copy_from(&block);
+            // A cluster within the values' own accuracy is one repeated eigenvalue (identical
+            // wheels): one value for all. A wider one keeps its accurate values (the rotated
+            // vectors span the same invariant subspace to the cluster's width).
+            let (low, high) = (values[start], values[end - 1]);
+            let bound = accuracy[start..end].iter().copied().fold(0.0, f64::max);
+            if high - low <= bound * high.abs() {
+                let mean = values[start..end].iter().sum::<f64>() / size as f64;
+                values[start..end].iter_mut().for_each(|v| *v = mean);
             }
         }
         start = end;

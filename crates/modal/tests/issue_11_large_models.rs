@@ -95,3 +95,21 @@ fn every_mode_of_a_large_chain_and_tree() {
         assert!(worst < 1e-7, "branch {branch}: |ΦᵀMΦ − I| = {worst:e}");
     }
 }
+
+/// Localising the vectors of a near-repeated cluster must not cost the values their accuracy:
+/// the chain's localised modes (heavy and light bodies alternate with period 35) come in
+/// clusters of relative width 1e-16 … 1e-9, and every mode keeps the value the accurate
+/// solver found, to its stated relative accuracy (a few n ε, not the cluster's width).
+#[test]
+fn cluster_localisation_keeps_accurate_values() {
+    let asm = Driveline::new(synthetic(1000, false)).unwrap().assemble(None).unwrap();
+    let springs: Vec<linalg::SpringTerm> = asm.springs().iter().map(driveline::Spring::term).collect();
+    let accurate =
+        linalg::SymmetricDefiniteEigen::of_springs_selected(asm.inertias(), &springs, linalg::Selection::All).unwrap();
+    let modes = modal::Modes::undamped(&asm).unwrap();
+    for i in 0..modes.len() {
+        let (ours, reference) = (modes.eigenvalue(i), accurate.values()[i]);
+        let bound = accurate.relative_accuracy()[i] * reference;
+        assert!((ours - reference).abs() <= bound, "mode {}: {ours:e} against {reference:e} ± {bound:e}", i + 1);
+    }
+}
