@@ -730,9 +730,54 @@ fn dense_inverted(k: MatRef<'_, f64>, inertias: &[f64]) -> Option<(Vec<f64>, Mat
 pub fn general_eigen(a: MatRef<'_, f64>) -> Result<(Vec<c64>, Mat<c64>)> {
     assert!(a.nrows() == a.ncols(), "matrix must be square");
     check_finite(a, "A")?;
-    let eig = a.eigen().map_err(|_| Error::NoConvergence)?;
-    let values = eig.S().column_vector().iter().copied().collect();
-    Ok((values, eig.U().to_owned()))
+    use faer::linalg::evd::{self, ComputeEigenvectors, EvdParams, SchurParams};
+    use faer::{Auto, Spec};
+    let n = a.nrows();
+    // faer 0.24's blocked multishift QR with aggressive early deflation loops forever on the
+    // first-order matrix of a long periodic chain (clusters of near-equal complex pairs; the
+    // 400 × 400 one of `lumped_chain(200)` never returns). The unblocked double-shift QR
+    // (LAPACK `dlahqr`, with its iteration limit) does not: it is forced by a blocking
+    // threshold above any size, at the price of the blocked code's speed on large matrices.
+    let params: Spec<EvdParams, f64> = Spec::new(EvdParams {
+        schur: SchurParams { blocking_threshold: usize::MAX, ..Auto::<f64>::auto() },
+        ..Auto::<f64>::auto()
+    });
+    let par = faer::Par::Seq;
+    let scratch = evd::evd_scratch::<f64>(n, ComputeEigenvectors::No, ComputeEigenvectors::Yes, par, params);
+    let mut buffer = faer::dyn_stack::MemBuffer::new(scratch);
+    let (mut re, mut im, mut u) =
+        (faer::diag::Diag::<f64>::zeros(n), faer::diag::Diag::<f64>::zeros(n), Mat::<f64>::zeros(n, n));
+    evd::evd_real(
+        a,
+        re.as_mut(),
+        im.as_mut(),
+        None,
+        Some(u.as_mut()),
+        par,
+        faer::dyn_stack::MemStack::new(&mut buffer),
+        params,
+    )
+    .map_err(|_| Error::NoConvergence)?;
+    // Complex pairs come as (re, +im), (re, −im) with vectors u_j ± i u_{j+1}.
+    let (mut values, mut vectors) = (Vec::with_capacity(n), Mat::<c64>::zeros(n, n));
+    let mut j = 0;
+    while j < n {
+        if im[j] == 0.0 || j + 1 == n {
+            values.push(c64::new(re[j], im[j]));
+            for i in 0..n {
+                vectors[(i, j)] = c64::new(u[(i, j)], 0.0);
+            }
+            j += 1;
+        } else {
+            values.extend([c64::new(re[j], im[j]), c64::new(re[j], -im[j])]);
+            for i in 0..n {
+                vectors[(i, j)] = c64::new(u[(i, j)], u[(i, j + 1)]);
+                vectors[(i, j + 1)] = c64::new(u[(i, j)], -u[(i, j + 1)]);
+            }
+            j += 2;
+        }
+    }
+    Ok((values, vectors))
 }
 
 /// A partial-pivoting LU factorization of a square complex matrix, reusable for many

@@ -20,7 +20,7 @@ use std::f64::consts::PI;
 
 /// Iterations per mode before giving up (cubic convergence: three or four suffice from the
 /// modal-damping start of a lightly damped driveline).
-const MAX_ITERATIONS: usize = 10;
+const MAX_ITERATIONS: usize = 20;
 
 /// Convergence: successive eigenvalue estimates within this relative distance (numerical
 /// choice: the Rayleigh functional of a converged vector still moves by rounding, a few
@@ -59,6 +59,9 @@ const SAME_VECTOR_MAC: f64 = 1.0 - 1e-8;
 /// One spring or damper term: `(coefficient, (i, a), (j, b))`, strain `a xᵢ + b xⱼ` (`b = 0`
 /// and `j = i` for ground).
 type Term = (f64, (usize, f64), (usize, f64));
+
+/// An accepted eigenpair of a cluster for [`TreeQep::deflate`]: `(s_k, x_k, x_kᵀ(C + 2 s_k M)x_k)`.
+type Accepted<'a> = (c64, &'a [c64], c64);
 
 /// `Q(s) = s² M + s C + K` along a forest, kept as its physical terms: per body its inertia
 /// and what ties it to ground, per edge the spring and damper to its parent. The elimination
@@ -146,6 +149,41 @@ impl TreeQep {
             })
         };
         (m, energy(&self.dampers), energy(&self.springs))
+    }
+
+    /// The residual test: `‖Q(s) x‖₁ ≤ RESIDUAL_FACTOR · n ε (|s|²‖M‖ + |s|‖C‖ + ‖K‖) ‖x‖₁`
+    /// (`r` is scratch).
+    fn residual_small(&self, s: c64, x: &[c64], r: &mut [c64]) -> bool {
+        self.apply(s * s, s, 1.0, x, r);
+        let residual: f64 = r.iter().map(|&v| l1(v)).sum();
+        let scale = s.norm_sqr() * self.norms.0 + s.norm() * self.norms.1 + self.norms.2;
+        let x_norm: f64 = x.iter().map(|&v| l1(v)).sum();
+        residual <= RESIDUAL_FACTOR * self.n as f64 * f64::EPSILON * scale * x_norm
+    }
+
+    /// `(uᵀMv, uᵀCv)`, bilinear.
+    fn cross(&self, u: &[c64], v: &[c64]) -> (c64, c64) {
+        let zero = c64::new(0.0, 0.0);
+        let m = self.mass.iter().zip(u.iter().zip(v)).fold(zero, |acc, (&j, (&a, &b))| acc + a * b * j);
+        let c = self
+            .dampers
+            .iter()
+            .fold(zero, |acc, &(d, (i, a), (j, b))| acc + (u[i] * a + u[j] * b) * (v[i] * a + v[j] * b) * d);
+        (m, c)
+    }
+
+    /// Removes from `x` its components along the accepted eigenpairs `(s_k, x_k)` of its
+    /// cluster in the indefinite inner product of the linearization, in which eigenvectors of
+    /// distinct eigenvalues are orthogonal: `x_kᵀ (C + (s_k + s_j) M) x_j = 0`. The QEP's
+    /// counterpart of Gram–Schmidt within a cluster of inverse iteration: without it two
+    /// starts in a tight cluster run to the same eigenvector.
+    /// Each accepted pair comes with its own `x_kᵀ (C + 2 s_k M) x_k` (nonzero).
+    fn deflate(&self, x: &mut [c64], s: c64, accepted: &[Accepted<'_>]) {
+        for &(sk, xk, scale) in accepted {
+            let (m, c) = self.cross(xk, x);
+            let factor = (c + m * (sk + s)) / scale;
+            x.iter_mut().zip(xk).for_each(|(a, &b)| *a -= factor * b);
+        }
     }
 
     /// `y = (α M + β C + γ K) x`.
@@ -254,44 +292,153 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     }
     let q = TreeQep::new(asm)?;
     let n = q.n;
-    let mut out = Vec::with_capacity(n);
+    let mut out: Vec<Option<DampedMode>> = Vec::with_capacity(n);
     let mut vectors: Vec<Vec<c64>> = Vec::with_capacity(n);
-    let zero = c64::new(0.0, 0.0);
-    let (mut y, mut pivots, mut z, mut r) = (vec![zero; n], vec![zero; n], vec![zero; n], vec![zero; n]);
+    let mut scratch = Scratch::new(n);
     let starts = cluster_starts(&q, eigenvalues, shapes)?;
+    let mut cluster_first = 0;
     for (mode, &lambda) in eigenvalues.iter().enumerate() {
+        if mode > 0 && lambda - eigenvalues[mode - 1] > DEFLATION_RELATIVE_GAP * lambda {
+            cluster_first = mode;
+        }
         if lambda == 0.0 {
             out.push(Some(DampedMode { frequency_hz: 0.0, damping_ratio: None, eigenvalue: c64::new(0.0, 0.0) }));
             vectors.push(Vec::new());
             continue;
         }
-        let (mut x, mut s) = match &starts[mode] {
+        let start = || match &starts[mode] {
             Some((x, s)) => (x.clone(), *s),
             None => {
                 let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
                 let (m, c, k) = q.forms(&x);
-                let s = nearest_root(m, c, k, c64::new(0.0, lambda.sqrt()));
-                (x, s)
+                (x, nearest_root(m, c, k, c64::new(0.0, lambda.sqrt())))
             }
         };
-        let mut converged = false;
-        let mut finite = true;
+        let (x, s) = start();
+        let mut result = q.iterate(x, s, &q.accepted(&out, &vectors, cluster_first..mode), &mut scratch);
+        // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
+        // independent vectors. A start that ran onto an eigenpair an earlier mode already
+        // holds (outside its own cluster) runs again, deflated against every accepted mode
+        // near that eigenvalue; if it still repeats one, the mode is refused.
+        if let Some((s1, x1)) = &result
+            && let Some(k) = duplicate_of(&out, &vectors, *s1, x1)
+        {
+            let near: Vec<usize> = (0..mode)
+                .filter(|&i| {
+                    out[i].is_some_and(|d| {
+                        (d.eigenvalue - *s1).norm_sqr() <= DEFLATION_RELATIVE_GAP.powi(2) * s1.norm_sqr()
+                    })
+                })
+                .collect();
+            debug_assert!(near.contains(&k));
+            let accepted: Vec<Accepted<'_>> = near.iter().filter_map(|&i| q.accepted_one(&out, &vectors, i)).collect();
+            let (x, s) = start();
+            result = q
+                .iterate(x, s, &accepted, &mut scratch)
+                .filter(|(s2, x2)| duplicate_of(&out, &vectors, *s2, x2).is_none());
+        }
+        match result {
+            Some((s, x)) => {
+                out.push(Some(DampedMode {
+                    frequency_hz: s.im / (2.0 * PI),
+                    damping_ratio: Some(-s.re / s.norm()),
+                    eigenvalue: s,
+                }));
+                vectors.push(x);
+            }
+            None => {
+                out.push(None);
+                vectors.push(Vec::new());
+            }
+        }
+    }
+    Some(out)
+}
+
+/// Scratch vectors of one refinement.
+struct Scratch {
+    y: Vec<c64>,
+    pivots: Vec<c64>,
+    z: Vec<c64>,
+    r: Vec<c64>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Self {
+        let zero = c64::new(0.0, 0.0);
+        Self { y: vec![zero; n], pivots: vec![zero; n], z: vec![zero; n], r: vec![zero; n] }
+    }
+}
+
+/// The earlier mode whose eigenpair `(s, x)` repeats (eigenvalue within
+/// [`SAME_EIGENVALUE_RELATIVE`] and complex MAC above [`SAME_VECTOR_MAC`]), if any.
+fn duplicate_of(out: &[Option<DampedMode>], vectors: &[Vec<c64>], s: c64, x: &[c64]) -> Option<usize> {
+    (0..out.len()).find(|&i| {
+        out[i].is_some_and(|d| {
+            let a = d.eigenvalue;
+            a.norm_sqr() > 0.0
+                && (a - s).norm_sqr() <= SAME_EIGENVALUE_RELATIVE.powi(2) * a.norm_sqr()
+                && complex_mac(&vectors[i], x) > SAME_VECTOR_MAC
+        })
+    })
+}
+
+impl TreeQep {
+    /// The accepted eigenpair of mode `k` for deflation, if it has one.
+    fn accepted_one<'a>(&self, out: &[Option<DampedMode>], vectors: &'a [Vec<c64>], k: usize) -> Option<Accepted<'a>> {
+        let sk = out[k].map(|d| d.eigenvalue)?;
+        if vectors[k].is_empty() {
+            return None;
+        }
+        let (m, c) = self.cross(&vectors[k], &vectors[k]);
+        let scale = c + m * (sk * 2.0);
+        (scale.norm_sqr() > 0.0).then_some((sk, vectors[k].as_slice(), scale))
+    }
+
+    /// The accepted eigenpairs of the modes `range`.
+    fn accepted<'a>(
+        &self,
+        out: &[Option<DampedMode>],
+        vectors: &'a [Vec<c64>],
+        range: std::ops::Range<usize>,
+    ) -> Vec<Accepted<'a>> {
+        range.filter_map(|k| self.accepted_one(out, vectors, k)).collect()
+    }
+
+    /// Two-sided Rayleigh-quotient iteration from `(x, s)`, deflated against `accepted`;
+    /// `Some((s, x))` if it ends on an eigenpair that passes the checks (finite, in the upper
+    /// half-plane, passive, residual at rounding level).
+    fn iterate(
+        &self,
+        mut x: Vec<c64>,
+        mut s: c64,
+        accepted: &[Accepted<'_>],
+        w: &mut Scratch,
+    ) -> Option<(c64, Vec<c64>)> {
         let mut previous_step = f64::INFINITY;
+        // Deflation keeps the iteration off the cluster's accepted eigenvectors, but subtracts
+        // their own rounding errors; once converged, plain steps at the converged shift
+        // (which amplify this mode over its neighbours by their relative distance to it)
+        // bring the residual back to rounding level.
+        let mut deflating = !accepted.is_empty();
+        let mut certified = false;
         for _ in 0..MAX_ITERATIONS {
             // y = Q'(s) x = (2s M + C) x, then x ← Q(s)⁻¹ y normalised.
-            q.apply(s * 2.0, c64::new(1.0, 0.0), 0.0, &x, &mut y);
-            q.solve(s, &mut y, &mut pivots, &mut z);
-            let norm = y.iter().map(|&v| l1(v)).sum::<f64>();
+            self.apply(s * 2.0, c64::new(1.0, 0.0), 0.0, &x, &mut w.y);
+            self.solve(s, &mut w.y, &mut w.pivots, &mut w.z);
+            if deflating {
+                self.deflate(&mut w.y, s, accepted);
+            }
+            let norm = w.y.iter().map(|&v| l1(v)).sum::<f64>();
             if !(norm.is_finite() && norm > 0.0) {
-                finite = false;
-                break;
+                return None;
             }
             // A fixed phase: the entry of largest magnitude real and positive.
             let big =
-                y.iter().copied().fold(c64::new(0.0, 0.0), |a, v| if v.norm_sqr() > a.norm_sqr() { v } else { a });
+                w.y.iter().copied().fold(c64::new(0.0, 0.0), |a, v| if v.norm_sqr() > a.norm_sqr() { v } else { a });
             let phase = big.conj() / (big.norm() * norm);
-            x.iter_mut().zip(&y).for_each(|(xi, yi)| *xi = yi * phase);
-            let (m, c, k) = q.forms(&x);
+            x.iter_mut().zip(&w.y).for_each(|(xi, yi)| *xi = yi * phase);
+            let (m, c, k) = self.forms(&x);
             let next = nearest_root(m, c, k, s);
             // Squared moduli: no square root in the loop.
             let (step, size) = ((next - s).norm_sqr(), next.norm_sqr());
@@ -299,51 +446,30 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
                 || (step <= STAGNATION_RELATIVE.powi(2) * size && step >= 0.25 * previous_step);
             previous_step = step;
             s = next;
-            if done {
-                converged = true;
+            if done && deflating {
+                deflating = false;
+            } else if done && self.residual_small(s, &x, &mut w.r) {
+                // Certified. (A converged shift with a failing residual is a vector still mixed
+                // within a tight cluster, whose Rayleigh functional barely moves: plain steps
+                // go on separating it.)
+                certified = true;
                 break;
             }
         }
         // A passive driveline (C positive semi-definite) has no growing mode: Re s ≤ 0.
+        // The residual is the certificate: an iteration that ran out of steps still counts if
+        // it ended on an eigenpair; one that cycles does not pass it. No MAC test against the
+        // undamped shape: near-repeated modes (identical branches) mix under damping and
+        // legitimately rotate within their cluster.
         let passive = s.re <= CONVERGENCE_RELATIVE * s.norm();
-        // Residual at rounding level.
-        q.apply(s * s, s, 1.0, &x, &mut r);
-        let residual: f64 = r.iter().map(|&v| l1(v)).sum();
-        let scale = s.norm_sqr() * q.norms.0 + s.norm() * q.norms.1 + q.norms.2;
-        let x_norm: f64 = x.iter().map(|&v| l1(v)).sum();
-        let small = residual <= RESIDUAL_FACTOR * n as f64 * f64::EPSILON * scale * x_norm;
-        // No MAC test against the undamped shape: near-repeated modes (identical branches)
-        // mix under damping and legitimately rotate within their cluster. Every result is a
-        // genuine eigenpair by its residual, and the duplicate test below makes them distinct.
-        if finite && converged && s.im > 0.0 && passive && small {
-            out.push(Some(DampedMode {
-                frequency_hz: s.im / (2.0 * PI),
-                damping_ratio: Some(-s.re / s.norm()),
-                eigenvalue: s,
-            }));
-            vectors.push(x);
-        } else {
-            out.push(None);
-            vectors.push(Vec::new());
-        }
+        (s.im > 0.0 && passive && (certified || self.residual_small(s, &x, &mut w.r))).then_some((s, x))
     }
-    // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
-    // independent vectors. Both members of a duplicate are refused.
-    for i in 0..out.len() {
-        for j in i + 1..out.len() {
-            let (Some(a), Some(b)) = (out[i], out[j]) else { continue };
-            let (a, b) = (a.eigenvalue, b.eigenvalue);
-            if a.norm_sqr() > 0.0
-                && (a - b).norm_sqr() <= SAME_EIGENVALUE_RELATIVE.powi(2) * a.norm_sqr()
-                && complex_mac(&vectors[i], &vectors[j]) > SAME_VECTOR_MAC
-            {
-                out[i] = None;
-                out[j] = None;
-            }
-        }
-    }
-    Some(out)
 }
+
+/// Modes whose undamped eigenvalues are closer than this (relative) are deflated against each
+/// other during refinement ([`TreeQep::deflate`]; numerical choice, as the undamped band
+/// route's cluster gap: beyond it inverse iteration separates them on its own).
+const DEFLATION_RELATIVE_GAP: f64 = 1e-3;
 
 /// A start for one mode's iteration: vector and eigenvalue.
 type Start = (Vec<c64>, c64);

@@ -87,3 +87,32 @@ fn damped_modes_by_tree_refinement_agree_with_the_first_order_form() {
     }
     eprintln!("largest relative difference {worst:e}");
 }
+
+/// Issue 11: the tree refinement also holds in the tight clusters of a long periodic chain
+/// and comb (`driveline::samples::lumped_chain`: a damper on every element, localised modes
+/// whose undamped eigenvalues agree to 1e-9 … 1e-16), where separate starts run onto one
+/// eigenvector unless deflated against each other. No mode falls back, and the damped
+/// spectrum equals the first-order form's as a set (sorted by frequency: inside a cluster
+/// the pairing with undamped modes is a choice), to the tolerance of the preset test above.
+/// The first-order form of the chain is also the 400 × 400 matrix on which faer 0.24's
+/// blocked Schur iteration never returned (`linalg::general_eigen` now takes the unblocked
+/// one): this test hangs, rather than fails, if that comes back.
+#[test]
+fn damped_tree_refinement_holds_in_tight_clusters() {
+    for branched in [false, true] {
+        let asm =
+            driveline::Driveline::new(driveline::samples::lumped_chain(200, branched)).unwrap().assemble(None).unwrap();
+        let tree = modal::Modes::new(&asm).unwrap();
+        assert_eq!(tree.damped_route(), modal::DampedRoute::TreeRefined, "branched {branched}");
+        let dense = modal::Modes::new_first_order(&asm).unwrap();
+        let sorted = |m: &modal::Modes| {
+            let mut s: Vec<linalg::c64> = (0..m.len()).map(|i| m.damped(i).eigenvalue).collect();
+            s.sort_by(|a, b| a.im.total_cmp(&b.im));
+            s
+        };
+        for (i, (s, d)) in sorted(&tree).iter().zip(sorted(&dense)).enumerate() {
+            let rel = (s - d).norm() / d.norm();
+            assert!(rel <= 1e-8, "branched {branched}, mode {}: {s} vs {d} ({rel:e})", i + 1);
+        }
+    }
+}
