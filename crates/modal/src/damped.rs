@@ -6,9 +6,13 @@
 //! the root of `φᵀ Q(s) φ = 0` (modal damping) and alternates an inverse-iteration step
 //! `x ← Q(s)⁻¹ Q'(s) x` with the two-sided Rayleigh functional — `s` the root of
 //! `xᵀ Q(s) x = 0` nearest the current one (for a complex-symmetric `Q` the left eigenvector
-//! is the transposed right one) — which converges cubically to a simple eigenvalue. A result
-//! is accepted only when its residual is at rounding level and no two modes converged to the
-//! same eigenvector; otherwise the caller takes the dense first-order route, as the undamped
+//! is the transposed right one) — which converges cubically to a simple eigenvalue. Within a
+//! cluster of near-equal modes (the localised modes of a long periodic chain agree to 1e-9 …
+//! 1e-16) each iteration is deflated against the cluster's modes already found, in the
+//! indefinite inner product in which the QEP's eigenvectors are orthogonal, and a start that
+//! still runs onto another mode's eigenpair runs again deflated against it. A result is
+//! accepted only when its residual is at rounding level and no two modes hold the same
+//! eigenvector; otherwise the caller takes the dense first-order route, as the undamped
 //! forest route does.
 
 use crate::DampedMode;
@@ -18,8 +22,9 @@ use linalg::{MatRef, c64};
 
 use std::f64::consts::PI;
 
-/// Iterations per mode before giving up (cubic convergence: three or four suffice from the
-/// modal-damping start of a lightly damped driveline).
+/// Iterations per mode before giving up (numerical choice: cubic convergence needs three or
+/// four from the modal-damping start of a lightly damped driveline; a mode of a tight cluster
+/// needs plain steps after its deflated ones, up to ~15 measured on the 1000-body chain).
 const MAX_ITERATIONS: usize = 20;
 
 /// Convergence: successive eigenvalue estimates within this relative distance (numerical
