@@ -24,7 +24,8 @@ use std::f64::consts::PI;
 
 /// Iterations per mode before giving up (numerical choice: cubic convergence needs three or
 /// four from the modal-damping start of a lightly damped driveline; a mode of a tight cluster
-/// needs plain steps after its deflated ones, up to ~15 measured on the 1000-body chain).
+/// needs plain steps after its deflated ones, more than ten for one mode of the 1000-body
+/// chain).
 const MAX_ITERATIONS: usize = 20;
 
 /// Convergence: successive eigenvalue estimates within this relative distance (numerical
