@@ -387,12 +387,28 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
         }
         let size = end - start;
         if size > 1 {
-            // Products by faer (this runs on every cluster of a large model's spectrum).
-            let cluster = vectors.subcols(start, size);
-            let weighted = Mat::from_fn(rows, size, |r, c| m[r] * (r + 1) as f64 * cluster[(r, c)]);
-            let b = cluster.transpose() * &weighted;
+            // On column slices (this runs on every cluster of a large model's spectrum, and
+            // on the wheel pairs of every driveline, where a library product's set-up would
+            // cost more than the arithmetic).
+            let column = |p: usize| vectors.col_as_slice(start + p);
+            let weight: Vec<f64> = (0..rows).map(|r| m[r] * (r + 1) as f64).collect();
+            let mut b = Mat::<f64>::zeros(size, size);
+            for p in 0..size {
+                for q in 0..=p {
+                    let value: f64 = column(p).iter().zip(column(q)).zip(&weight).map(|((x, y), w)| x * y * w).sum();
+                    (b[(p, q)], b[(q, p)]) = (value, value);
+                }
+            }
             let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
-            let block = cluster * eig.vectors();
+            let q = eig.vectors();
+            let mut block = Mat::<f64>::zeros(rows, size);
+            for c in 0..size {
+                let out = block.col_as_slice_mut(c);
+                for p in 0..size {
+                    let factor = q[(p, c)];
+                    out.iter_mut().zip(column(p)).for_each(|(o, x)| *o += factor * x);
+                }
+            }
             vectors.subcols_mut(start, size).copy_from(&block);
             // A cluster within the values' own accuracy is one repeated eigenvalue (identical
             // wheels): one value for all. A wider one keeps its accurate values (the rotated
