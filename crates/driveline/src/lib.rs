@@ -653,15 +653,7 @@ mod tests {
                     note: String::new(),
                 })
                 .collect(),
-            grounds: vec![],
-            dampers: vec![],
-            excitations: vec![],
-            outputs: vec![],
-            gearbox: None,
-            final_drive: None,
-            vehicle: None,
-            parameter_sets: vec![],
-            shafts: vec![],
+            ..Default::default()
         }
     }
 

@@ -724,14 +724,7 @@ pub fn lumped_chain(n: usize, branched: bool) -> Topology {
             damping_nm_s_per_rad: 1.0,
             note: String::new(),
         }],
-        dampers: vec![],
-        excitations: vec![],
-        outputs: vec![],
-        gearbox: None,
-        final_drive: None,
-        vehicle: None,
-        parameter_sets: vec![],
-        shafts: vec![],
+        ..Default::default()
     }
 }
 

@@ -7,7 +7,10 @@
 use serde::{Deserialize, Serialize};
 
 /// A whole driveline: bodies, the elements that join them, ground, ports and gears.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// `Default` is the empty (invalid) driveline, for struct literals that name only what they
+/// have: `Topology { name, bodies, elements, ..Default::default() }`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Topology {
     /// Short identifier (the preset name for bundled presets).

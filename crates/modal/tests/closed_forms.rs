@@ -31,15 +31,7 @@ fn two_inertias(j1: f64, j2: f64, k: f64, ratio: Option<f64>) -> Topology {
             ratio,
             note: String::new(),
         }],
-        grounds: vec![],
-        dampers: vec![],
-        excitations: vec![],
-        outputs: vec![],
-        gearbox: None,
-        final_drive: None,
-        vehicle: None,
-        parameter_sets: vec![],
-        shafts: vec![],
+        ..Default::default()
     }
 }
 
@@ -138,14 +130,7 @@ fn single_damped_oscillator() {
             damping_nm_s_per_rad: c,
             note: String::new(),
         }],
-        dampers: vec![],
-        excitations: vec![],
-        outputs: vec![],
-        gearbox: None,
-        final_drive: None,
-        vehicle: None,
-        parameter_sets: vec![],
-        shafts: vec![],
+        ..Default::default()
     };
     let modes = modal::Modes::new(&Driveline::new(t).unwrap().assemble(None).unwrap()).unwrap();
     let wn = (k / j).sqrt();

@@ -34,11 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         dampers: vec![],
         excitations: vec![Port { name: "cylinder_1".into(), body: "J1".into() }],
         outputs: vec![Port { name: "rear_left".into(), body: "J2".into() }],
-        gearbox: None,
-        final_drive: None,
-        vehicle: None,
-        parameter_sets: vec![],
-        shafts: vec![],
+        ..Default::default()
     };
     let asm = Driveline::new(topology)?.assemble(None)?;
     let modes = modal::Modes::new(&asm)?;
