@@ -327,17 +327,14 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
         // holds (outside its own cluster) runs again, deflated against every accepted mode
         // near that eigenvalue; if it still repeats one, the mode is refused.
         if let Some((s1, x1)) = &result
-            && let Some(k) = duplicate_of(&out, &vectors, *s1, x1)
+            && duplicate_of(&out, &vectors, *s1, x1).is_some()
         {
-            let near: Vec<usize> = (0..mode)
-                .filter(|&i| {
-                    out[i].is_some_and(|d| {
-                        (d.eigenvalue - *s1).norm_sqr() <= DEFLATION_RELATIVE_GAP.powi(2) * s1.norm_sqr()
-                    })
-                })
-                .collect();
-            debug_assert!(near.contains(&k));
-            let accepted: Vec<Accepted<'_>> = near.iter().filter_map(|&i| q.accepted_one(&out, &vectors, i)).collect();
+            // The repeated mode, within `SAME_EIGENVALUE_RELATIVE` of `s1`, is among these.
+            let near = (0..mode).filter(|&i| {
+                out[i]
+                    .is_some_and(|d| (d.eigenvalue - *s1).norm_sqr() <= DEFLATION_RELATIVE_GAP.powi(2) * s1.norm_sqr())
+            });
+            let accepted = q.accepted(&out, &vectors, near);
             let (x, s) = start();
             result = q
                 .iterate(x, s, &accepted, &mut scratch)
@@ -390,25 +387,21 @@ fn duplicate_of(out: &[Option<DampedMode>], vectors: &[Vec<c64>], s: c64, x: &[c
 }
 
 impl TreeQep {
-    /// The accepted eigenpair of mode `k` for deflation, if it has one.
-    fn accepted_one<'a>(&self, out: &[Option<DampedMode>], vectors: &'a [Vec<c64>], k: usize) -> Option<Accepted<'a>> {
-        let sk = out[k].map(|d| d.eigenvalue)?;
-        if vectors[k].is_empty() {
-            return None;
-        }
-        let (m, c) = self.cross(&vectors[k], &vectors[k]);
-        let scale = c + m * (sk * 2.0);
-        (scale.norm_sqr() > 0.0).then_some((sk, vectors[k].as_slice(), scale))
-    }
-
-    /// The accepted eigenpairs of the modes `range`.
+    /// The accepted eigenpairs of the modes `indices` (those that have one), for deflation.
     fn accepted<'a>(
         &self,
         out: &[Option<DampedMode>],
         vectors: &'a [Vec<c64>],
-        range: std::ops::Range<usize>,
+        indices: impl Iterator<Item = usize>,
     ) -> Vec<Accepted<'a>> {
-        range.filter_map(|k| self.accepted_one(out, vectors, k)).collect()
+        indices
+            .filter_map(|k| {
+                let sk = out[k].map(|d| d.eigenvalue).filter(|_| !vectors[k].is_empty())?;
+                let (m, c) = self.cross(&vectors[k], &vectors[k]);
+                let scale = c + m * (sk * 2.0);
+                (scale.norm_sqr() > 0.0).then_some((sk, vectors[k].as_slice(), scale))
+            })
+            .collect()
     }
 
     /// Two-sided Rayleigh-quotient iteration from `(x, s)`, deflated against `accepted`;
