@@ -343,6 +343,54 @@ impl SeriesTree {
         })
     }
 
+    /// The elimination order `(vertex, parent)`, children first; a root is its own parent.
+    pub(crate) fn steps(&self) -> &[(usize, usize)] {
+        &self.steps
+    }
+
+    /// Factors `K − λ_l M` for every shift `λ_l` of `lambdas` at once (node-major, lane `l`
+    /// of row `v` at `v · lanes + l`): `inverse_pivot` gets `1/d_v`, `multiplier` the
+    /// elimination multiplier `l_v = k a b / d_v` of the edge to the parent — the factors
+    /// [`Self::solve`] forms one shift at a time, with the same guard on vanishing pivots.
+    /// `z` (same size) is scratch.
+    pub(crate) fn factor_lanes(
+        &self,
+        lambdas: &[f64],
+        inverse_pivot: &mut [f64],
+        multiplier: &mut [f64],
+        z: &mut [f64],
+    ) {
+        let lanes = lambdas.len();
+        for (v, row) in z.chunks_exact_mut(lanes).enumerate() {
+            for (x, &lambda) in row.iter_mut().zip(lambdas) {
+                *x = self.ground[v] - lambda * self.inertias[v];
+            }
+        }
+        let guard = |d: f64, size: f64| {
+            let floor = f64::EPSILON * size.max(f64::MIN_POSITIVE);
+            if d.abs() < floor { floor.copysign(d) } else { d }
+        };
+        for &(v, p) in &self.steps {
+            let inv = &mut inverse_pivot[v * lanes..(v + 1) * lanes];
+            if v == p {
+                for (i, &x) in inv.iter_mut().zip(&z[v * lanes..(v + 1) * lanes]) {
+                    *i = 1.0 / guard(x, x.abs());
+                }
+                continue;
+            }
+            let (k, a, b) = self.edge[v];
+            let (ka2, kab, kb2) = (k * a * a, k * a * b, k * b * b);
+            let mult = &mut multiplier[v * lanes..(v + 1) * lanes];
+            let (row, parent) = crate::forest_eigen::rows(z, lanes, v, p);
+            for (((i, l), zv), zp) in inv.iter_mut().zip(mult.iter_mut()).zip(row.iter()).zip(parent.iter_mut()) {
+                let inverse = 1.0 / guard(zv + ka2, zv.abs() + ka2);
+                *i = inverse;
+                *l = kab * inverse;
+                *zp += kb2 * (zv * inverse);
+            }
+        }
+    }
+
     /// Solves `(K − λM) y = r` in place; a vanishing pivot (λ an eigenvalue to working
     /// precision) is raised to ε times the terms it sums, which is what inverse iteration
     /// wants. `pivots` and `z` are scratch of length `n`.

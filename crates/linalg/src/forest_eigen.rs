@@ -24,6 +24,7 @@
 //!
 //! The cost is `O(n²)` plus the Householder work on the part of `A` that is not a chain.
 
+use crate::acyclic::SpringTerm;
 use crate::tree::Forest;
 use faer::{Mat, MatRef};
 
@@ -62,13 +63,48 @@ pub(crate) fn solve(k: MatRef<'_, f64>, scale: &[f64]) -> Option<(Vec<f64>, Mat<
     Some((values, vectors))
 }
 
-/// The eigenvalues only (Householder and QL, no vectors) and `‖A‖∞`, or `None` for a loop.
-pub(crate) fn eigenvalues_only(k: MatRef<'_, f64>, scale: &[f64]) -> Option<(Vec<f64>, f64)> {
-    if k.nrows() == 0 {
+/// The eigenvalues only (Householder and QL, no vectors) of `K φ = λ M φ` for `K = Σ` the
+/// `springs` and `M = diag(inertias)` (all positive), and `‖A‖∞`; `None` for a loop. `O(n)`
+/// storage and `O(n²)` time for a chain (numbered along itself it is tridiagonal).
+pub(crate) fn eigenvalues_of_springs(inertias: &[f64], springs: &[SpringTerm]) -> Option<(Vec<f64>, f64)> {
+    let n = inertias.len();
+    if n == 0 {
         return Some((Vec::new(), 0.0));
     }
-    let tree = ScaledForest::new(k, scale)?;
-    let tree = tree.relabelled_depth_first();
+    let mut diagonal = vec![0.0; n];
+    let mut couplings: Vec<((usize, usize), f64)> = Vec::with_capacity(springs.len());
+    for s in springs {
+        let (i, a) = s.first;
+        diagonal[i] += s.stiffness * a * a / inertias[i];
+        if let Some((j, b)) = s.second {
+            diagonal[j] += s.stiffness * b * b / inertias[j];
+            couplings.push(((i.min(j), i.max(j)), s.stiffness * a * b / (inertias[i] * inertias[j]).sqrt()));
+        }
+    }
+    // Parallel springs on one pair of bodies add up to one coupling.
+    couplings.sort_unstable_by_key(|&(edge, _)| edge);
+    let mut edges: Vec<(usize, usize)> = Vec::with_capacity(couplings.len());
+    let mut weights: Vec<f64> = Vec::with_capacity(couplings.len());
+    for (edge, w) in couplings {
+        if edges.last() == Some(&edge) {
+            *weights.last_mut()? += w;
+        } else {
+            edges.push(edge);
+            weights.push(w);
+        }
+    }
+    let forest = Forest::from_edges(n, &edges)?;
+    let mut coupling = vec![0.0; n];
+    let mut row_sums: Vec<f64> = diagonal.iter().map(|d| d.abs()).collect();
+    for (&(i, j), &w) in edges.iter().zip(&weights) {
+        let child = if forest.parent(i) == Some(j) { i } else { j };
+        coupling[child] = w;
+        row_sums[i] += w.abs();
+        row_sums[j] += w.abs();
+    }
+    let steps = forest.order().iter().map(|&v| (v, forest.parent(v).unwrap_or(v))).collect();
+    let norm = row_sums.iter().copied().fold(0.0, f64::max);
+    let tree = ScaledForest { n, diagonal, steps, coupling, norm }.relabelled_depth_first();
     Some((eigenvalues(&tree)?, tree.norm))
 }
 
@@ -160,6 +196,21 @@ impl ScaledForest {
         Some(Self { n, diagonal, steps, coupling, norm })
     }
 
+    /// The diagonal and squared couplings `e2[i]` (of `i` and `i + 1`) when every coupling
+    /// joins neighbouring labels (a chain numbered along itself), else `None`.
+    fn tridiagonal(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        let mut e2 = vec![0.0; self.n];
+        for &(v, p) in &self.steps {
+            if v != p {
+                if v.abs_diff(p) != 1 {
+                    return None;
+                }
+                e2[v.min(p)] = self.coupling[v] * self.coupling[v];
+            }
+        }
+        Some((self.diagonal.clone(), e2))
+    }
+
     /// Writes `A` into `a` (dense, column-major, zero on entry).
     fn fill_dense(&self, a: &mut [f64]) {
         let n = self.n;
@@ -178,13 +229,16 @@ impl ScaledForest {
 /// Ascending eigenvalues: Householder tridiagonalisation, then root-free QL.
 fn eigenvalues(tree: &ScaledForest) -> Option<Vec<f64>> {
     let n = tree.n;
-    // One allocation for the dense copy of A, the squared couplings and two work vectors.
-    let mut work = vec![0.0; n * n + 3 * n];
-    let (a, rest) = work.split_at_mut(n * n);
-    let (e2, v_w) = rest.split_at_mut(n);
-    tree.fill_dense(a);
-    let mut d = vec![0.0; n];
-    tridiagonalize(a, n, &mut d, e2, v_w);
+    // A chain numbered along itself is tridiagonal already: no dense copy, no reduction.
+    let (mut d, mut e2) = tree.tridiagonal().unwrap_or_else(|| {
+        // One allocation for the dense copy of A and two work vectors.
+        let mut work = vec![0.0; n * n + 2 * n];
+        let (a, v_w) = work.split_at_mut(n * n);
+        tree.fill_dense(a);
+        let (mut d, mut e2) = (vec![0.0; n], vec![0.0; n]);
+        tridiagonalize(a, n, &mut d, &mut e2, v_w);
+        (d, e2)
+    });
     // QL deflates at the top: start from the end with the smaller diagonal entry, as LAPACK
     // `dsterf` chooses between QL and QR (for a driveline numbered from the engine, the soft
     // wheel end; on the bundled 4WD car 252 QL steps instead of 338). Reversing the order is a
@@ -193,7 +247,7 @@ fn eigenvalues(tree: &ScaledForest) -> Option<Vec<f64>> {
         d.reverse();
         e2[..n - 1].reverse();
     }
-    tql_rational(&mut d, e2)?;
+    tql_rational(&mut d, &mut e2)?;
     d.iter().all(|x| x.is_finite()).then_some(d)
 }
 
@@ -382,22 +436,22 @@ fn eigenvectors(tree: &ScaledForest, values: &[f64], scale: &[f64]) -> Option<Ma
     start_vectors(tree, inverse_pivot, multiplier, values, tolerance, rhs, scratch);
     let cluster_gap = CLUSTER_RELATIVE_GAP * tree.norm;
     for _ in 0..MAX_SWEEPS {
-        solve_lanes(tree, inverse_pivot, multiplier, rhs, lanes, 0..lanes);
+        solve_lanes(&tree.steps, inverse_pivot, multiplier, rhs, lanes, 0..lanes);
         let x = &mut *rhs;
-        scale_lanes(x, lanes, norms)?;
+        scale_lanes(x, lanes, norms, None)?;
         let mut cluster_start = 0;
         for j in 1..n {
             if values[j] - values[j - 1] > cluster_gap {
                 cluster_start = j;
                 continue;
             }
-            orthogonalize(x, lanes, cluster_start, j)?;
+            orthogonalize(x, lanes, cluster_start, j, None)?;
             if values[j] - values[j - 1] <= tolerance {
                 // The twin of a repeated eigenvalue started from noise: once made orthogonal
                 // to its twin, one more solve of this lane alone brings its residual down to
                 // that of a twisted start (and with it its orthogonality to everything else).
-                solve_lanes(tree, inverse_pivot, multiplier, x, lanes, j..j + 1);
-                orthogonalize(x, lanes, cluster_start, j)?;
+                solve_lanes(&tree.steps, inverse_pivot, multiplier, x, lanes, j..j + 1);
+                orthogonalize(x, lanes, cluster_start, j, None)?;
             }
         }
         if residuals_within(tree, x, values, scratch, norms, tolerance) {
@@ -439,7 +493,31 @@ fn start_vectors(
 ) {
     let lanes = values.len();
     let n = tree.n;
-    for &(v, p) in tree.steps.iter().rev() {
+    let at = inverse_diagonal_peaks(&tree.steps, inverse_pivot, multiplier, lanes, sigma);
+    start.fill(0.0);
+    for j in 0..lanes {
+        if j > 0 && values[j] - values[j - 1] <= tolerance {
+            for v in 0..n {
+                start[v * lanes + j] = splitmix64((v + j) as u64);
+            }
+        } else {
+            start[at[j] * lanes + j] = 1.0;
+        }
+    }
+}
+
+/// Per lane of the node-major factors (`1/d_v` and `l_v` of the elimination along `steps`),
+/// the vertex where the diagonal of the inverse is largest in magnitude:
+/// `Σ_vv = 1/d_v + l_v² Σ_pp`, one sweep from the roots (see [`start_vectors`]). `sigma`
+/// (`n × lanes`) is scratch.
+pub(crate) fn inverse_diagonal_peaks(
+    steps: &[(usize, usize)],
+    inverse_pivot: &[f64],
+    multiplier: &[f64],
+    lanes: usize,
+    sigma: &mut [f64],
+) -> Vec<usize> {
+    for &(v, p) in steps.iter().rev() {
         let inv = &inverse_pivot[v * lanes..(v + 1) * lanes];
         if v == p {
             sigma[v * lanes..(v + 1) * lanes].copy_from_slice(inv);
@@ -461,28 +539,21 @@ fn start_vectors(
             *a = if bigger { v } else { *a };
         }
     }
-    start.fill(0.0);
-    for j in 0..lanes {
-        if j > 0 && values[j] - values[j - 1] <= tolerance {
-            for v in 0..n {
-                start[v * lanes + j] = splitmix64((v + j) as u64);
-            }
-        } else {
-            start[at[j] * lanes + j] = 1.0;
-        }
-    }
+    at
 }
 
 /// Modified Gram–Schmidt of lane `j` of the node-major `x` against lanes `from..j` (unit
-/// vectors), then normalisation; a second pass if the first cancelled most of the vector
-/// ("twice is enough"). `None` if nothing is left.
-fn orthogonalize(x: &mut [f64], lanes: usize, from: usize, j: usize) -> Option<()> {
+/// vectors) in the inner product `Σ_v w_v x_v y_v` (`weight` `None`: all `w_v = 1`), then
+/// normalisation; a second pass if the first cancelled most of the vector ("twice is
+/// enough"). `None` if nothing is left.
+pub(crate) fn orthogonalize(x: &mut [f64], lanes: usize, from: usize, j: usize, weight: Option<&[f64]>) -> Option<()> {
+    let w = |v: usize| weight.map_or(1.0, |w| w[v]);
     for _ in 0..2 {
         for q in from..j {
-            let dot: f64 = x.chunks_exact(lanes).map(|row| row[q] * row[j]).sum();
+            let dot: f64 = x.chunks_exact(lanes).enumerate().map(|(v, row)| w(v) * row[q] * row[j]).sum();
             x.chunks_exact_mut(lanes).for_each(|row| row[j] -= dot * row[q]);
         }
-        let norm = x.chunks_exact(lanes).map(|row| row[j] * row[j]).sum::<f64>().sqrt();
+        let norm = x.chunks_exact(lanes).enumerate().map(|(v, row)| w(v) * row[j] * row[j]).sum::<f64>().sqrt();
         if !(norm.is_finite() && norm > 0.0) {
             return None;
         }
@@ -494,13 +565,14 @@ fn orthogonalize(x: &mut [f64], lanes: usize, from: usize, j: usize) -> Option<(
     Some(())
 }
 
-/// Scales every lane (column) of the node-major `x` to unit 2-norm; `None` if one is zero
-/// or not finite.
-fn scale_lanes(x: &mut [f64], lanes: usize, norms: &mut [f64]) -> Option<()> {
+/// Scales every lane (column) of the node-major `x` to unit norm in the inner product of
+/// [`orthogonalize`]; `None` if one is zero or not finite.
+pub(crate) fn scale_lanes(x: &mut [f64], lanes: usize, norms: &mut [f64], weight: Option<&[f64]>) -> Option<()> {
     norms.fill(0.0);
-    for row in x.chunks_exact(lanes) {
-        for (s, v) in norms.iter_mut().zip(row) {
-            *s += v * v;
+    for (v, row) in x.chunks_exact(lanes).enumerate() {
+        let w = weight.map_or(1.0, |w| w[v]);
+        for (s, x) in norms.iter_mut().zip(row) {
+            *s += w * x * x;
         }
     }
     for s in norms.iter_mut() {
@@ -553,10 +625,10 @@ fn residuals_within(
     sums.iter().all(|&s| s <= tolerance * tolerance)
 }
 
-/// Solves `(A − λ_j I) x_j = b_j` for the lanes `j` in `range` with the factors from
-/// [`eigenvectors`].
-fn solve_lanes(
-    tree: &ScaledForest,
+/// Solves `(A − λ_j I) x_j = b_j` for the lanes `j` in `range` with the node-major factors
+/// `1/d_v`, `l_v` of the elimination along `steps` (from [`eigenvectors`], or the series form's).
+pub(crate) fn solve_lanes(
+    steps: &[(usize, usize)],
     inverse_pivot: &[f64],
     multiplier: &[f64],
     b: &mut [f64],
@@ -564,7 +636,7 @@ fn solve_lanes(
     range: std::ops::Range<usize>,
 ) {
     let lane_rows = |v: usize| (v * lanes + range.start)..(v * lanes + range.end);
-    for &(v, p) in &tree.steps {
+    for &(v, p) in steps {
         if v != p {
             let mult = &multiplier[lane_rows(v)];
             let (row, parent) = rows(b, lanes, v, p);
@@ -574,7 +646,7 @@ fn solve_lanes(
             }
         }
     }
-    for &(v, p) in tree.steps.iter().rev() {
+    for &(v, p) in steps.iter().rev() {
         let inv = &inverse_pivot[lane_rows(v)];
         if v == p {
             let row = lane_rows(v);
@@ -602,7 +674,7 @@ pub(crate) fn splitmix64(i: u64) -> f64 {
 }
 
 /// Rows `v` and `p ≠ v` of a row-major array with `lanes` columns, both mutable.
-fn rows(buf: &mut [f64], lanes: usize, v: usize, p: usize) -> (&mut [f64], &mut [f64]) {
+pub(crate) fn rows(buf: &mut [f64], lanes: usize, v: usize, p: usize) -> (&mut [f64], &mut [f64]) {
     if v < p {
         let (lo, hi) = buf.split_at_mut(p * lanes);
         (&mut lo[v * lanes..(v + 1) * lanes], &mut hi[..lanes])

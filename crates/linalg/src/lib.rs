@@ -41,6 +41,7 @@
 use faer::Side;
 
 mod acyclic;
+mod band;
 mod forest_eigen;
 pub mod tree;
 pub use acyclic::{RELATIVE_ACCURACY_FACTOR, SpringTerm};
@@ -234,10 +235,8 @@ impl SymmetricDefiniteEigen {
             faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, ksym.as_mut(), faer::Par::Seq);
             let mut a = ksym.transpose().to_owned();
             faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, a.as_mut(), faer::Par::Seq);
-            let eig = a.self_adjoint_eigen(Side::Lower).map_err(|_| Error::NoConvergence)?;
-            let values: Vec<f64> = eig.S().column_vector().iter().copied().collect();
+            let (values, mut vectors) = symmetric_eigen(a.as_ref())?;
             // φ = L⁻ᵀ y
-            let mut vectors = eig.U().to_owned();
             faer::linalg::triangular_solve::solve_upper_triangular_in_place(
                 l.transpose(),
                 vectors.as_mut(),
@@ -357,11 +356,11 @@ impl SymmetricDefiniteEigen {
     /// inertia positive a selection costs `O(n)` per eigenpair and no `n × n` storage:
     /// eigenvalues by bisection on the acyclic counts (all wanted ones in one interleaved
     /// sweep per step, to [`RELATIVE_ACCURACY_FACTOR`]` · n · ε` relative; for the whole
-    /// spectrum of a chain, QL's values confirmed by the counts), each vector by inverse
-    /// iteration along the series-form tree from a fixed pseudo-random start (at most
-    /// `BAND_SWEEPS` steps), `M`-orthogonalised within clusters of relative gap `1e-4` and
-    /// accepted only after a componentwise residual test ([`BAND_RESIDUAL_FACTOR`]) or the
-    /// normwise one of a dense solver. Anything else, or a failed test, solves the whole
+    /// spectrum of a chain, QL's values confirmed by the counts), the vectors by inverse
+    /// iteration along the series-form tree, blocks of shifts interleaved, from twisted starts
+    /// (within a cluster of relative gap 1e-3, pseudo-random ones and a Rayleigh–Ritz step per
+    /// sweep), each accepted only after a componentwise residual test
+    /// ([`BAND_RESIDUAL_FACTOR`]) or the normwise one of a dense solver. Anything else, or a failed test, solves the whole
     /// problem by [`Self::of_springs`] and keeps the selection (above [`DENSE_EIGEN_BODIES`]
     /// an error instead). Above [`BAND_ROUTE_BODIES`] the whole spectrum takes this route too.
     ///
@@ -405,10 +404,10 @@ impl SymmetricDefiniteEigen {
                 Selection::All => n,
             };
             let bound = acyclic::spectrum_bound(inertias, springs);
-            // The whole spectrum of a model the dense storage still fits: QL's eigenvalues,
-            // confirmed or re-found by the counts, are far cheaper than bisection from scratch.
-            // (A chain only: numbered depth first it is tridiagonal and the reduction is free;
-            // a branched tree fills in and bisection is cheaper.)
+            // The whole spectrum of a chain: QL's eigenvalues, confirmed or re-found by the
+            // counts, are far cheaper than bisection from scratch. (Numbered depth first a chain
+            // is tridiagonal and needs no reduction; a branched tree fills in and bisection is
+            // cheaper.)
             let mut degree = vec![0usize; n];
             for s in springs.iter().filter(|s| s.stiffness > 0.0) {
                 if let Some((j, _)) = s.second {
@@ -417,12 +416,9 @@ impl SymmetricDefiniteEigen {
                 }
             }
             let chain = degree.iter().all(|&d| d <= 2);
-            let from_ql = (k == n && n <= DENSE_EIGEN_BODIES && chain)
+            let from_ql = (k == n && chain)
                 .then(|| {
-                    let mut dense = Mat::zeros(n, n);
-                    springs.iter().for_each(|s| s.add_to(&mut dense));
-                    let scale: Vec<f64> = inertias.iter().map(|j| 1.0 / j.sqrt()).collect();
-                    let (mut values, norm) = forest_eigen::eigenvalues_only(dense.as_ref(), &scale)?;
+                    let (mut values, norm) = forest_eigen::eigenvalues_of_springs(inertias, springs)?;
                     count.refine(&mut values, forest_eigen::QL_ERROR_FACTOR * n as f64 * f64::EPSILON * norm)?;
                     Some(values)
                 })
@@ -431,7 +427,7 @@ impl SymmetricDefiniteEigen {
                 Some(values) => values,
                 None => count.eigenvalues(0, k, bound)?,
             };
-            let vectors = band_vectors(&series, inertias, springs, &values, bound)?;
+            let vectors = band::band_vectors(&series, inertias, springs, &values, bound)?;
             Some(Self {
                 values,
                 vectors,
@@ -571,16 +567,6 @@ fn rayleigh_quotients(
     out
 }
 
-/// Band vectors of eigenvalues closer than this (relative) are `M`-orthogonalised against each
-/// other (numerical choice, the relative counterpart of LAPACK `dstein`'s 1e-3‖A‖: inverse
-/// iteration leaves two vectors orthogonal to about `ε/gap`, so beyond 1e-4 they are
-/// orthogonal to ~1e-12 on their own).
-const BAND_CLUSTER_RELATIVE_GAP: f64 = 1e-4;
-
-/// Inverse-iteration sweeps per band vector before it is refused (numerical choice: two
-/// suffice for an isolated eigenvalue; tight clusters of a large model need a few more).
-const BAND_SWEEPS: usize = 6;
-
 /// Above this many bodies the dense eigen route is not tried when the tree route fails
 /// (`O(n³)`: ~10 s and 0.2 GB at 3000): an error says so instead.
 pub const DENSE_EIGEN_BODIES: usize = 3000;
@@ -593,72 +579,6 @@ pub const BAND_ROUTE_BODIES: usize = 200;
 /// (Σ_e k_e |g_e|ᵀ|g_eᵀ y| + λ Σ J |y|)`: a componentwise backward error of a few rounding
 /// units per term (numerical choice), which a graded model passes as easily as a plain one.
 pub const BAND_RESIDUAL_FACTOR: f64 = 16.0;
-
-/// Vectors for accurate `values` by inverse iteration along the series-form tree (see
-/// [`SymmetricDefiniteEigen::of_springs_selected`]); `None` if one fails its residual test.
-fn band_vectors(
-    series: &acyclic::SeriesTree,
-    inertias: &[f64],
-    springs: &[SpringTerm],
-    values: &[f64],
-    norm_bound: f64,
-) -> Option<Mat<f64>> {
-    let n = inertias.len();
-    let k = values.len();
-    let mut vectors = Mat::zeros(n, k);
-    let (mut pivots, mut z, mut y, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut cluster_start = 0;
-    for j in 0..k {
-        if j > 0 && (values[j] - values[j - 1]).abs() > BAND_CLUSTER_RELATIVE_GAP * values[j].abs() {
-            cluster_start = j;
-        }
-        for (v, yv) in y.iter_mut().enumerate() {
-            *yv = forest_eigen::splitmix64((v * 7919 + j) as u64);
-        }
-        let mut accepted = false;
-        for _ in 0..BAND_SWEEPS {
-            if !inverse_step(series, inertias, values[j], &mut y, &vectors, cluster_start..j, &mut pivots, &mut z) {
-                return None;
-            }
-            // Residual r = K y − λ M y and its componentwise scale, from the springs.
-            let mut scale = 0.0;
-            for v in 0..n {
-                r[v] = -values[j] * inertias[v] * y[v];
-                scale += values[j] * inertias[v] * y[v].abs();
-            }
-            for s in springs {
-                let strain = s.first.1 * y[s.first.0] + s.second.map_or(0.0, |(i, b)| b * y[i]);
-                let size = s.first.1.abs() * y[s.first.0].abs() + s.second.map_or(0.0, |(i, b)| b.abs() * y[i].abs());
-                r[s.first.0] += s.stiffness * s.first.1 * strain;
-                scale += s.stiffness * s.first.1.abs() * size;
-                if let Some((i, b)) = s.second {
-                    r[i] += s.stiffness * b * strain;
-                    scale += s.stiffness * b.abs() * size;
-                }
-            }
-            let residual: f64 = r.iter().map(|x| x.abs()).sum();
-            // Componentwise where it holds; else the normwise backward error of a dense
-            // solver, ‖r‖₂ ≤ 4 n ε ‖A‖ with y M-normalised (tight clusters of a large model).
-            let r2 = r.iter().zip(inertias).map(|(x, m)| x * x / m).sum::<f64>().sqrt();
-            if residual <= BAND_RESIDUAL_FACTOR * n as f64 * f64::EPSILON * scale
-                || r2 <= DENSE_ERROR_FACTOR * n as f64 * f64::EPSILON * norm_bound
-            {
-                accepted = true;
-                break;
-            }
-        }
-        if !accepted {
-            return None;
-        }
-        // The largest entry positive (deterministic sign).
-        let big = y.iter().copied().fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
-        let sign = if big < 0.0 { -1.0 } else { 1.0 };
-        for (phi, yv) in vectors.col_as_slice_mut(j).iter_mut().zip(&y) {
-            *phi = sign * yv;
-        }
-    }
-    Some(vectors)
-}
 
 /// `‖S K S‖∞` of the lower triangle of `k`.
 fn scaled_norm(k: MatRef<'_, f64>, scale: &[f64]) -> f64 {
@@ -688,9 +608,7 @@ fn dense_diagonal(k: MatRef<'_, f64>, scale: &[f64]) -> Result<(Vec<f64>, Mat<f6
         let (r, c) = if i >= j { (i, j) } else { (j, i) };
         k[(r, c)] * scale[i] * scale[j]
     });
-    let eig = a.self_adjoint_eigen(Side::Lower).map_err(|_| Error::NoConvergence)?;
-    let values = eig.S().column_vector().iter().copied().collect();
-    let u = eig.U();
+    let (values, u) = symmetric_eigen(a.as_ref())?;
     let vectors = Mat::from_fn(n, n, |i, j| scale[i] * u[(i, j)]);
     Ok((values, vectors, scaled_norm(k, scale)))
 }
@@ -705,10 +623,8 @@ fn dense_inverted(k: MatRef<'_, f64>, inertias: &[f64]) -> Option<(Vec<f64>, Mat
     let mut x = Mat::from_fn(n, n, |i, j| if i == j { inertias[i].sqrt() } else { 0.0 });
     faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, x.as_mut(), faer::Par::Seq);
     let b = &x * x.transpose();
-    let eig = b.self_adjoint_eigen(Side::Lower).ok()?;
-    let mu: Vec<f64> = eig.S().column_vector().iter().copied().collect();
+    let (mu, mut phi) = symmetric_eigen(b.as_ref()).ok()?;
     // φ = L⁻ᵀ w, then M-normalised.
-    let mut phi = eig.U().to_owned();
     faer::linalg::triangular_solve::solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), faer::Par::Seq);
     for c in 0..n {
         let norm = (0..n).map(|r| inertias[r] * phi[(r, c)] * phi[(r, c)]).sum::<f64>().sqrt();
@@ -721,6 +637,31 @@ fn dense_inverted(k: MatRef<'_, f64>, inertias: &[f64]) -> Option<(Vec<f64>, Mat
     }
     let norm = (0..n).map(|i| (0..n).map(|j| b[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
     Some((mu, phi, norm))
+}
+
+/// Ascending eigenvalues and orthonormal eigenvectors of the symmetric matrix `a` (lower
+/// triangle read): Householder tridiagonalisation, then the implicit QR iteration on the
+/// tridiagonal with the vectors accumulated (LAPACK `dsteqr`).
+///
+/// faer 0.24's default switches to divide and conquer above 128 rows, and that returns
+/// wrong eigenpairs on a near-degenerate cluster: on `samples::lumped_chain(1000, true)`
+/// (seven eigenvalues within 1e-16 of each other, identical side branches) two of them come
+/// out 3.5e-8 (relative) off, with residuals `‖A y − λ y‖` eight orders of magnitude above
+/// rounding, where LAPACK's `dsyevd` and `dsyevr` (SciPy) are accurate. The QR path is forced
+/// by a recursion threshold above any size, at about twice the cost on large matrices.
+fn symmetric_eigen(a: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>)> {
+    use faer::linalg::evd::{self, SelfAdjointEvdParams};
+    use faer::{Auto, Spec};
+    let n = a.nrows();
+    let params: Spec<SelfAdjointEvdParams, f64> =
+        Spec::new(SelfAdjointEvdParams { recursion_threshold: usize::MAX, ..Auto::<f64>::auto() });
+    let par = faer::Par::Seq;
+    let scratch = evd::self_adjoint_evd_scratch::<f64>(n, evd::ComputeEigenvectors::Yes, par, params);
+    let mut buffer = faer::dyn_stack::MemBuffer::new(scratch);
+    let (mut s, mut u) = (faer::diag::Diag::<f64>::zeros(n), Mat::<f64>::zeros(n, n));
+    evd::self_adjoint_evd(a, s.as_mut(), Some(u.as_mut()), par, faer::dyn_stack::MemStack::new(&mut buffer), params)
+        .map_err(|_| Error::NoConvergence)?;
+    Ok((s.column_vector().iter().copied().collect(), u))
 }
 
 /// Eigenvalues and right eigenvectors of a real, generally non-symmetric matrix.

@@ -208,7 +208,12 @@ impl Modes {
     ) -> Self {
         let n = eigenvalues.len();
         let inertias = asm.inertias();
-        let kinetic = Mat::from_fn(asm.len(), n, |b, m| inertias[b] * shapes[(b, m)].powi(2));
+        let mut kinetic = Mat::zeros(asm.len(), n);
+        for m in 0..n {
+            for ((share, phi), j) in kinetic.col_as_slice_mut(m).iter_mut().zip(shapes.col_as_slice(m)).zip(inertias) {
+                *share = j * phi * phi;
+            }
+        }
         let springs = asm.springs();
         let mut strain = Mat::zeros(springs.len(), n);
         for m in 0..n {
@@ -387,28 +392,13 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
         }
         let size = end - start;
         if size > 1 {
-            // On column slices (this runs on every cluster of a large model's spectrum, and
-            // on the wheel pairs of every driveline, where a library product's set-up would
-            // cost more than the arithmetic).
-            let column = |p: usize| vectors.col_as_slice(start + p);
-            let weight: Vec<f64> = (0..rows).map(|r| m[r] * (r + 1) as f64).collect();
-            let mut b = Mat::<f64>::zeros(size, size);
-            for p in 0..size {
-                for q in 0..=p {
-                    let value: f64 = column(p).iter().zip(column(q)).zip(&weight).map(|((x, y), w)| x * y * w).sum();
-                    (b[(p, q)], b[(q, p)]) = (value, value);
-                }
-            }
+            // Two products of faer's: this runs on every cluster of a large model's spectrum
+            // (up to 29 modes of 1000 on the 1000-body chain).
+            let cluster = vectors.subcols(start, size);
+            let weighted = Mat::from_fn(rows, size, |r, c| m[r] * (r + 1) as f64 * cluster[(r, c)]);
+            let b = cluster.transpose() * &weighted;
             let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
-            let q = eig.vectors();
-            let mut block = Mat::<f64>::zeros(rows, size);
-            for c in 0..size {
-                let out = block.col_as_slice_mut(c);
-                for p in 0..size {
-                    let factor = q[(p, c)];
-                    out.iter_mut().zip(column(p)).for_each(|(o, x)| *o += factor * x);
-                }
-            }
+            let block = cluster * eig.vectors();
             vectors.subcols_mut(start, size).copy_from(&block);
             // A cluster within the values' own accuracy is one repeated eigenvalue (identical
             // wheels): one value for all. A wider one keeps its accurate values (the rotated

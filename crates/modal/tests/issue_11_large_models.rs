@@ -113,3 +113,75 @@ fn cluster_localisation_keeps_accurate_values() {
         assert!((ours - reference).abs() <= bound, "mode {}: {ours:e} against {reference:e} ± {bound:e}", i + 1);
     }
 }
+
+/// The whole spectrum of the 1000-body chain and comb stays on the band route (no silent
+/// fallback to the dense O(n³) solve): every vector passes its residual test, including the
+/// chain's clusters of up to 29 modes within 1e-9 (relative), which block inverse iteration
+/// with a Rayleigh–Ritz step separates, and the values equal the dense solver's to its
+/// backward error. Measured: |φᵀMφ − 1| ≤ 2.5e-15; within a cluster |φ_aᵀMφ_b| ≤ 1.7e-12
+/// (the one-vector-at-a-time Gram–Schmidt before: 5.3e-8); between clusters at most 0.06 of
+/// the Davis–Kahan bound. (The comb's seven-fold cluster at 1.18e6 rad²/s² is where faer's
+/// divide-and-conquer dense solver returned two eigenpairs 3.5e-8 off, see
+/// `dense_route_is_backward_stable_on_a_degenerate_cluster`.)
+#[test]
+fn thousand_body_spectrum_stays_on_the_band_route() {
+    let n = 1000;
+    for branch in [false, true] {
+        let asm = Driveline::new(synthetic(n, branch)).unwrap().assemble(None).unwrap();
+        let springs: Vec<linalg::SpringTerm> = asm.springs().iter().map(driveline::Spring::term).collect();
+        let eig = linalg::SymmetricDefiniteEigen::of_springs_selected(asm.inertias(), &springs, linalg::Selection::All)
+            .unwrap();
+        assert_eq!(eig.method(), linalg::EigenMethod::ForestBand, "branch {branch}");
+        let dense = linalg::SymmetricDefiniteEigen::dense(asm.stiffness().as_ref(), asm.mass().as_ref()).unwrap();
+        let tol = 64.0 * n as f64 * f64::EPSILON * dense.values()[n - 1];
+        for (i, (a, b)) in eig.values().iter().zip(dense.values()).enumerate() {
+            assert!((a - b).abs() <= tol, "branch {branch}, mode {}: {a} against {b}", i + 1);
+        }
+        let phi = eig.vectors();
+        let gram = phi.transpose() * (asm.mass() * phi);
+        // Per pair: vectors with normwise residuals ‖r‖ ≤ 4 n ε ‖A‖ (the acceptance bound) are
+        // orthogonal to within (‖r_a‖ + ‖r_b‖) / |λ_a − λ_b| (Davis–Kahan); within a cluster
+        // (relative gap < 1e-3) the Rayleigh–Ritz vectors are orthogonal to rounding.
+        let v = eig.values();
+        let lmax = dense.values()[n - 1];
+        let (mut worst_ratio, mut worst_cluster, mut worst_diagonal) = (0.0f64, 0.0f64, 0.0f64);
+        for a in 0..n {
+            worst_diagonal = worst_diagonal.max((gram[(a, a)] - 1.0).abs());
+            for b in 0..a {
+                let g = gram[(a, b)].abs();
+                let gap = (v[a] - v[b]).abs();
+                if gap <= 1e-3 * v[a] {
+                    worst_cluster = worst_cluster.max(g);
+                } else {
+                    worst_ratio = worst_ratio.max(g / (8.0 * n as f64 * f64::EPSILON * lmax / gap));
+                }
+            }
+        }
+        assert!(worst_diagonal < 1e-12, "branch {branch}: |φᵀMφ − 1| = {worst_diagonal:e}");
+        assert!(worst_cluster < 1e-10, "branch {branch}: within a cluster |φ_aᵀMφ_b| = {worst_cluster:e}");
+        assert!(worst_ratio <= 1.0, "branch {branch}: orthogonality {worst_ratio} times its bound");
+    }
+}
+
+/// The dense route is backward stable on a near-degenerate cluster: every eigenpair of the
+/// 1000-body comb has `‖A y − λ y‖₂ ≤ 4 n ε ‖A‖` (the bound behind the dense route's stated
+/// accuracy, `DENSE_ERROR_FACTOR`). faer's divide and conquer failed this by a factor 1e7 on
+/// two modes of the comb's seven-fold cluster at 1.18e6 rad²/s² (residual 25 against
+/// LAPACK's 6e-8 on the same matrix); the route now takes faer's QR iteration.
+#[test]
+fn dense_route_is_backward_stable_on_a_degenerate_cluster() {
+    let n = 1000;
+    let asm = Driveline::new(synthetic(n, true)).unwrap().assemble(None).unwrap();
+    let dense = linalg::SymmetricDefiniteEigen::dense(asm.stiffness().as_ref(), asm.mass().as_ref()).unwrap();
+    // A = M^{-1/2} K M^{-1/2}, y = M^{1/2} φ: ‖A y − λ y‖₂ = ‖M^{-1/2}(K φ − λ M φ)‖₂.
+    let k = asm.stiffness();
+    let m = asm.inertias();
+    let phi = dense.vectors();
+    let kphi = k * phi;
+    let norm = (0..n).map(|i| (0..n).map(|j| k[(i, j)].abs() / (m[i] * m[j]).sqrt()).sum::<f64>()).fold(0.0, f64::max);
+    let bound = linalg::DENSE_ERROR_FACTOR * n as f64 * f64::EPSILON * norm;
+    for (c, &lambda) in dense.values().iter().enumerate() {
+        let r: f64 = (0..n).map(|i| (kphi[(i, c)] - lambda * m[i] * phi[(i, c)]).powi(2) / m[i]).sum::<f64>().sqrt();
+        assert!(r <= bound, "mode {}: residual {r:e} above {bound:e}", c + 1);
+    }
+}

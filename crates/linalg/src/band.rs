@@ -1,0 +1,291 @@
+//! Eigenvectors of `K φ = λ M φ` for accurate eigenvalues, by inverse iteration along the
+//! series-form tree ([`SeriesTree`]), many shifts at once.
+//!
+//! The eigenvalues come from the acyclic counts, accurate to a few `n ε` relative, so one
+//! inverse-iteration step from a good start gives each vector. The shifts run in blocks of
+//! [`LANES`] interleaved lanes (node-major storage, lane `l` of vertex `v` at `v · lanes + l`):
+//! the elimination along a chain is one long chain of dependent divisions per shift, and
+//! interleaving independent shifts hides their latency. Per block:
+//!
+//! 1. factor `K − λ_l M` for every lane ([`SeriesTree::factor_lanes`]);
+//! 2. start each lane from the unit vector at the vertex where the diagonal of
+//!    `(K − λ_l M)⁻¹` peaks (the twisted-factorisation idea of MRRR, see
+//!    [`crate::forest_eigen`]); every lane but the first of a cluster (relative gap
+//!    [`BAND_CLUSTER_RELATIVE_GAP`]) starts from a fixed pseudo-random vector instead:
+//!    near-equal shifts would pick near-equal twisted starts, and the iterates of a cluster
+//!    must span its invariant subspace;
+//! 3. sweeps of `x ← (K − λM)⁻¹ M x`, `M`-normalised, and per cluster a Rayleigh–Ritz step
+//!    (the iterates of a cluster converge as a subspace, not one by one: the 1000-body
+//!    chain has clusters of 29 modes within 1e-9), until every lane passes its residual
+//!    test ([`crate::BAND_RESIDUAL_FACTOR`]) or [`BAND_SWEEPS`] sweeps are spent (then
+//!    `None`: the caller takes another route).
+//!
+//! A block always holds whole clusters, so Gram–Schmidt never reaches into another block.
+
+use crate::acyclic::{SeriesTree, SpringTerm};
+use crate::forest_eigen::{self, inverse_diagonal_peaks, scale_lanes, solve_lanes};
+use crate::{BAND_RESIDUAL_FACTOR, DENSE_ERROR_FACTOR};
+use faer::Mat;
+
+/// Band vectors of eigenvalues closer than this (relative) form a cluster, solved together and
+/// rotated to its Ritz vectors (numerical choice, the relative counterpart of LAPACK
+/// `dstein`'s 1e-3‖A‖: outside a cluster inverse iteration leaves two vectors orthogonal to
+/// about `(‖r_a‖ + ‖r_b‖)/gap`; measured on the 1000-body chain, 1e-3 gives 7e-10 where 1e-4
+/// gave 1.5e-9, at the same cost).
+pub(crate) const BAND_CLUSTER_RELATIVE_GAP: f64 = 1e-3;
+
+/// Inverse-iteration sweeps per block before it is refused (numerical choice: one suffices
+/// from a twisted start; tight clusters of a large model need a few more).
+pub(crate) const BAND_SWEEPS: usize = 6;
+
+/// Shifts per block (numerical choice: enough independent lanes to keep the divisions
+/// pipelined, few enough that the five `n × LANES` work arrays of a 10 000-body model stay
+/// at 13 MB). A cluster wider than this is one block of its own.
+pub(crate) const LANES: usize = 32;
+
+/// Vectors for the accurate ascending `values` (see the module documentation), `M`-normalised,
+/// largest entry positive; `None` if a block fails its residual tests. `norm_bound` bounds
+/// `‖M^{-1/2} K M^{-1/2}‖` (for the normwise test).
+pub(crate) fn band_vectors(
+    series: &SeriesTree,
+    inertias: &[f64],
+    springs: &[SpringTerm],
+    values: &[f64],
+    norm_bound: f64,
+) -> Option<Mat<f64>> {
+    let n = inertias.len();
+    let k = values.len();
+    let mut vectors = Mat::zeros(n, k);
+    let clustered =
+        |j: usize| j > 0 && (values[j] - values[j - 1]).abs() <= BAND_CLUSTER_RELATIVE_GAP * values[j].abs();
+    let mut work = Work::default();
+    let mut from = 0;
+    while from < k {
+        let mut to = from + 1;
+        while to < k && (to - from < LANES || clustered(to)) {
+            to += 1;
+        }
+        block(series, inertias, springs, &values[from..to], from, norm_bound, &mut work, &clustered)?;
+        let lanes = to - from;
+        // Node-major `x` is the column-major `lanes × n` matrix: transposed in one copy.
+        let block_vectors = faer::MatRef::from_column_major_slice(&work.x, lanes, n).transpose();
+        vectors.subcols_mut(from, lanes).copy_from(block_vectors);
+        for l in from..to {
+            let column = vectors.col_as_slice_mut(l);
+            let big = column.iter().copied().fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
+            if big < 0.0 {
+                column.iter_mut().for_each(|phi| *phi = -*phi);
+            }
+        }
+        from = to;
+    }
+    Some(vectors)
+}
+
+/// The node-major work arrays of one block, reused from block to block.
+#[derive(Default)]
+struct Work {
+    inverse_pivot: Vec<f64>,
+    multiplier: Vec<f64>,
+    /// The iterate, `M`-normalised after each sweep.
+    x: Vec<f64>,
+    /// Right-hand side and solution of a sweep; scratch for the factorisation and residuals.
+    rhs: Vec<f64>,
+    norms: Vec<f64>,
+    scale: Vec<f64>,
+    accepted: Vec<bool>,
+}
+
+/// Vectors for the block `values` (global indices from `first`) into `work.x`.
+#[allow(clippy::too_many_arguments)]
+fn block(
+    series: &SeriesTree,
+    inertias: &[f64],
+    springs: &[SpringTerm],
+    values: &[f64],
+    first: usize,
+    norm_bound: f64,
+    work: &mut Work,
+    clustered: &dyn Fn(usize) -> bool,
+) -> Option<()> {
+    let n = inertias.len();
+    let lanes = values.len();
+    let size = n * lanes;
+    for buffer in [&mut work.inverse_pivot, &mut work.multiplier, &mut work.x, &mut work.rhs] {
+        buffer.clear();
+        buffer.resize(size, 0.0);
+    }
+    let Work { inverse_pivot, multiplier, x, rhs, norms, scale, accepted } = work;
+    series.factor_lanes(values, inverse_pivot, multiplier, rhs);
+    let peaks = inverse_diagonal_peaks(series.steps(), inverse_pivot, multiplier, lanes, rhs);
+    for l in 0..lanes {
+        if l > 0 && clustered(first + l) {
+            for v in 0..n {
+                x[v * lanes + l] = forest_eigen::splitmix64((v * 7919 + first + l) as u64);
+            }
+        } else {
+            x[peaks[l] * lanes + l] = 1.0;
+        }
+    }
+    norms.resize(lanes, 0.0);
+    scale.resize(lanes, 0.0);
+    accepted.clear();
+    accepted.resize(lanes, false);
+    for _ in 0..BAND_SWEEPS {
+        for ((r, xv), m) in rhs.chunks_exact_mut(lanes).zip(x.chunks_exact(lanes)).zip(inertias) {
+            r.iter_mut().zip(xv).for_each(|(r, x)| *r = m * x);
+        }
+        solve_lanes(series.steps(), inverse_pivot, multiplier, rhs, lanes, 0..lanes);
+        std::mem::swap(x, rhs);
+        // A lane that overflowed (growth through several vanishing pivots) is solved again on
+        // its own by the series solve, which rescales as it goes.
+        rescue_overflow(series, inertias, values, x, rhs, lanes);
+        scale_lanes(x, lanes, norms, Some(inertias))?;
+        let mut start = 0;
+        let mut clusters = false;
+        for l in 1..=lanes {
+            if l < lanes && clustered(first + l) {
+                continue;
+            }
+            if l - start > 1 {
+                rayleigh_ritz(inertias, springs, x, lanes, start..l)?;
+                clusters = true;
+            }
+            start = l;
+        }
+        if clusters {
+            // The Ritz vectors are `M`-orthonormal to the conditioning of the projected Gram
+            // matrix; the norms to rounding again.
+            scale_lanes(x, lanes, norms, Some(inertias))?;
+        }
+        residuals_accept(inertias, springs, values, x, rhs, scale, accepted, norm_bound);
+        if accepted.iter().all(|&a| a) {
+            return Some(());
+        }
+    }
+    None
+}
+
+/// Replaces the lanes `cluster` of the node-major `x` by the Ritz vectors of `K φ = λ M φ` in
+/// their span, ascending and `M`-orthonormal. Within a cluster the iterates converge as a
+/// subspace (at the rate `δ / gap` to the rest of the spectrum) but not one by one, and the
+/// Ritz vectors of an accurate subspace have residuals as small as the subspace's error.
+/// The projected pencil is `H = (G Q)ᵀ diag(k) (G Q)` from the springs' strains (no
+/// cancellation in `K`) against `Qᵀ M Q`, solved densely (`c × c`); an ill-conditioned basis
+/// shows in the residual test that follows.
+fn rayleigh_ritz(
+    inertias: &[f64],
+    springs: &[SpringTerm],
+    x: &mut [f64],
+    lanes: usize,
+    cluster: std::ops::Range<usize>,
+) -> Option<()> {
+    let n = inertias.len();
+    let c = cluster.len();
+    let q = Mat::from_fn(n, c, |v, p| x[v * lanes + cluster.start + p]);
+    let root: Vec<f64> = inertias.iter().map(|m| m.sqrt()).collect();
+    let weighted = Mat::from_fn(n, c, |v, p| root[v] * q[(v, p)]);
+    let strains = Mat::from_fn(springs.len(), c, |s, p| {
+        let spring = &springs[s];
+        let strain = spring.first.1 * q[(spring.first.0, p)] + spring.second.map_or(0.0, |(j, b)| b * q[(j, p)]);
+        spring.stiffness.sqrt() * strain
+    });
+    let h = strains.transpose() * &strains;
+    let gram = weighted.transpose() * &weighted;
+    let eig = crate::SymmetricDefiniteEigen::new(h.as_ref(), gram.as_ref()).ok()?;
+    let rotated = &q * eig.vectors();
+    for v in 0..n {
+        for p in 0..c {
+            x[v * lanes + cluster.start + p] = rotated[(v, p)];
+        }
+    }
+    rotated.col_iter().all(|col| col.iter().all(|v| v.is_finite())).then_some(())
+}
+
+/// Re-solves, one at a time, the lanes of the solution `x` that are not finite, from the
+/// right-hand side `M x_prev` kept in `previous` (the iterate before the solve, which
+/// `x` has just been swapped out of).
+fn rescue_overflow(
+    series: &SeriesTree,
+    inertias: &[f64],
+    values: &[f64],
+    x: &mut [f64],
+    previous: &[f64],
+    lanes: usize,
+) {
+    let n = inertias.len();
+    for l in 0..lanes {
+        if (0..n).all(|v| x[v * lanes + l].is_finite()) {
+            continue;
+        }
+        let mut r: Vec<f64> = (0..n).map(|v| inertias[v] * previous[v * lanes + l]).collect();
+        let (mut pivots, mut z) = (vec![0.0; n], vec![0.0; n]);
+        series.solve(values[l], &mut r, &mut pivots, &mut z);
+        for (v, value) in r.into_iter().enumerate() {
+            x[v * lanes + l] = value;
+        }
+    }
+}
+
+/// Marks each lane of the `M`-normalised `x` whose residual `K y − λ M y` (from the springs,
+/// into `r`) passes the componentwise test of [`BAND_RESIDUAL_FACTOR`] or the normwise one of
+/// a dense solver, `‖r‖_{M⁻¹} ≤ DENSE_ERROR_FACTOR · n ε ‖A‖` (tight clusters of a large
+/// model).
+#[allow(clippy::too_many_arguments)]
+fn residuals_accept(
+    inertias: &[f64],
+    springs: &[SpringTerm],
+    values: &[f64],
+    x: &[f64],
+    r: &mut [f64],
+    scale: &mut [f64],
+    accepted: &mut [bool],
+    norm_bound: f64,
+) {
+    let n = inertias.len();
+    let lanes = values.len();
+    scale.fill(0.0);
+    for ((rv, xv), m) in r.chunks_exact_mut(lanes).zip(x.chunks_exact(lanes)).zip(inertias) {
+        for (((r, x), lambda), s) in rv.iter_mut().zip(xv).zip(values).zip(scale.iter_mut()) {
+            *r = -lambda * m * x;
+            *s += lambda * m * x.abs();
+        }
+    }
+    for spring in springs {
+        let (i, a) = spring.first;
+        let k = spring.stiffness;
+        match spring.second {
+            None => {
+                let (xi, ri) = (&x[i * lanes..(i + 1) * lanes], &mut r[i * lanes..(i + 1) * lanes]);
+                for ((r, x), s) in ri.iter_mut().zip(xi).zip(scale.iter_mut()) {
+                    *r += k * a * a * x;
+                    *s += k * a * a * x.abs();
+                }
+            }
+            Some((j, b)) => {
+                let (xi, xj) = (&x[i * lanes..(i + 1) * lanes], &x[j * lanes..(j + 1) * lanes]);
+                let (ri, rj) = forest_eigen::rows(r, lanes, i, j);
+                for ((((ri, rj), xi), xj), s) in ri.iter_mut().zip(rj.iter_mut()).zip(xi).zip(xj).zip(scale.iter_mut())
+                {
+                    let strain = a * xi + b * xj;
+                    let size = a.abs() * xi.abs() + b.abs() * xj.abs();
+                    *ri += k * a * strain;
+                    *rj += k * b * strain;
+                    *s += k * (a.abs() + b.abs()) * size;
+                }
+            }
+        }
+    }
+    let componentwise = BAND_RESIDUAL_FACTOR * n as f64 * f64::EPSILON;
+    let normwise = DENSE_ERROR_FACTOR * n as f64 * f64::EPSILON * norm_bound;
+    let (mut l1, mut l2) = (vec![0.0; lanes], vec![0.0; lanes]);
+    for (rv, m) in r.chunks_exact(lanes).zip(inertias) {
+        for ((a, b), value) in l1.iter_mut().zip(l2.iter_mut()).zip(rv) {
+            *a += value.abs();
+            *b += value * value / m;
+        }
+    }
+    for (((ok, a), b), s) in accepted.iter_mut().zip(&l1).zip(&l2).zip(scale.iter()) {
+        *ok = *a <= componentwise * s || b.sqrt() <= normwise;
+    }
+}
