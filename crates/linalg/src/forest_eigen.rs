@@ -93,18 +93,7 @@ pub(crate) fn eigenvalues_of_springs(inertias: &[f64], springs: &[SpringTerm]) -
             weights.push(w);
         }
     }
-    let forest = Forest::from_edges(n, &edges)?;
-    let mut coupling = vec![0.0; n];
-    let mut row_sums: Vec<f64> = diagonal.iter().map(|d| d.abs()).collect();
-    for (&(i, j), &w) in edges.iter().zip(&weights) {
-        let child = if forest.parent(i) == Some(j) { i } else { j };
-        coupling[child] = w;
-        row_sums[i] += w.abs();
-        row_sums[j] += w.abs();
-    }
-    let steps = forest.order().iter().map(|&v| (v, forest.parent(v).unwrap_or(v))).collect();
-    let norm = row_sums.iter().copied().fold(0.0, f64::max);
-    let tree = ScaledForest { n, diagonal, steps, coupling, norm }.relabelled_depth_first();
+    let tree = ScaledForest::from_parts(diagonal, &edges, &weights)?.relabelled_depth_first();
     Some((eigenvalues(&tree)?, tree.norm))
 }
 
@@ -181,11 +170,18 @@ impl ScaledForest {
                 }
             }
         }
-        let forest = Forest::from_edges(n, &edges)?;
+        let weights: Vec<f64> = edges.iter().map(|&(i, j)| k[(i, j)] * scale[i] * scale[j]).collect();
+        Self::from_parts(diagonal, &edges, &weights)
+    }
+
+    /// `A` from its diagonal and its couplings `weights[e]` on `edges[e]` (each pair once),
+    /// or `None` if the edges have a loop.
+    fn from_parts(diagonal: Vec<f64>, edges: &[(usize, usize)], weights: &[f64]) -> Option<Self> {
+        let n = diagonal.len();
+        let forest = Forest::from_edges(n, edges)?;
         let mut coupling = vec![0.0; n];
         let mut row_sums: Vec<f64> = diagonal.iter().map(|d| d.abs()).collect();
-        for &(i, j) in &edges {
-            let w = k[(i, j)] * scale[i] * scale[j];
+        for (&(i, j), &w) in edges.iter().zip(weights) {
             let child = if forest.parent(i) == Some(j) { i } else { j };
             coupling[child] = w;
             row_sums[i] += w.abs();
