@@ -66,8 +66,14 @@ const SAME_VECTOR_MAC: f64 = 1.0 - 1e-8;
 /// and `j = i` for ground).
 type Term = (f64, (usize, f64), (usize, f64));
 
-/// An accepted eigenpair of a cluster for [`TreeQep::deflate`]: `(s_k, x_k, x_kᵀ(C + 2 s_k M)x_k)`.
-type Accepted<'a> = (c64, &'a [c64], c64);
+/// An accepted eigenpair `(s_k, x_k)` of a cluster in the form [`TreeQep::deflate`] uses:
+/// `(x_k, a, b)` with `a = (C + s_k M) x_k / τ`, `b = M x_k / τ`, `τ = x_kᵀ(C + 2 s_k M)x_k`,
+/// so that the component of `x` along `x_k` at the shift `s` is `aᵀx + s bᵀx`.
+type Accepted<'a> = (&'a [c64], &'a [c64], &'a [c64]);
+
+/// The vectors `(a, b)` of [`Accepted`] for the eigenpair `(s_k, x_k)`, computed once per
+/// mode; `None` if `τ` vanishes.
+type Deflator = Option<(Vec<c64>, Vec<c64>)>;
 
 /// `Q(s) = s² M + s C + K` along a forest, kept as its physical terms: per body its inertia
 /// and what ties it to ground, per edge the spring and damper to its parent. The elimination
@@ -185,11 +191,29 @@ impl TreeQep {
     /// starts in a tight cluster run to the same eigenvector.
     /// Each accepted pair comes with its own `x_kᵀ (C + 2 s_k M) x_k` (nonzero).
     fn deflate(&self, x: &mut [c64], s: c64, accepted: &[Accepted<'_>]) {
-        for &(sk, xk, scale) in accepted {
-            let (m, c) = self.cross(xk, x);
-            let factor = (c + m * (sk + s)) / scale;
-            x.iter_mut().zip(xk).for_each(|(a, &b)| *a -= factor * b);
+        let zero = c64::new(0.0, 0.0);
+        for &(xk, a, b) in accepted {
+            let (ax, bx) =
+                a.iter().zip(b).zip(x.iter()).fold((zero, zero), |(p, q), ((a, b), x)| (p + a * x, q + b * x));
+            let factor = ax + s * bx;
+            x.iter_mut().zip(xk).for_each(|(v, &w)| *v -= factor * w);
         }
+    }
+
+    /// The [`Deflator`] of the eigenpair `(sk, x)`.
+    fn deflator(&self, sk: c64, x: &[c64]) -> Deflator {
+        let (m, c) = self.cross(x, x);
+        let scale = c + m * (sk * 2.0);
+        if scale.norm_sqr() == 0.0 {
+            return None;
+        }
+        let zero = c64::new(0.0, 0.0);
+        let mut a = vec![zero; self.n];
+        self.apply(sk, c64::new(1.0, 0.0), 0.0, x, &mut a);
+        let inverse = scale.inv();
+        a.iter_mut().for_each(|v| *v *= inverse);
+        let b = x.iter().zip(&self.mass).map(|(v, &j)| v * (inverse * j)).collect();
+        Some((a, b))
     }
 
     /// `y = (α M + β C + γ K) x`.
@@ -302,6 +326,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     let mut vectors: Vec<Vec<c64>> = Vec::with_capacity(n);
     let mut scratch = Scratch::new(n);
     let starts = cluster_starts(&q, eigenvalues, shapes)?;
+    let mut deflators: Vec<Option<Deflator>> = Vec::with_capacity(n);
     let mut cluster_first = 0;
     for (mode, &lambda) in eigenvalues.iter().enumerate() {
         if mode > 0 && lambda - eigenvalues[mode - 1] > DEFLATION_RELATIVE_GAP * lambda {
@@ -312,33 +337,46 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             vectors.push(Vec::new());
             continue;
         }
+        let undamped_start = |mode: usize| {
+            let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
+            let (m, c, k) = q.forms(&x);
+            (x, nearest_root(m, c, k, c64::new(0.0, lambda.sqrt())))
+        };
         let start = || match &starts[mode] {
             Some((x, s)) => (x.clone(), *s),
-            None => {
-                let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
-                let (m, c, k) = q.forms(&x);
-                (x, nearest_root(m, c, k, c64::new(0.0, lambda.sqrt())))
-            }
+            None => undamped_start(mode),
         };
         let (x, s) = start();
-        let mut result = q.iterate(x, s, &q.accepted(&out, &vectors, cluster_first..mode), &mut scratch);
+        let mut result =
+            q.iterate(x, s, &q.accepted(&out, &vectors, &mut deflators, cluster_first..mode), &mut scratch);
         // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
         // independent vectors. A start that ran onto an eigenpair an earlier mode already
         // holds (outside its own cluster) runs again, deflated against every accepted mode
-        // near that eigenvalue; if it still repeats one, the mode is refused.
-        if let Some((s1, x1)) = &result
-            && duplicate_of(&out, &vectors, *s1, x1).is_some()
-        {
+        // near that eigenvalue. A cluster's Ritz start can still repeat one: within a
+        // near-repeated group of the cluster (six identical teeth of a comb beside a seventh
+        // mode 1.4e-9 away) the projected problem's eigenvectors are close to dependent, and
+        // the last start is nearly inside the span already deflated. That mode runs a third
+        // time from its own undamped shape, deflated against its cluster and the near modes;
+        // if it still repeats one, the mode is refused.
+        let repeats = |result: &Option<(c64, Vec<c64>)>, out: &[Option<DampedMode>], vectors: &[Vec<c64>]| {
+            result.as_ref().filter(|(s, x)| duplicate_of(out, vectors, *s, x).is_some()).map(|r| r.0)
+        };
+        if let Some(s1) = repeats(&result, &out, &vectors) {
             // The repeated mode, within `SAME_EIGENVALUE_RELATIVE` of `s1`, is among these.
             let near = (0..mode).filter(|&i| {
-                out[i]
-                    .is_some_and(|d| (d.eigenvalue - *s1).norm_sqr() <= DEFLATION_RELATIVE_GAP.powi(2) * s1.norm_sqr())
+                out[i].is_some_and(|d| (d.eigenvalue - s1).norm_sqr() <= DEFLATION_RELATIVE_GAP.powi(2) * s1.norm_sqr())
             });
-            let accepted = q.accepted(&out, &vectors, near);
+            let accepted = q.accepted(&out, &vectors, &mut deflators, near.clone());
             let (x, s) = start();
-            result = q
-                .iterate(x, s, &accepted, &mut scratch)
-                .filter(|(s2, x2)| duplicate_of(&out, &vectors, *s2, x2).is_none());
+            result = q.iterate(x, s, &accepted, &mut scratch);
+            if repeats(&result, &out, &vectors).is_some() && starts[mode].is_some() {
+                let accepted = q.accepted(&out, &vectors, &mut deflators, (cluster_first..mode).chain(near));
+                let (x, s) = undamped_start(mode);
+                result = q.iterate(x, s, &accepted, &mut scratch);
+            }
+            if repeats(&result, &out, &vectors).is_some() {
+                result = None;
+            }
         }
         match result {
             Some((s, x)) => {
@@ -387,19 +425,28 @@ fn duplicate_of(out: &[Option<DampedMode>], vectors: &[Vec<c64>], s: c64, x: &[c
 }
 
 impl TreeQep {
-    /// The accepted eigenpairs of the modes `indices` (those that have one), for deflation.
+    /// The accepted eigenpairs of the modes `indices` (those that have one), for deflation;
+    /// each mode's [`Deflator`] is computed the first time it is asked for.
     fn accepted<'a>(
         &self,
         out: &[Option<DampedMode>],
         vectors: &'a [Vec<c64>],
-        indices: impl Iterator<Item = usize>,
+        deflators: &'a mut Vec<Option<Deflator>>,
+        indices: impl Iterator<Item = usize> + Clone,
     ) -> Vec<Accepted<'a>> {
+        deflators.resize(vectors.len(), None);
+        for k in indices.clone() {
+            if deflators[k].is_none()
+                && let Some(sk) = out[k].map(|d| d.eigenvalue).filter(|_| !vectors[k].is_empty())
+            {
+                deflators[k] = Some(self.deflator(sk, &vectors[k]));
+            }
+        }
+        let deflators: &'a [Option<Deflator>] = deflators;
         indices
             .filter_map(|k| {
-                let sk = out[k].map(|d| d.eigenvalue).filter(|_| !vectors[k].is_empty())?;
-                let (m, c) = self.cross(&vectors[k], &vectors[k]);
-                let scale = c + m * (sk * 2.0);
-                (scale.norm_sqr() > 0.0).then_some((sk, vectors[k].as_slice(), scale))
+                let (a, b) = deflators[k].as_ref()?.as_ref()?;
+                Some((vectors[k].as_slice(), a.as_slice(), b.as_slice()))
             })
             .collect()
     }

@@ -185,3 +185,40 @@ fn dense_route_is_backward_stable_on_a_degenerate_cluster() {
         assert!(r <= bound, "mode {}: residual {r:e} above {bound:e}", c + 1);
     }
 }
+
+/// The damped modes of the 1000-body chain and comb, all refined along the tree, are the
+/// whole spectrum of the quadratic problem: its 2n roots are the pairs `s_k, s̄_k`, so
+/// `Σ Re s_k = −½ tr(M⁻¹C)` (the first-order form's trace) and `Σ ln |s_k|² = ln det K −
+/// ln det M = Σ ln λ_i` (its determinant; `λ_i` the undamped eigenvalues, to high relative
+/// accuracy on a forest, see `issue_11_graded_models.rs`: the dense solver's absolute error
+/// `n ε λ_max` would swamp the lowest modes' logarithms). A mode that lands on a neighbour's eigenpair, as the comb's six identical
+/// teeth beside a seventh mode 1.4e-9 away once did, moves the sums by 0.18 and 2e-3. Tolerance
+/// of the trace: each eigenvalue to ~1e-12 relative, summed over n modes, times the largest
+/// |s|. The logarithms are held to 1e-6, a two-thousandth of what a repeated mode changes: the
+/// refinement certifies a backward error normwise in ‖K‖, which allows the lowest modes'
+/// |s|² a few 1e-12 relative each (measured: 1e-9 on the chain, 8.5e-9 on the comb summed).
+#[test]
+fn thousand_body_damped_spectrum_is_complete() {
+    let n = 1000;
+    for branch in [false, true] {
+        let asm = Driveline::new(synthetic(n, branch)).unwrap().assemble(None).unwrap();
+        let modes = modal::Modes::new(&asm).unwrap();
+        assert_eq!(modes.damped_route(), modal::DampedRoute::TreeRefined, "branch {branch}");
+        let s: Vec<linalg::c64> = (0..n).map(|i| modes.damped(i).eigenvalue).collect();
+        let largest = s.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let trace: f64 = (0..n).map(|i| asm.damping()[(i, i)] / asm.inertias()[i]).sum();
+        let sum_re: f64 = s.iter().map(|v| v.re).sum();
+        let tol = n as f64 * 1e-12 * largest;
+        assert!(
+            (sum_re + 0.5 * trace).abs() <= tol,
+            "branch {branch}: Σ Re s = {sum_re}, −½ tr(M⁻¹C) = {}",
+            -0.5 * trace
+        );
+        let log_det: f64 = (0..n).map(|i| modes.eigenvalue(i).ln()).sum();
+        let log_product: f64 = s.iter().map(|v| v.norm_sqr().ln()).sum();
+        assert!(
+            (log_product - log_det).abs() <= 1e-6,
+            "branch {branch}: Σ ln|s|² = {log_product}, ln det K − ln det M = {log_det}"
+        );
+    }
+}
