@@ -721,6 +721,29 @@ pub fn general_eigen(a: MatRef<'_, f64>) -> Result<(Vec<c64>, Mat<c64>)> {
     Ok((values, vectors))
 }
 
+/// An orthonormal basis of the `k`-dimensional (near-)null space of the square complex `a`:
+/// the right singular vectors of its `k` smallest singular values, columns in ascending order
+/// of them. Where [`general_eigen`]'s eigenvectors of a repeated (semisimple) eigenvalue `μ`
+/// come out nearly dependent, `null_space(A − μI, multiplicity)` spans its eigenspace.
+///
+/// # Panics
+/// If `a` is not square or `k` exceeds its size.
+#[track_caller]
+pub fn null_space(a: MatRef<'_, c64>, k: usize) -> Result<Mat<c64>> {
+    assert!(a.nrows() == a.ncols() && k <= a.nrows(), "square matrix and k <= n");
+    for col in 0..a.ncols() {
+        if let Some(row) = (0..a.nrows()).find(|&r| !(a[(r, col)].re.is_finite() && a[(r, col)].im.is_finite())) {
+            return Err(Error::NonFinite { matrix: "A", row, col });
+        }
+    }
+    let svd = a.svd().map_err(|_| Error::NoConvergence)?;
+    let s = svd.S().column_vector();
+    let mut order: Vec<usize> = (0..a.ncols()).collect();
+    order.sort_by(|&i, &j| s[i].re.total_cmp(&s[j].re));
+    let v = svd.V();
+    Ok(Mat::from_fn(a.nrows(), k, |r, c| v[(r, order[c])]))
+}
+
 /// A partial-pivoting LU factorization of a square complex matrix, reusable for many
 /// right-hand sides.
 #[derive(Debug)]
@@ -868,5 +891,29 @@ mod tests {
         ims.sort_by(f64::total_cmp);
         assert!((ims[0] + 2.0).abs() < 1e-14 && (ims[1] - 2.0).abs() < 1e-14);
         assert!(vals.iter().all(|v| v.re.abs() < 1e-14));
+    }
+
+    /// A 4 × 4 complex matrix `Q diag(0, 0, 1 + i, 3) Qᴴ` (a unitary `Q` from a Householder
+    /// reflection): the null space found is orthonormal, annihilated to rounding, and the
+    /// span of `Q`'s first two columns. Tolerance: a few ε times ‖A‖ = 3.
+    #[test]
+    fn null_space_of_a_rank_two_matrix() {
+        let w = [c64::new(0.5, 0.1), c64::new(-0.3, 0.4), c64::new(0.2, -0.2), c64::new(0.6, 0.0)];
+        let ww: f64 = w.iter().map(|z| z.norm_sqr()).sum();
+        let q = Mat::from_fn(4, 4, |i, j| {
+            let id = if i == j { c64::new(1.0, 0.0) } else { c64::new(0.0, 0.0) };
+            id - w[i] * w[j].conj() * (2.0 / ww)
+        });
+        let d = [c64::new(0.0, 0.0), c64::new(0.0, 0.0), c64::new(1.0, 1.0), c64::new(3.0, 0.0)];
+        let a = Mat::from_fn(4, 4, |i, j| {
+            (0..4).fold(c64::new(0.0, 0.0), |acc, k| acc + q[(i, k)] * d[k] * q[(j, k)].conj())
+        });
+        let v = null_space(a.as_ref(), 2).unwrap();
+        assert!((&a * &v).norm_max() < 1e-14);
+        let gram = v.adjoint() * &v;
+        assert!((&gram - Mat::<c64>::identity(2, 2)).norm_max() < 1e-14);
+        // Inside span(q₀, q₁): nothing along q₂, q₃.
+        let outside = q.subcols(2, 2).adjoint() * &v;
+        assert!(outside.norm_max() < 1e-14);
     }
 }

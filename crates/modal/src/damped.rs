@@ -337,14 +337,13 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             vectors.push(Vec::new());
             continue;
         }
-        let undamped_start = |mode: usize| {
-            let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
-            let (m, c, k) = q.forms(&x);
-            (x, nearest_root(m, c, k, c64::new(0.0, lambda.sqrt())))
-        };
         let start = || match &starts[mode] {
             Some((x, s)) => (x.clone(), *s),
-            None => undamped_start(mode),
+            None => {
+                let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
+                let (m, c, k) = q.forms(&x);
+                (x, nearest_root(m, c, k, c64::new(0.0, lambda.sqrt())))
+            }
         };
         let (x, s) = start();
         let mut result =
@@ -352,31 +351,17 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
         // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
         // independent vectors. A start that ran onto an eigenpair an earlier mode already
         // holds (outside its own cluster) runs again, deflated against every accepted mode
-        // near that eigenvalue. A cluster's Ritz start can still repeat one: within a
-        // near-repeated group of the cluster (six identical teeth of a comb beside a seventh
-        // mode 1.4e-9 away) the projected problem's eigenvectors are close to dependent, and
-        // the last start is nearly inside the span already deflated. That mode runs a third
-        // time from its own undamped shape, deflated against its cluster and the near modes;
-        // if it still repeats one, the mode is refused.
-        let repeats = |result: &Option<(c64, Vec<c64>)>, out: &[Option<DampedMode>], vectors: &[Vec<c64>]| {
-            result.as_ref().filter(|(s, x)| duplicate_of(out, vectors, *s, x).is_some()).map(|r| r.0)
-        };
-        if let Some(s1) = repeats(&result, &out, &vectors) {
+        // near that eigenvalue; if it still repeats one, the mode is refused.
+        if let Some(s1) = result.as_ref().filter(|(s, x)| duplicate_of(&out, &vectors, *s, x).is_some()).map(|r| r.0) {
             // The repeated mode, within `SAME_EIGENVALUE_RELATIVE` of `s1`, is among these.
             let near = (0..mode).filter(|&i| {
                 out[i].is_some_and(|d| (d.eigenvalue - s1).norm_sqr() <= DEFLATION_RELATIVE_GAP.powi(2) * s1.norm_sqr())
             });
-            let accepted = q.accepted(&out, &vectors, &mut deflators, near.clone());
+            let accepted = q.accepted(&out, &vectors, &mut deflators, near);
             let (x, s) = start();
-            result = q.iterate(x, s, &accepted, &mut scratch);
-            if repeats(&result, &out, &vectors).is_some() && starts[mode].is_some() {
-                let accepted = q.accepted(&out, &vectors, &mut deflators, (cluster_first..mode).chain(near));
-                let (x, s) = undamped_start(mode);
-                result = q.iterate(x, s, &accepted, &mut scratch);
-            }
-            if repeats(&result, &out, &vectors).is_some() {
-                result = None;
-            }
+            result = q
+                .iterate(x, s, &accepted, &mut scratch)
+                .filter(|(s2, x2)| duplicate_of(&out, &vectors, *s2, x2).is_none());
         }
         match result {
             Some((s, x)) => {
@@ -583,10 +568,34 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
                 return None; // an overdamped pair in the cluster: the dense route handles it
             }
             upper.sort_by(|&x, &y| values[x].im.total_cmp(&values[y].im));
-            for (p, &i) in upper.iter().enumerate() {
-                let x: Vec<c64> = (0..q.n)
-                    .map(|r| (0..c).fold(c64::new(0.0, 0.0), |acc, m| acc + vectors[(m, i)] * col(m)[r]))
-                    .collect();
+            // A repeated Ritz value (identical teeth of a comb beside a mode that damping mixes
+            // with them) has eigenvectors from the Schur form that are close to dependent, and
+            // starts from them run onto one eigenvector, or off to another cluster once
+            // deflated: its eigenspace is spanned instead by the null space of `A − μI`,
+            // orthonormal.
+            let mut coefficients: Vec<Vec<c64>> =
+                upper.iter().map(|&i| (0..c).map(|m| vectors[(m, i)]).collect()).collect();
+            let mut first = 0;
+            while first < c {
+                let mu = values[upper[first]];
+                let mut last = first + 1;
+                while last < c && (values[upper[last]] - mu).norm() <= REPEATED_RELATIVE_GAP * mu.norm() {
+                    last += 1;
+                }
+                if last - first > 1 {
+                    let shifted = linalg::Mat::from_fn(2 * c, 2 * c, |i, j| {
+                        c64::new(a[(i, j)], 0.0) - if i == j { mu } else { c64::new(0.0, 0.0) }
+                    });
+                    let basis = linalg::null_space(shifted.as_ref(), last - first).ok()?;
+                    for (p, y) in coefficients[first..last].iter_mut().enumerate() {
+                        y.iter_mut().enumerate().for_each(|(m, v)| *v = basis[(m, p)]);
+                    }
+                }
+                first = last;
+            }
+            for (p, (&i, y)) in upper.iter().zip(&coefficients).enumerate() {
+                let x: Vec<c64> =
+                    (0..q.n).map(|r| (0..c).fold(c64::new(0.0, 0.0), |acc, m| acc + y[m] * col(m)[r])).collect();
                 starts[start + p] = Some((x, values[i]));
             }
         }
