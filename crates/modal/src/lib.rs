@@ -135,8 +135,10 @@ pub struct Modes {
     shapes: Mat<f64>,
     damped: Vec<DampedMode>,
     damped_route: DampedRoute,
-    kinetic: Mat<f64>,
-    strain: Mat<f64>,
+    /// Per body `J`, and the springs: the energy shares follow from them and the shapes on
+    /// demand (two more `n × n` matrices would cost a large model more than its modes).
+    inertias: Arc<[f64]>,
+    springs: Arc<[linalg::SpringTerm]>,
     body_names: Arc<[String]>,
     spring_names: Arc<[String]>,
 }
@@ -206,34 +208,14 @@ impl Modes {
         damped: Vec<DampedMode>,
         relative_accuracy: Vec<f64>,
     ) -> Self {
-        let n = eigenvalues.len();
-        let inertias = asm.inertias();
-        let mut kinetic = Mat::zeros(asm.len(), n);
-        for m in 0..n {
-            for ((share, phi), j) in kinetic.col_as_slice_mut(m).iter_mut().zip(shapes.col_as_slice(m)).zip(inertias) {
-                *share = j * phi * phi;
-            }
-        }
-        let springs = asm.springs();
-        let mut strain = Mat::zeros(springs.len(), n);
-        for m in 0..n {
-            let lambda = eigenvalues[m];
-            if lambda == 0.0 {
-                continue;
-            }
-            let phi = shapes.col_as_slice(m);
-            for (share, spring) in strain.col_as_slice_mut(m).iter_mut().zip(springs) {
-                *share = spring.coefficient * spring.strain(phi).powi(2) / lambda;
-            }
-        }
         Self {
             eigenvalues,
             relative_accuracy,
             shapes,
             damped,
             damped_route: DampedRoute::None,
-            kinetic,
-            strain,
+            inertias: asm.inertias().into(),
+            springs: asm.springs().iter().map(driveline::Spring::term).collect(),
             body_names: asm.shared_body_names(),
             spring_names: asm.shared_spring_names(),
         }
@@ -304,24 +286,42 @@ impl Modes {
 
     /// Share of mode `i`'s kinetic energy held by each body (sums to 1).
     pub fn kinetic_energy_shares(&self, i: usize) -> Vec<f64> {
-        self.kinetic.col(i).iter().copied().collect()
+        self.kinetic(i).collect()
     }
 
     /// Share of mode `i`'s strain energy held by each spring (sums to 1; all 0 for a
     /// rigid-body mode, which strains nothing).
     pub fn strain_energy_shares(&self, i: usize) -> Vec<f64> {
-        self.strain.col(i).iter().copied().collect()
+        self.strain(i).collect()
     }
 
     /// The body holding most of mode `i`'s kinetic energy, with its share.
     pub fn dominant_body(&self, i: usize) -> (&str, f64) {
-        dominant(&self.body_names, self.kinetic.col(i).iter().copied())
+        dominant(&self.body_names, self.kinetic(i))
     }
 
     /// The spring holding most of mode `i`'s strain energy, with its share (`None` for a
     /// rigid-body mode).
     pub fn dominant_spring(&self, i: usize) -> Option<(&str, f64)> {
-        (self.eigenvalues[i] > 0.0).then(|| dominant(&self.spring_names, self.strain.col(i).iter().copied()))
+        (self.eigenvalues[i] > 0.0).then(|| dominant(&self.spring_names, self.strain(i)))
+    }
+
+    /// Kinetic energy shares of mode `i`, `J_b φ_b²` (`φ` is `M`-normalised).
+    fn kinetic(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
+        self.shapes.col_as_slice(i).iter().zip(self.inertias.iter()).map(|(phi, j)| j * phi * phi)
+    }
+
+    /// Strain energy shares of mode `i`, `k_e (strain_e)² / λ` (0 for a rigid-body mode).
+    fn strain(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
+        let (phi, lambda) = (self.shapes.col_as_slice(i), self.eigenvalues[i]);
+        self.springs.iter().map(move |s| {
+            if lambda == 0.0 {
+                return 0.0;
+            }
+            let (p, a) = s.first;
+            let strain = a * phi[p] + s.second.map_or(0.0, |(q, b)| b * phi[q]);
+            s.stiffness * strain * strain / lambda
+        })
     }
 }
 
