@@ -130,53 +130,117 @@ impl AcyclicCount {
     /// `counts`. All shifts run through the elimination together (lane-interleaved, so their
     /// divisions overlap). `work` is scratch.
     pub(crate) fn counts_below(&self, lambdas: &[f64], counts: &mut [usize], work: &mut Vec<f64>) {
+        self.sweep::<false>(lambdas, counts, &mut [], work);
+    }
+
+    /// As [`Self::counts_below`], and per shift `λ = σ²` the Newton step of the Jordan–Wielandt
+    /// determinant `f(σ) = det(J − σI) = Π d_v` in `σ`: `newton = −f/f' = −1 / Σ_v d_v'/d_v`,
+    /// with `d_v'` carried through the same recurrence (`d_p' = −1 + Σ_children g² d_c'/d_c²`).
+    /// Near a simple eigenvalue `σ_i`, `σ + newton` converges to it quadratically.
+    fn counts_and_newton(&self, lambdas: &[f64], counts: &mut [usize], newton: &mut [f64], work: &mut Vec<f64>) {
+        self.sweep::<true>(lambdas, counts, newton, work);
+    }
+
+    /// The elimination behind [`Self::counts_below`] and [`Self::counts_and_newton`].
+    fn sweep<const NEWTON: bool>(
+        &self,
+        lambdas: &[f64],
+        counts: &mut [usize],
+        newton: &mut [f64],
+        work: &mut Vec<f64>,
+    ) {
         // Blocks of lanes: the work array stays small (cache-resident for a driveline, and
         // bounded for a model of thousands of bodies with thousands of wanted modes).
         if lambdas.len() > COUNT_BLOCK {
-            for (l, c) in lambdas.chunks(COUNT_BLOCK).zip(counts.chunks_mut(COUNT_BLOCK)) {
-                self.counts_below(l, c, work);
+            for (i, (l, c)) in lambdas.chunks(COUNT_BLOCK).zip(counts.chunks_mut(COUNT_BLOCK)).enumerate() {
+                let newton = if NEWTON { &mut newton[i * COUNT_BLOCK..i * COUNT_BLOCK + l.len()] } else { &mut [][..] };
+                self.sweep::<NEWTON>(l, c, newton, work);
             }
             return;
         }
         let lanes = lambdas.len();
+        if lanes == 0 {
+            return;
+        }
         let size = self.m + self.n;
         work.clear();
-        work.resize(size * lanes, 0.0);
+        work.resize(size * lanes * if NEWTON { 2 } else { 1 }, 0.0);
+        let (work, slopes) = work.split_at_mut(size * lanes);
         let sigma: Vec<f64> = lambdas.iter().map(|l| l.max(0.0).sqrt()).collect();
         for row in work.chunks_exact_mut(lanes) {
             for (d, s) in row.iter_mut().zip(&sigma) {
                 *d = -s;
             }
         }
-        let mut negative = vec![0usize; lanes];
-        for &(v, p, w) in &self.steps {
-            let (row, parent) = if v == p {
-                (&mut work[v * lanes..(v + 1) * lanes], None)
+        slopes.iter_mut().for_each(|d| *d = -1.0);
+        let mut negative = vec![0u64; lanes];
+        let mut log_slope = vec![0.0f64; if NEWTON { lanes } else { 0 }];
+        // `rows(a)` is vertex `v`'s lanes and its parent's in `a` (`None` for a root).
+        fn rows(a: &mut [f64], v: usize, p: usize, lanes: usize) -> (&mut [f64], Option<&mut [f64]>) {
+            if v == p {
+                (&mut a[v * lanes..(v + 1) * lanes], None)
             } else if v < p {
-                let (a, b) = work.split_at_mut(p * lanes);
+                let (a, b) = a.split_at_mut(p * lanes);
                 (&mut a[v * lanes..(v + 1) * lanes], Some(&mut b[..lanes]))
             } else {
-                let (a, b) = work.split_at_mut(v * lanes);
+                let (a, b) = a.split_at_mut(v * lanes);
                 (&mut b[..lanes], Some(&mut a[p * lanes..(p + 1) * lanes]))
-            };
-            // An exactly zero pivot is moved off zero by a relative ε of its shift (Kahan's
-            // device): the count is then that of a shift within rounding of the one asked for.
-            for (d, s) in row.iter_mut().zip(&sigma) {
-                if *d == 0.0 {
-                    *d = -f64::EPSILON * s.max(f64::MIN_POSITIVE);
+            }
+        }
+        // An exactly zero pivot is moved off zero by a relative ε of its shift (Kahan's
+        // device): the count is then that of a shift within rounding of the one asked for.
+        // (Selected, not branched on, so that the lanes vectorise.)
+        let nudge: Vec<f64> = sigma.iter().map(|s| -f64::EPSILON * s.max(f64::MIN_POSITIVE)).collect();
+        let off_zero = |d: f64, nudge: f64| if d == 0.0 { nudge } else { d };
+        for &(v, p, w) in &self.steps {
+            let (row, parent) = rows(work, v, p, lanes);
+            let lanes_of = row.iter_mut().zip(&nudge).zip(negative.iter_mut());
+            match (NEWTON, parent) {
+                (false, Some(parent)) => {
+                    for (((d, &z), c), dp) in lanes_of.zip(parent.iter_mut()) {
+                        *d = off_zero(*d, z);
+                        *c += u64::from(*d < 0.0);
+                        *dp -= w / *d;
+                    }
                 }
-            }
-            for (c, d) in negative.iter_mut().zip(row.iter()) {
-                *c += usize::from(*d < 0.0);
-            }
-            if let Some(parent) = parent {
-                for (dp, d) in parent.iter_mut().zip(row.iter()) {
-                    *dp -= w / *d;
+                (false, None) => {
+                    for ((d, &z), c) in lanes_of {
+                        *d = off_zero(*d, z);
+                        *c += u64::from(*d < 0.0);
+                    }
+                }
+                (true, parent) => {
+                    let (slope, parent_slope) = rows(slopes, v, p, lanes);
+                    let lanes_of = lanes_of.zip(slope.iter()).zip(log_slope.iter_mut());
+                    if let (Some(parent), Some(parent_slope)) = (parent, parent_slope) {
+                        for (((((d, &z), c), &ds), g), (dp, dsp)) in
+                            lanes_of.zip(parent.iter_mut().zip(parent_slope.iter_mut()))
+                        {
+                            *d = off_zero(*d, z);
+                            *c += u64::from(*d < 0.0);
+                            let r = 1.0 / *d;
+                            let t = w * r;
+                            *g += ds * r;
+                            *dp -= t;
+                            *dsp += t * r * ds;
+                        }
+                    } else {
+                        for ((((d, &z), c), &ds), g) in lanes_of {
+                            *d = off_zero(*d, z);
+                            *c += u64::from(*d < 0.0);
+                            *g += ds / *d;
+                        }
+                    }
                 }
             }
         }
         for (c, neg) in counts.iter_mut().zip(negative) {
-            *c = neg.saturating_sub(self.m);
+            *c = (neg as usize).saturating_sub(self.m);
+        }
+        if NEWTON {
+            for (step, g) in newton.iter_mut().zip(log_slope) {
+                *step = -1.0 / g;
+            }
         }
     }
 
@@ -291,6 +355,90 @@ impl AcyclicCount {
 
 /// Entries above this are scaled down during a series solve (far below overflow).
 const RESCALE_ABOVE: f64 = 1e150;
+
+/// Where one eigenvalue's search in [`AcyclicCount::eigenvalues`] stands.
+#[derive(Debug, Clone, Copy)]
+enum Phase {
+    /// Bisection: the bracket may hold more than this eigenvalue.
+    Bisect,
+    /// A Newton iterate inside a bracket that holds this eigenvalue alone.
+    Newton(f64),
+    /// A converged Newton iterate, to be confirmed by the counts at `x (1 ∓ δ/2)`.
+    Certify(f64),
+    /// The bracket is within the relative accuracy.
+    Done,
+}
+
+/// One eigenvalue's search: its index, the bracket `lo < λ ≤ hi` with the counts at both ends.
+#[derive(Debug, Clone, Copy)]
+struct Lane {
+    index: usize,
+    lo: f64,
+    hi: f64,
+    lo_count: usize,
+    hi_count: usize,
+    phase: Phase,
+}
+
+impl Lane {
+    /// The bracket's midpoint: geometric while it spans more than a factor 4, so the relative
+    /// width halves in the exponent first.
+    fn midpoint(&self) -> f64 {
+        if self.lo > 0.0 && self.hi / self.lo > 4.0 { (self.lo * self.hi).sqrt() } else { 0.5 * (self.lo + self.hi) }
+    }
+
+    /// Narrows the bracket by the count at `x`; `false` if `x` is not inside it.
+    fn narrow(&mut self, x: f64, count: usize) -> bool {
+        if !(x > self.lo && x < self.hi) {
+            return false;
+        }
+        if count > self.index {
+            (self.hi, self.hi_count) = (x, count);
+        } else {
+            (self.lo, self.lo_count) = (x, count);
+        }
+        true
+    }
+
+    /// The bracket holds this eigenvalue and no other.
+    fn isolated(&self) -> bool {
+        self.lo_count == self.index && self.hi_count == self.index + 1
+    }
+
+    /// Newton steps apply: the bracket holds this eigenvalue alone, or a group of eigenvalues
+    /// within [`GROUP_NEWTON_WIDTH`] of each other, taken as one repeated eigenvalue.
+    fn newton_applies(&self) -> bool {
+        self.isolated() || (self.lo_count <= self.index && self.hi - self.lo <= GROUP_NEWTON_WIDTH * self.hi)
+    }
+
+    /// The phase after a bisection step at `mid`.
+    fn next_search(&self, mid: f64, delta: f64) -> Phase {
+        if self.hi - self.lo <= delta * self.hi {
+            Phase::Done
+        } else if self.newton_applies() {
+            Phase::Newton(mid)
+        } else {
+            Phase::Bisect
+        }
+    }
+
+    /// Same bracket and phase as `other`: the two lanes search with the same shifts.
+    fn same_search(&self, other: &Lane) -> bool {
+        let phase = match (self.phase, other.phase) {
+            (Phase::Bisect, Phase::Bisect) | (Phase::Done, Phase::Done) => true,
+            (Phase::Newton(a), Phase::Newton(b)) | (Phase::Certify(a), Phase::Certify(b)) => a == b,
+            _ => false,
+        };
+        phase && self.lo == other.lo && self.hi == other.hi && self.lo_count == other.lo_count
+    }
+}
+
+/// A bracket this narrow (relative) that still holds several eigenvalues is searched as one
+/// repeated eigenvalue, by Newton steps `g` times the simple step (quadratic for an exact
+/// multiplicity `g`); the counts' certificate decides, and bisection resumes if it was not
+/// (numerical choice: far below any physical split of identical branches' modes, far above
+/// the certificate's few `n ε`).
+const GROUP_NEWTON_WIDTH: f64 = 1e-10;
 
 /// `K − λM` along the forest of the springs between bodies, kept as its physical terms (per
 /// body its inertia and ground stiffness, per edge the spring to its parent with its two
@@ -435,60 +583,115 @@ impl SeriesTree {
 }
 
 impl AcyclicCount {
-    /// The eigenvalues with indices `from..to` (ascending, 0-based), each by bisection on the
-    /// counts to relative [`Self::relative_accuracy`], all of them in one lane-interleaved
-    /// sweep per bisection step; `upper` bounds the spectrum from above. Indices below the
-    /// number of zero eigenvalues come out exactly 0.
+    /// The eigenvalues with indices `from..to` (ascending, 0-based), each to relative
+    /// [`Self::relative_accuracy`]: bisection on the counts until a bracket holds one
+    /// eigenvalue, or a tight group of `g` (a repeated eigenvalue: identical branches), then
+    /// safeguarded Newton steps on the Jordan–Wielandt determinant ([`Self::counts_and_newton`],
+    /// `g` times the step for a group), certified by the counts at `λ(1 ∓ δ/2)` — so each
+    /// result carries the same guarantee as bisection to the end, in a handful of sweeps
+    /// instead of thirty or more. Lanes with the same bracket share their shifts; all run in
+    /// one lane-interleaved sweep per step. `upper` bounds the spectrum from above. Indices
+    /// below the number of zero eigenvalues come out exactly 0.
     pub(crate) fn eigenvalues(&self, from: usize, to: usize, upper: f64) -> Option<Vec<f64>> {
         let delta = self.relative_accuracy();
         let mut work = Vec::new();
         let mut zero = [0usize];
         self.counts_below(&[f64::MIN_POSITIVE.sqrt()], &mut zero, &mut work);
         let rigid = zero[0];
-        let lanes: Vec<usize> = (from..to).filter(|&j| j >= rigid).collect();
-        let mut lo = vec![0.0f64; lanes.len()];
-        let mut hi = vec![upper; lanes.len()];
-        let mut counts = vec![0usize; lanes.len()];
-        // Every step halves each bracket (in the exponent once away from zero): at most a
-        // few hundred steps from [0, upper] to relative δ in double precision.
+        let mut lanes: Vec<Lane> = (from..to)
+            .filter(|&j| j >= rigid)
+            .map(|j| Lane { index: j, lo: 0.0, hi: upper, lo_count: rigid, hi_count: self.n, phase: Phase::Bisect })
+            .collect();
+        // Per lane the index of its first shift in `bisect` (counts only: bisection and the two
+        // of a certificate) or `newton`.
+        let mut slot = vec![0usize; lanes.len()];
+        let (mut bisect, mut bisect_counts) = (Vec::new(), Vec::new());
+        let (mut newton, mut newton_counts, mut steps) = (Vec::new(), Vec::new(), Vec::new());
+        // Every step halves a bracket (in the exponent once away from zero) or takes a Newton
+        // step inside it: at most a few hundred sweeps from [0, upper] in double precision.
         for _ in 0..2200 {
-            let active: Vec<usize> = (0..lanes.len()).filter(|&l| hi[l] - lo[l] > delta * hi[l]).collect();
-            if active.is_empty() {
+            bisect.clear();
+            newton.clear();
+            for l in 0..lanes.len() {
+                let lane = lanes[l];
+                // Lanes of one group (and all lanes in the first steps) share their bracket
+                // and so their shifts: each distinct one is counted once. Brackets are
+                // monotone in the eigenvalue index, so equal ones are neighbours.
+                if l > 0 && lanes[l - 1].same_search(&lane) {
+                    slot[l] = slot[l - 1];
+                    continue;
+                }
+                match lane.phase {
+                    Phase::Done => {}
+                    Phase::Bisect => {
+                        slot[l] = bisect.len();
+                        bisect.push(lane.midpoint());
+                    }
+                    Phase::Newton(x) => {
+                        slot[l] = newton.len();
+                        newton.push(x);
+                    }
+                    Phase::Certify(x) => {
+                        slot[l] = bisect.len();
+                        bisect.extend([x * (1.0 - 0.5 * delta), x * (1.0 + 0.5 * delta)]);
+                    }
+                }
+            }
+            if bisect.is_empty() && newton.is_empty() {
                 break;
             }
-            let mids: Vec<f64> =
-                active
-                    .iter()
-                    .map(|&l| {
-                        if lo[l] > 0.0 && hi[l] / lo[l] > 4.0 { (lo[l] * hi[l]).sqrt() } else { 0.5 * (lo[l] + hi[l]) }
-                    })
-                    .collect();
-            // Lanes of one cluster (and all lanes in the first steps) share their bracket and
-            // so their midpoint: each distinct shift is counted once. Brackets are monotone in
-            // the eigenvalue index, so equal ones are neighbours.
-            let mut shifts: Vec<f64> = Vec::with_capacity(mids.len());
-            let mut which = Vec::with_capacity(mids.len());
-            for &mid in &mids {
-                if shifts.last() != Some(&mid) {
-                    shifts.push(mid);
-                }
-                which.push(shifts.len() - 1);
-            }
-            self.counts_below(&shifts, &mut counts[..shifts.len()], &mut work);
-            for (a, &l) in active.iter().enumerate() {
-                let mid = mids[a];
-                if mid <= lo[l] || mid >= hi[l] {
-                    lo[l] = hi[l];
-                } else if counts[which[a]] > lanes[l] {
-                    hi[l] = mid;
-                } else {
-                    lo[l] = mid;
-                }
+            bisect_counts.resize(bisect.len(), 0);
+            self.counts_below(&bisect, &mut bisect_counts, &mut work);
+            newton_counts.resize(newton.len(), 0);
+            steps.resize(newton.len(), 0.0);
+            self.counts_and_newton(&newton, &mut newton_counts, &mut steps, &mut work);
+            for (lane, &a) in lanes.iter_mut().zip(&slot) {
+                lane.phase = match lane.phase {
+                    Phase::Done => Phase::Done,
+                    Phase::Bisect => {
+                        let mid = bisect[a];
+                        if !lane.narrow(mid, bisect_counts[a]) {
+                            lane.lo = lane.hi; // no room left between the ends
+                        }
+                        lane.next_search(mid, delta)
+                    }
+                    Phase::Newton(x) => {
+                        lane.narrow(x, newton_counts[a]);
+                        let g = (lane.hi_count - lane.lo_count) as f64;
+                        let next = (x.sqrt() + g * steps[a]).powi(2);
+                        if lane.hi - lane.lo <= delta * lane.hi {
+                            Phase::Done
+                        } else if !lane.newton_applies() {
+                            Phase::Bisect
+                        } else if !(next > lane.lo && next < lane.hi) {
+                            Phase::Newton(lane.midpoint()) // outside the bracket: bisect instead
+                        } else if (next - x).abs() <= 0.25 * delta * next {
+                            Phase::Certify(next)
+                        } else {
+                            Phase::Newton(next)
+                        }
+                    }
+                    Phase::Certify(x) => {
+                        let (below, above) = (bisect_counts[a], bisect_counts[a + 1]);
+                        if below <= lane.index && above > lane.index {
+                            lane.lo = lane.lo.max(x * (1.0 - 0.5 * delta));
+                            lane.hi = lane.hi.min(x * (1.0 + 0.5 * delta));
+                            Phase::Done
+                        } else {
+                            // Not within δ/2 after all (a neighbour just outside the bracket,
+                            // or a group that is not one repeated value): what the counts say
+                            // narrows the bracket, and a bisection step guarantees progress.
+                            lane.narrow(bisect[a], below);
+                            lane.narrow(bisect[a + 1], above);
+                            Phase::Bisect
+                        }
+                    }
+                };
             }
         }
         let mut out = vec![0.0; to - from];
-        for (l, &j) in lanes.iter().enumerate() {
-            out[j - from] = 0.5 * (lo[l] + hi[l]);
+        for lane in &lanes {
+            out[lane.index - from] = 0.5 * (lane.lo + lane.hi);
         }
         out.iter().all(|v| v.is_finite()).then_some(out)
     }
@@ -514,4 +717,61 @@ pub(crate) fn spectrum_bound(inertias: &[f64], springs: &[SpringTerm]) -> f64 {
         }
     }
     rows.iter().copied().fold(0.0, f64::max) * (1.0 + 1e-12)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spring(stiffness: f64, first: usize, second: Option<usize>) -> SpringTerm {
+        SpringTerm { stiffness, first: (first, 1.0), second: second.map(|j| (j, -1.0)) }
+    }
+
+    /// A uniform chain fixed at one end, `n` bodies `J` and springs `k` (the first to ground):
+    /// `λ_j = 4 (k/J) sin²((2j − 1) π / (2 (2n + 1)))`. Bisection, Newton and the counts'
+    /// certificate give every one to the stated relative accuracy, here with the inertias
+    /// scaled by 1e-9 (the relative accuracy does not care). Tolerance: the stated
+    /// `12 n ε` plus the closed form's own rounding, a few ε.
+    #[test]
+    fn eigenvalues_of_a_fixed_free_chain_to_relative_accuracy() {
+        let (n, j, k) = (200, 1e-9, 3e4);
+        let inertias = vec![j; n];
+        let springs: Vec<SpringTerm> = (0..n).map(|i| spring(k, i, i.checked_sub(1))).collect();
+        let count = AcyclicCount::new(&inertias, &springs).unwrap();
+        let values = count.eigenvalues(0, n, spectrum_bound(&inertias, &springs)).unwrap();
+        let tol = count.relative_accuracy() + 16.0 * f64::EPSILON;
+        for (i, v) in values.iter().enumerate() {
+            let angle = (2 * i + 1) as f64 * std::f64::consts::PI / (2 * (2 * n + 1)) as f64;
+            let exact = 4.0 * k / j * angle.sin().powi(2);
+            assert!((v - exact).abs() <= tol * exact, "λ_{i}: {v} against {exact}");
+        }
+    }
+
+    /// A grounded hub carrying `g` identical pendants: `k/J` is an eigenvalue `g − 1` times
+    /// exactly (the pendants moving against each other, the hub still), found as one group by
+    /// the Newton steps `g` times the simple one, and certified. The other two are the roots of
+    /// the hub–pendant pair's quadratic. Tolerance as above.
+    #[test]
+    fn a_repeated_eigenvalue_of_identical_branches() {
+        let (g, jh, kh, jp, kp) = (6, 2.0, 5e3, 0.3, 7e4);
+        let mut inertias = vec![jh];
+        inertias.extend(std::iter::repeat_n(jp, g));
+        let mut springs = vec![spring(kh, 0, None)];
+        springs.extend((1..=g).map(|b| spring(kp, b, Some(0))));
+        let count = AcyclicCount::new(&inertias, &springs).unwrap();
+        let n = g + 1;
+        let values = count.eigenvalues(0, n, spectrum_bound(&inertias, &springs)).unwrap();
+        let tol = count.relative_accuracy() + 16.0 * f64::EPSILON;
+        // The in-phase motion: hub J_h with g pendants on springs k_p, det of
+        // [[k_h + g k_p − λ J_h, −√g k_p], [−√g k_p, k_p − λ J_p]] = 0.
+        let (a, b, c) = (jh * jp, -(jh * kp + jp * (kh + g as f64 * kp)), kh * kp);
+        let disc = (b * b - 4.0 * a * c).sqrt();
+        let (low, high) = (2.0 * c / (-b + disc), (-b + disc) / (2.0 * a)); // no cancellation
+        let mut exact = vec![low, high];
+        exact.extend(std::iter::repeat_n(kp / jp, g - 1));
+        exact.sort_by(f64::total_cmp);
+        for (i, (v, e)) in values.iter().zip(&exact).enumerate() {
+            assert!((v - e).abs() <= tol * e, "λ_{i}: {v} against {e}");
+        }
+    }
 }
