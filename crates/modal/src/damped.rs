@@ -6,11 +6,14 @@
 //! the root of `φᵀ Q(s) φ = 0` (modal damping) and alternates an inverse-iteration step
 //! `x ← Q(s)⁻¹ Q'(s) x` with the two-sided Rayleigh functional — `s` the root of
 //! `xᵀ Q(s) x = 0` nearest the current one (for a complex-symmetric `Q` the left eigenvector
-//! is the transposed right one) — which converges cubically to a simple eigenvalue. Within a
+//! is the transposed right one) — which converges cubically to a simple eigenvalue. A
 //! cluster of near-equal modes (the localised modes of a long periodic chain agree to 1e-9 …
-//! 1e-16) each iteration is deflated against the cluster's modes already found, in the
-//! indefinite inner product in which the QEP's eigenvectors are orthogonal, and a start that
-//! still runs onto another mode's eigenpair runs again deflated against it. A result is
+//! 1e-16) starts from the damped Ritz pairs of its undamped shapes, which are close enough
+//! that each runs to its own eigenpair; a start that runs onto an eigenpair another mode
+//! already holds runs again, each step deflated against the cluster's modes and those near
+//! that eigenvalue, in the indefinite inner product in which the QEP's eigenvectors are
+//! orthogonal (deflating every step of every mode cost the 1000-body chain a third of its
+//! time and was needed by none). A result is
 //! accepted only when its residual is at rounding level and no two modes hold the same
 //! eigenvector; otherwise the caller takes the dense first-order route, as the undamped
 //! forest route does.
@@ -327,6 +330,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     let mut scratch = Scratch::new(n);
     let starts = cluster_starts(&q, eigenvalues, shapes)?;
     let mut deflators: Vec<Option<Deflator>> = Vec::with_capacity(n);
+    let mut by_frequency = ByFrequency::default();
     let mut cluster_first = 0;
     for (mode, &lambda) in eigenvalues.iter().enumerate() {
         if mode > 0 && lambda - eigenvalues[mode - 1] > DEFLATION_RELATIVE_GAP * lambda {
@@ -346,25 +350,27 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             }
         };
         let (x, s) = start();
-        let mut result =
-            q.iterate(x, s, &q.accepted(&out, &vectors, &mut deflators, cluster_first..mode), &mut scratch);
+        let mut result = q.iterate(x, s, &[], &mut scratch);
         // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
         // independent vectors. A start that ran onto an eigenpair an earlier mode already
-        // holds (outside its own cluster) runs again, deflated against every accepted mode
-        // near that eigenvalue; if it still repeats one, the mode is refused.
-        if let Some(s1) = result.as_ref().filter(|(s, x)| duplicate_of(&out, &vectors, *s, x).is_some()).map(|r| r.0) {
+        // holds runs again, deflated against the accepted modes of its cluster and those near
+        // that eigenvalue; if it still repeats one, the mode is refused.
+        if let Some(s1) =
+            result.as_ref().filter(|(s, x)| by_frequency.duplicate_of(&out, &vectors, *s, x).is_some()).map(|r| r.0)
+        {
             // The repeated mode, within `SAME_EIGENVALUE_RELATIVE` of `s1`, is among these.
             let near = (0..mode).filter(|&i| {
                 out[i].is_some_and(|d| (d.eigenvalue - s1).norm_sqr() <= DEFLATION_RELATIVE_GAP.powi(2) * s1.norm_sqr())
             });
-            let accepted = q.accepted(&out, &vectors, &mut deflators, near);
+            let accepted = q.accepted(&out, &vectors, &mut deflators, (cluster_first..mode).chain(near));
             let (x, s) = start();
             result = q
                 .iterate(x, s, &accepted, &mut scratch)
-                .filter(|(s2, x2)| duplicate_of(&out, &vectors, *s2, x2).is_none());
+                .filter(|(s2, x2)| by_frequency.duplicate_of(&out, &vectors, *s2, x2).is_none());
         }
         match result {
             Some((s, x)) => {
+                by_frequency.insert(s, mode);
                 out.push(Some(DampedMode {
                     frequency_hz: s.im / (2.0 * PI),
                     damping_ratio: Some(-s.re / s.norm()),
@@ -396,17 +402,34 @@ impl Scratch {
     }
 }
 
-/// The earlier mode whose eigenpair `(s, x)` repeats (eigenvalue within
-/// [`SAME_EIGENVALUE_RELATIVE`] and complex MAC above [`SAME_VECTOR_MAC`]), if any.
-fn duplicate_of(out: &[Option<DampedMode>], vectors: &[Vec<c64>], s: c64, x: &[c64]) -> Option<usize> {
-    (0..out.len()).find(|&i| {
-        out[i].is_some_and(|d| {
-            let a = d.eigenvalue;
-            a.norm_sqr() > 0.0
-                && (a - s).norm_sqr() <= SAME_EIGENVALUE_RELATIVE.powi(2) * a.norm_sqr()
-                && complex_mac(&vectors[i], x) > SAME_VECTOR_MAC
+/// The accepted modes' eigenvalues ordered by imaginary part, `(Im s, mode)`, so that a
+/// repeat is looked for among the few within [`SAME_EIGENVALUE_RELATIVE`] only (a scan over
+/// every earlier mode made the 1000-body chain's check `O(n²)`, 8% of its time).
+#[derive(Default)]
+struct ByFrequency(Vec<(f64, usize)>);
+
+impl ByFrequency {
+    fn insert(&mut self, s: c64, mode: usize) {
+        let at = self.0.partition_point(|&(im, _)| im < s.im);
+        self.0.insert(at, (s.im, mode));
+    }
+
+    /// The earlier mode whose eigenpair `(s, x)` repeats (eigenvalue within
+    /// [`SAME_EIGENVALUE_RELATIVE`] and complex MAC above [`SAME_VECTOR_MAC`]), if any.
+    fn duplicate_of(&self, out: &[Option<DampedMode>], vectors: &[Vec<c64>], s: c64, x: &[c64]) -> Option<usize> {
+        // |a − s| ≤ r |a| implies |a| ≤ |s| / (1 − r), so |Im a − Im s| ≤ r |s| / (1 − r).
+        let r = SAME_EIGENVALUE_RELATIVE;
+        let window = r * s.norm() / (1.0 - r);
+        let from = self.0.partition_point(|&(im, _)| im < s.im - window);
+        self.0[from..].iter().take_while(|&&(im, _)| im <= s.im + window).map(|&(_, i)| i).find(|&i| {
+            out[i].is_some_and(|d| {
+                let a = d.eigenvalue;
+                a.norm_sqr() > 0.0
+                    && (a - s).norm_sqr() <= r.powi(2) * a.norm_sqr()
+                    && complex_mac(&vectors[i], x) > SAME_VECTOR_MAC
+            })
         })
-    })
+    }
 }
 
 impl TreeQep {
