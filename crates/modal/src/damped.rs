@@ -47,6 +47,13 @@ const STAGNATION_RELATIVE: f64 = 1e-9;
 /// value a solve of a well-posed system produces).
 const RESCALE_ABOVE: f64 = 1e150;
 
+/// `|d|²` strictly between these is computed without overflow or harmful underflow and its
+/// reciprocal is a normal number, so `1/d = conj(d)/|d|²` takes one division; outside
+/// (far beyond any pivot of a driveline in SI units), a scaled form.
+const SAFE_SQUARE_LOW: f64 = 1e-290;
+/// See [`SAFE_SQUARE_LOW`].
+const SAFE_SQUARE_HIGH: f64 = 1e290;
+
 /// Magnitude `|re| + |im|`: within a factor √2 of the modulus and free of square roots, for
 /// norms that only scale and compare.
 fn l1(z: c64) -> f64 {
@@ -256,6 +263,11 @@ impl TreeQep {
         let inverse_guarded = |d: c64, size: f64| {
             let floor = f64::EPSILON * size;
             let d = if l1(d) < floor { c64::new(floor, 0.0) } else { d };
+            let square = d.norm_sqr();
+            if square > SAFE_SQUARE_LOW && square < SAFE_SQUARE_HIGH {
+                // 1/d = conj(d) / |d|²: one division.
+                return d.conj() * (1.0 / square);
+            }
             // 1/d = conj(e) / (|e|² · |d|₁) with e = d / |d|₁: no overflow or underflow of |d|².
             let inverse_size = 1.0 / l1(d);
             let e = d * inverse_size;
