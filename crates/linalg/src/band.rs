@@ -72,8 +72,10 @@ pub(crate) fn band_vectors(
         vectors.subcols_mut(from, lanes).copy_from(block_vectors);
         for l in from..to {
             let column = vectors.col_as_slice_mut(l);
-            let big = column.iter().copied().fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
-            if big < 0.0 {
+            // The first entry of largest magnitude (the maximum first: two passes that
+            // vectorise instead of one that branches).
+            let largest = column.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if column.iter().find(|v| v.abs() == largest).is_some_and(|&v| v < 0.0) {
                 column.iter_mut().for_each(|phi| *phi = -*phi);
             }
         }
@@ -111,10 +113,13 @@ fn block(
     let n = inertias.len();
     let lanes = values.len();
     let size = n * lanes;
-    for buffer in [&mut work.inverse_pivot, &mut work.multiplier, &mut work.x, &mut work.rhs] {
-        buffer.clear();
+    // The factorisation writes every pivot, multiplier and `rhs` entry before reading it; only
+    // the iterate starts from zeros (a memset of all four cost the 1000-body chain 6%).
+    for buffer in [&mut work.inverse_pivot, &mut work.multiplier, &mut work.rhs] {
         buffer.resize(size, 0.0);
     }
+    work.x.clear();
+    work.x.resize(size, 0.0);
     let Work { inverse_pivot, multiplier, x, rhs, norms, scale, accepted } = work;
     series.factor_lanes(values, inverse_pivot, multiplier, rhs);
     let peaks = inverse_diagonal_peaks(series.steps(), inverse_pivot, multiplier, lanes, rhs);

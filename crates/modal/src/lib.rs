@@ -67,6 +67,11 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 /// (numerical choice: far above rounding, ~1e-16, and far below any physical split).
 pub const REPEATED_EIGENVALUE_RELATIVE_GAP: f64 = 1e-9;
 
+/// Entries of a mode shape this close (relative) to its largest magnitude count as tied for
+/// the sign convention, which then takes the first (numerical choice: far above the
+/// rounding of a symmetric mode's equal ends, far below any physical difference).
+const SIGN_TIE_RELATIVE: f64 = 1e-12;
+
 /// The damped counterpart of an undamped mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DampedMode {
@@ -412,16 +417,15 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
         }
         start = end;
     }
+    // The largest entry positive; among entries within SIGN_TIE_RELATIVE of the largest
+    // magnitude (a symmetric mode's two ends), the first. (The maximum first, then the first
+    // entry that reaches it: two passes that vectorise, where one branchy pass cost the
+    // 1000-body chain 5%.)
     for c in 0..n {
         let column = vectors.col_as_slice_mut(c);
-        let (mut best, mut arg) = (0.0f64, 0);
-        for (r, x) in column.iter().enumerate() {
-            if x.abs() > best + 1e-12 * best {
-                best = x.abs();
-                arg = r;
-            }
-        }
-        if column[arg] < 0.0 {
+        let largest = column.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let threshold = largest / (1.0 + SIGN_TIE_RELATIVE);
+        if column.iter().find(|x| x.abs() >= threshold).is_some_and(|&x| x < 0.0) {
             column.iter_mut().for_each(|x| *x = -*x);
         }
     }
