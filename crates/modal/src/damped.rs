@@ -43,6 +43,15 @@ const CONVERGENCE_RELATIVE: f64 = 1e-13;
 /// stops once the steps no longer shrink and are below this (relative).
 const STAGNATION_RELATIVE: f64 = 1e-9;
 
+/// A mode whose undamped eigenvalue is at least [`CLUSTER_RELATIVE_GAP`] from its
+/// neighbours tries the residual test once a step is this small (relative): the two-sided
+/// Rayleigh iteration converges cubically with a constant of about the squared inverse gap,
+/// so the eigenvalue's error is then ~`step³/gap² ≤ 1e-18` (numerical choice). Inside a
+/// cluster the convergence is slower and only the full [`CONVERGENCE_RELATIVE`] counts: the
+/// normwise residual test alone let real parts 1e-4 off through there (measured on the
+/// 1000-body chain).
+const ISOLATED_TRY_RELATIVE: f64 = 1e-8;
+
 /// Entries above this are scaled down during a solve (far below overflow, far above any
 /// value a solve of a well-posed system produces).
 const RESCALE_ABOVE: f64 = 1e150;
@@ -362,7 +371,12 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             }
         };
         let (x, s) = start();
-        let mut result = q.iterate(x, s, &[], &mut scratch);
+        let isolated = [mode.checked_sub(1), Some(mode + 1)].iter().all(|&other| {
+            other
+                .and_then(|o| eigenvalues.get(o))
+                .is_none_or(|&l| (l - lambda).abs() > CLUSTER_RELATIVE_GAP * lambda.max(l))
+        });
+        let mut result = q.iterate(x, s, &[], isolated, &mut scratch);
         // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
         // independent vectors. A start that ran onto an eigenpair an earlier mode already
         // holds runs again, deflated against the accepted modes of its cluster and those near
@@ -377,7 +391,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             let accepted = q.accepted(&out, &vectors, &mut deflators, (cluster_first..mode).chain(near));
             let (x, s) = start();
             result = q
-                .iterate(x, s, &accepted, &mut scratch)
+                .iterate(x, s, &accepted, false, &mut scratch)
                 .filter(|(s2, x2)| by_frequency.duplicate_of(&out, &vectors, *s2, x2).is_none());
         }
         match result {
@@ -479,6 +493,7 @@ impl TreeQep {
         mut x: Vec<c64>,
         mut s: c64,
         accepted: &[Accepted<'_>],
+        isolated: bool,
         w: &mut Scratch,
     ) -> Option<(c64, Vec<c64>)> {
         let mut previous_step = f64::INFINITY;
@@ -514,10 +529,14 @@ impl TreeQep {
             s = next;
             if done && deflating {
                 deflating = false;
-            } else if done && self.residual_small(s, &x, &mut w.r) {
+            } else if (done || (isolated && step <= ISOLATED_TRY_RELATIVE.powi(2) * size))
+                && self.residual_small(s, &x, &mut w.r)
+            {
                 // Certified. (A converged shift with a failing residual is a vector still mixed
                 // within a tight cluster, whose Rayleigh functional barely moves: plain steps
-                // go on separating it.)
+                // go on separating it.) An isolated mode converges cubically, so once its step
+                // is below ISOLATED_TRY_RELATIVE the functional is already far more accurate
+                // than the step and the residual is tried without one more solve.
                 certified = true;
                 break;
             }
