@@ -76,20 +76,18 @@ impl AcyclicCount {
     /// `k₁ g gᵀ + k₂ (c g)(c g)ᵀ = (k₁ + c² k₂) g gᵀ`: they add no loop to the physics.
     pub(crate) fn new(inertias: &[f64], springs: &[SpringTerm]) -> Option<Self> {
         let n = inertias.len();
-        let mut merged: Vec<SpringTerm> = Vec::with_capacity(springs.len());
-        let mut index = std::collections::HashMap::new();
-        for s in springs.iter().filter(|s| s.stiffness > 0.0) {
-            let key = match s.second {
-                None => (s.first.0, usize::MAX),
-                Some((j, _)) => (s.first.0.min(j), s.first.0.max(j)),
-            };
-            match index.get(&key) {
-                None => {
-                    index.insert(key, merged.len());
-                    merged.push(*s);
-                }
-                Some(&e) => {
-                    let t: &mut SpringTerm = &mut merged[e];
+        // Springs on the same pair of bodies (or on the same body to ground) are neighbours
+        // once sorted by that pair (stably: the first one seen leads its group).
+        let key = |s: &SpringTerm| match s.second {
+            None => (s.first.0, usize::MAX),
+            Some((j, _)) => (s.first.0.min(j), s.first.0.max(j)),
+        };
+        let mut order: Vec<&SpringTerm> = springs.iter().filter(|s| s.stiffness > 0.0).collect();
+        order.sort_by_key(|s| key(s));
+        let mut merged: Vec<SpringTerm> = Vec::with_capacity(order.len());
+        for s in order {
+            match merged.last_mut() {
+                Some(t) if key(t) == key(s) => {
                     // The coefficients of `s` at `t`'s first and second body.
                     let at = |body: usize| {
                         if s.first.0 == body { s.first.1 } else { s.second.map_or(0.0, |(_, b)| b) }
@@ -103,24 +101,30 @@ impl AcyclicCount {
                     }
                     t.stiffness += c * c * s.stiffness;
                 }
+                _ => merged.push(*s),
             }
         }
         let m = merged.len();
-        let mut edges = Vec::with_capacity(2 * m);
-        let mut weight = std::collections::HashMap::with_capacity(2 * m);
-        for (e, s) in merged.iter().enumerate() {
-            for (body, coefficient) in std::iter::once(s.first).chain(s.second) {
-                edges.push((e, m + body));
-                weight.insert((e, m + body), s.stiffness * coefficient * coefficient / inertias[body]);
-            }
-        }
+        let edges: Vec<(usize, usize)> = merged
+            .iter()
+            .enumerate()
+            .flat_map(|(e, s)| std::iter::once(s.first).chain(s.second).map(move |(body, _)| (e, m + body)))
+            .collect();
         let forest = Forest::from_edges(m + n, &edges)?;
+        // The weight `k c² / J` of the edge between spring `e` and body `b`, `c` the spring's
+        // coefficient there (every edge joins a spring vertex `< m` to a body vertex).
+        let weight = |v: usize, p: usize| {
+            let (e, body) = if v < m { (v, p - m) } else { (p, v - m) };
+            let s = &merged[e];
+            let c = if s.first.0 == body { s.first.1 } else { s.second.map_or(0.0, |(_, b)| b) };
+            s.stiffness * c * c / inertias[body]
+        };
         let steps = forest
             .order()
             .iter()
             .map(|&v| match forest.parent(v) {
                 None => (v, v, 0.0),
-                Some(p) => (v, p, weight[&(v.min(p), v.max(p))]),
+                Some(p) => (v, p, weight(v, p)),
             })
             .collect();
         Some(Self { n, m, steps })
