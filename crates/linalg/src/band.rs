@@ -56,8 +56,8 @@ pub(crate) fn band_vectors(
     let n = inertias.len();
     let k = values.len();
     let mut vectors = Mat::zeros(n, k);
-    let clustered =
-        |j: usize| j > 0 && (values[j] - values[j - 1]).abs() <= BAND_CLUSTER_RELATIVE_GAP * values[j].abs();
+    let joined = cluster_links(values);
+    let clustered = |j: usize| joined[j];
     let mut work = Work::default();
     let mut from = 0;
     while from < k {
@@ -83,6 +83,42 @@ pub(crate) fn band_vectors(
     }
     Some(vectors)
 }
+
+/// Per value whether it joins the cluster of the one before: a relative gap of at most
+/// [`BAND_CLUSTER_RELATIVE_GAP`], except that a run longer than [`BAND_MAX_CLUSTER`] is split
+/// at its largest gaps until no piece is. (Near the top of a uniform shaft's spectrum every
+/// gap is below 1e-3: a 3000-segment shaft chained its top ~900 modes into one cluster, whose
+/// dense Rayleigh–Ritz step cost `O(c³)` and 3 s. Across a split the vectors are orthogonal
+/// to the inverse iteration's `‖r‖/gap` at the run's largest gaps.)
+fn cluster_links(values: &[f64]) -> Vec<bool> {
+    let k = values.len();
+    let gap = |j: usize| (values[j] - values[j - 1]).abs() / values[j].abs().max(f64::MIN_POSITIVE);
+    let mut joined: Vec<bool> = (0..k).map(|j| j > 0 && gap(j) <= BAND_CLUSTER_RELATIVE_GAP).collect();
+    // Runs [start, end): joined[start] false, joined[start + 1 .. end] true.
+    let mut start = 0;
+    while start < k {
+        let mut end = start + 1;
+        while end < k && joined[end] {
+            end += 1;
+        }
+        let mut pieces = vec![(start, end)];
+        while let Some((a, b)) = pieces.pop() {
+            if b - a <= BAND_MAX_CLUSTER {
+                continue;
+            }
+            let split = (a + 1..b).max_by(|&i, &j| gap(i).total_cmp(&gap(j))).unwrap_or(a + 1);
+            joined[split] = false;
+            pieces.extend([(a, split), (split, b)]);
+        }
+        start = end;
+    }
+    joined
+}
+
+/// The largest cluster solved together (numerical choice: the Rayleigh–Ritz step is `O(c³)`
+/// plus `O(n c²)`, and 64 keeps it below the inverse iteration's own `O(n c)` per lane up to
+/// thousands of bodies, while the 29-mode clusters of the 1000-body chain stay whole).
+pub(crate) const BAND_MAX_CLUSTER: usize = 64;
 
 /// The node-major work arrays of one block, reused from block to block.
 #[derive(Default)]
@@ -292,5 +328,31 @@ fn residuals_accept(
     }
     for (((ok, a), b), s) in accepted.iter_mut().zip(&l1).zip(&l2).zip(scale.iter()) {
         *ok = *a <= componentwise * s || b.sqrt() <= normwise;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run of 200 values 1e-4 apart (relative) is split into pieces of at most
+    /// [`BAND_MAX_CLUSTER`], at its largest gaps: the one gap of 5e-4 first.
+    #[test]
+    fn a_long_cluster_is_split_at_its_largest_gaps() {
+        let mut values = vec![1.0];
+        for j in 1..200 {
+            let gap = if j == 120 { 5e-4 } else { 1e-4 };
+            values.push(values[j - 1] * (1.0 + gap));
+        }
+        values.push(values[199] * 1.01); // a separate value
+        let joined = cluster_links(&values);
+        assert!(!joined[0] && !joined[200]);
+        assert!(!joined[120], "split at the largest gap");
+        let mut run = 0;
+        for &j in &joined[..200] {
+            run = if j { run + 1 } else { 1 };
+            assert!(run <= BAND_MAX_CLUSTER);
+        }
+        assert!(joined[1..120].iter().filter(|&&j| !j).count() >= 1, "the first 120 split again");
     }
 }

@@ -39,6 +39,13 @@ fn bench(c: &mut Criterion) {
     group.bench_function("shaft10000_below_10khz", |b| {
         b.iter(|| modal::Modes::selected(black_box(&shaft), ModeSelection::BelowHz(10_000.0)).unwrap())
     });
+    // Every mode of a 3000-body shaft: near the top of its spectrum every relative gap is
+    // below 1e-3, the case that chained ~900 modes into one cluster (3.1 s before clusters
+    // were capped at 64).
+    let shaft3000 = Driveline::new(samples::steel_shaft_fixed_free(2999)).unwrap().assemble(None).unwrap();
+    group.bench_function("shaft3000_all_undamped", |b| {
+        b.iter(|| modal::Modes::undamped(black_box(&shaft3000)).unwrap())
+    });
     group.finish();
 }
 

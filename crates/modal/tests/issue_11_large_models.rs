@@ -222,3 +222,28 @@ fn thousand_body_damped_spectrum_is_complete() {
         );
     }
 }
+
+/// Every mode of a 3000-body shaft (the steel example in 2999 segments): near the top of a
+/// uniform shaft's spectrum every relative gap is below 1e-3, which once chained ~900 modes
+/// into one cluster and one dense Rayleigh–Ritz step (3.1 s); clusters are now capped at 64
+/// modes, split at their largest gaps (0.28 s). The band route still holds the spectrum, and
+/// across the splits the vectors stay `M`-orthonormal to the inverse iteration's `‖r‖/gap`
+/// (measured 3.2e-10; whole clusters gave 6.7e-11). Tolerance: 1e-9, three times that.
+#[test]
+fn a_long_shaft_splits_its_chained_clusters() {
+    let asm = Driveline::new(driveline::samples::steel_shaft_fixed_free(2999)).unwrap().assemble(None).unwrap();
+    let springs: Vec<linalg::SpringTerm> = asm.springs().iter().map(driveline::Spring::term).collect();
+    let eig =
+        linalg::SymmetricDefiniteEigen::of_springs_selected(asm.inertias(), &springs, linalg::Selection::All).unwrap();
+    assert_eq!(eig.method(), linalg::EigenMethod::ForestBand);
+    let phi = eig.vectors();
+    let m = asm.inertias();
+    let weighted = linalg::Mat::from_fn(phi.nrows(), phi.ncols(), |r, c| m[r] * phi[(r, c)]);
+    let gram = phi.transpose() * &weighted;
+    let n = gram.nrows();
+    let worst = (0..n)
+        .flat_map(|a| (0..n).map(move |b| (a, b)))
+        .map(|(a, b)| (gram[(a, b)] - if a == b { 1.0 } else { 0.0 }).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-9, "|ΦᵀMΦ − I| = {worst:e}");
+}
