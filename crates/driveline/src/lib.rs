@@ -101,8 +101,7 @@ pub struct Spring {
 impl Spring {
     /// The generalized strain `a·x[i] + b·x[j]` of a displacement vector `x`.
     pub fn strain(&self, x: &[f64]) -> f64 {
-        let (i, a) = self.first;
-        a * x[i] + self.second.map_or(0.0, |(j, b)| b * x[j])
+        self.term().strain(x)
     }
 
     /// The spring as the linear-algebra core takes it (name dropped).

@@ -45,6 +45,21 @@ pub struct SpringTerm {
 }
 
 impl SpringTerm {
+    /// The strain `gᵀx = a x_i + b x_j` (`a x_i` for a spring to ground) of the displacement `x`.
+    pub fn strain(&self, x: &[f64]) -> f64 {
+        let (i, a) = self.first;
+        a * x[i] + self.second.map_or(0.0, |(j, b)| b * x[j])
+    }
+
+    /// The strain coefficient at `body` (0 if the spring does not touch it).
+    pub fn coefficient_at(&self, body: usize) -> f64 {
+        match (self.first, self.second) {
+            ((i, a), _) if i == body => a,
+            (_, Some((j, b))) if j == body => b,
+            _ => 0.0,
+        }
+    }
+
     /// Adds `k g gᵀ` to the dense matrix `a`.
     pub fn add_to(&self, a: &mut faer::Mat<f64>) {
         let (i, x) = self.first;
@@ -89,12 +104,9 @@ impl AcyclicCount {
             match merged.last_mut() {
                 Some(t) if key(t) == key(s) => {
                     // The coefficients of `s` at `t`'s first and second body.
-                    let at = |body: usize| {
-                        if s.first.0 == body { s.first.1 } else { s.second.map_or(0.0, |(_, b)| b) }
-                    };
-                    let c = at(t.first.0) / t.first.1;
+                    let c = s.coefficient_at(t.first.0) / t.first.1;
                     if let Some((j, b)) = t.second {
-                        let proportional = (at(j) - c * b).abs() <= 4.0 * f64::EPSILON * (c * b).abs();
+                        let proportional = (s.coefficient_at(j) - c * b).abs() <= 4.0 * f64::EPSILON * (c * b).abs();
                         if !proportional {
                             return None;
                         }
@@ -115,9 +127,8 @@ impl AcyclicCount {
         // coefficient there (every edge joins a spring vertex `< m` to a body vertex).
         let weight = |v: usize, p: usize| {
             let (e, body) = if v < m { (v, p - m) } else { (p, v - m) };
-            let s = &merged[e];
-            let c = if s.first.0 == body { s.first.1 } else { s.second.map_or(0.0, |(_, b)| b) };
-            s.stiffness * c * c / inertias[body]
+            let c = merged[e].coefficient_at(body);
+            merged[e].stiffness * c * c / inertias[body]
         };
         let steps = forest
             .order()
@@ -183,12 +194,9 @@ impl AcyclicCount {
         fn rows(a: &mut [f64], v: usize, p: usize, lanes: usize) -> (&mut [f64], Option<&mut [f64]>) {
             if v == p {
                 (&mut a[v * lanes..(v + 1) * lanes], None)
-            } else if v < p {
-                let (a, b) = a.split_at_mut(p * lanes);
-                (&mut a[v * lanes..(v + 1) * lanes], Some(&mut b[..lanes]))
             } else {
-                let (a, b) = a.split_at_mut(v * lanes);
-                (&mut b[..lanes], Some(&mut a[p * lanes..(p + 1) * lanes]))
+                let (row, parent) = crate::forest_eigen::rows(a, lanes, v, p);
+                (row, Some(parent))
             }
         }
         // An exactly zero pivot is moved off zero by a relative ε of its shift (Kahan's

@@ -20,7 +20,7 @@
 //!    test ([`crate::BAND_RESIDUAL_FACTOR`]) or [`BAND_SWEEPS`] sweeps are spent (then
 //!    `None`: the caller takes another route).
 //!
-//! A block always holds whole clusters, so Gram–Schmidt never reaches into another block.
+//! A block always holds whole clusters, so Rayleigh–Ritz never reaches into another block.
 
 use crate::acyclic::{SeriesTree, SpringTerm};
 use crate::forest_eigen::{self, inverse_diagonal_peaks, scale_lanes, solve_lanes};
@@ -57,15 +57,14 @@ pub(crate) fn band_vectors(
     let k = values.len();
     let mut vectors = Mat::zeros(n, k);
     let joined = cluster_links(values);
-    let clustered = |j: usize| joined[j];
     let mut work = Work::default();
     let mut from = 0;
     while from < k {
         let mut to = from + 1;
-        while to < k && (to - from < LANES || clustered(to)) {
+        while to < k && (to - from < LANES || joined[to]) {
             to += 1;
         }
-        block(series, inertias, springs, &values[from..to], from, norm_bound, &mut work, &clustered)?;
+        block(series, inertias, springs, &values[from..to], from, &joined[from..to], norm_bound, &mut work)?;
         let lanes = to - from;
         // Node-major `x` is the column-major `lanes × n` matrix: transposed in one copy.
         let block_vectors = faer::MatRef::from_column_major_slice(&work.x, lanes, n).transpose();
@@ -134,7 +133,8 @@ struct Work {
     accepted: Vec<bool>,
 }
 
-/// Vectors for the block `values` (global indices from `first`) into `work.x`.
+/// Vectors for the block `values` (global indices from `first`; `joined[l]`: lane `l` is in
+/// the cluster of lane `l − 1`, see [`cluster_links`]) into `work.x`.
 #[allow(clippy::too_many_arguments)]
 fn block(
     series: &SeriesTree,
@@ -142,9 +142,9 @@ fn block(
     springs: &[SpringTerm],
     values: &[f64],
     first: usize,
+    joined: &[bool],
     norm_bound: f64,
     work: &mut Work,
-    clustered: &dyn Fn(usize) -> bool,
 ) -> Option<()> {
     let n = inertias.len();
     let lanes = values.len();
@@ -160,7 +160,7 @@ fn block(
     series.factor_lanes(values, inverse_pivot, multiplier, rhs);
     let peaks = inverse_diagonal_peaks(series.steps(), inverse_pivot, multiplier, lanes, rhs);
     for l in 0..lanes {
-        if l > 0 && clustered(first + l) {
+        if l > 0 && joined[l] {
             for v in 0..n {
                 x[v * lanes + l] = forest_eigen::splitmix64((v * 7919 + first + l) as u64);
             }
@@ -185,7 +185,7 @@ fn block(
         let mut start = 0;
         let mut clusters = false;
         for l in 1..=lanes {
-            if l < lanes && clustered(first + l) {
+            if l < lanes && joined[l] {
                 continue;
             }
             if l - start > 1 {
@@ -226,11 +226,8 @@ fn rayleigh_ritz(
     let q = Mat::from_fn(n, c, |v, p| x[v * lanes + cluster.start + p]);
     let root: Vec<f64> = inertias.iter().map(|m| m.sqrt()).collect();
     let weighted = Mat::from_fn(n, c, |v, p| root[v] * q[(v, p)]);
-    let strains = Mat::from_fn(springs.len(), c, |s, p| {
-        let spring = &springs[s];
-        let strain = spring.first.1 * q[(spring.first.0, p)] + spring.second.map_or(0.0, |(j, b)| b * q[(j, p)]);
-        spring.stiffness.sqrt() * strain
-    });
+    let strains =
+        Mat::from_fn(springs.len(), c, |s, p| springs[s].stiffness.sqrt() * springs[s].strain(q.col_as_slice(p)));
     let h = strains.transpose() * &strains;
     let gram = weighted.transpose() * &weighted;
     let eig = crate::SymmetricDefiniteEigen::new(h.as_ref(), gram.as_ref()).ok()?;

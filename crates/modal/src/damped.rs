@@ -207,8 +207,8 @@ impl TreeQep {
     /// cluster in the indefinite inner product of the linearization, in which eigenvectors of
     /// distinct eigenvalues are orthogonal: `x_kᵀ (C + (s_k + s_j) M) x_j = 0`. The QEP's
     /// counterpart of Gram–Schmidt within a cluster of inverse iteration: without it two
-    /// starts in a tight cluster run to the same eigenvector.
-    /// Each accepted pair comes with its own `x_kᵀ (C + 2 s_k M) x_k` (nonzero).
+    /// starts in a tight cluster run to the same eigenvector. Each accepted pair comes as its
+    /// [`Accepted`] vectors, normalised by its own nonzero `x_kᵀ (C + 2 s_k M) x_k`.
     fn deflate(&self, x: &mut [c64], s: c64, accepted: &[Accepted<'_>]) {
         let zero = c64::new(0.0, 0.0);
         for &(xk, a, b) in accepted {

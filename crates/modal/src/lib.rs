@@ -323,9 +323,7 @@ impl Modes {
             if lambda == 0.0 {
                 return 0.0;
             }
-            let (p, a) = s.first;
-            let strain = a * phi[p] + s.second.map_or(0.0, |(q, b)| b * phi[q]);
-            s.stiffness * strain * strain / lambda
+            s.stiffness * s.strain(phi).powi(2) / lambda
         })
     }
 }
