@@ -3,6 +3,7 @@
 
 mod presets;
 mod reproduce;
+mod test;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -35,6 +36,13 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Run every test of the project (installs headless Chromium for the report check where it
+    /// can, then `cargo test --workspace`); further arguments go to `cargo test`.
+    Test {
+        /// Passed on to `cargo test` (e.g. `-- --nocapture`).
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
 }
 
 /// The workspace root (the parent of this crate's folder).
@@ -47,6 +55,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Presets { check } => presets::run(&workspace_root(), check),
         Command::Reproduce { only, check, threads } => reproduce::run(&workspace_root(), &only, check, threads),
+        Command::Test { args } => test::run(&workspace_root(), &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,7 +1,7 @@
 //! Resolving an ENGINE argument and parsing `--load` and `--cylinders`.
 
 use crate::vehicle::resolve;
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use engine::{CylinderState, Engine, Load, RoadLoad};
 
 /// The bundled engine presets, the files in `data/engines/`, embedded at compile time.
@@ -14,6 +14,9 @@ pub const ENGINE_PRESETS: &[(&str, &str)] = &[
 
 /// Default engine speed of the engine commands \[rpm\]: the 1750 rpm of the thesis's Fig. 6.5.
 pub const DEFAULT_SPEED_RPM: f64 = 1750.0;
+
+/// Samples per cycle of the printed traces and the harmonics: 0.5°.
+pub const CYCLE_SAMPLES: usize = 1440;
 
 /// A loaded engine and where it came from (for messages).
 pub struct LoadedEngine {
@@ -31,12 +34,48 @@ pub fn load(arg: &str) -> Result<LoadedEngine> {
     Ok(LoadedEngine { engine, origin })
 }
 
-/// Checks an engine speed given on the command line.
-pub fn speed(rpm: f64) -> Result<f64> {
-    if !rpm.is_finite() || rpm <= 0.0 {
-        bail!("--rpm {rpm}: the engine speed must be a positive number of revolutions per minute");
+/// Loads the engine of an engine command and applies `--cylinders` and `--load` (in that
+/// order, so a torque target is met with the chosen cylinders).
+pub fn prepare(args: &crate::args::EngineArgs) -> Result<LoadedEngine> {
+    let mut loaded = load(&args.engine)?;
+    if let Some(spec) = &args.cylinders {
+        let states = spec.states(loaded.engine.cylinder_count())?;
+        loaded.engine = loaded.engine.with_states(states).with_context(|| loaded.origin.clone())?;
     }
-    Ok(rpm)
+    let load = args.load.unwrap_or(Load::Preset);
+    loaded.engine = loaded.engine.at_load(&load, args.rpm).with_context(|| loaded.origin.clone())?;
+    Ok(loaded)
+}
+
+/// The intake pressure and λ an engine runs at.
+#[derive(serde::Serialize)]
+pub struct OperatingPoint {
+    intake_pressure_pa: f64,
+    lambda: f64,
+}
+
+impl OperatingPoint {
+    /// The operating point of `e`.
+    pub fn of(e: &Engine) -> Self {
+        let op = e.spec().operating_point;
+        Self { intake_pressure_pa: op.intake_pressure_pa, lambda: op.lambda }
+    }
+}
+
+/// The fields every engine command's JSON starts with.
+#[derive(serde::Serialize)]
+pub struct EngineSummary {
+    engine: String,
+    fuel: &'static str,
+    speed_rpm: f64,
+    load: OperatingPoint,
+}
+
+impl EngineSummary {
+    /// `e` at `rpm`.
+    pub fn of(e: &Engine, rpm: f64) -> Self {
+        Self { engine: e.spec().name.clone(), fuel: e.spec().fuel.name(), speed_rpm: rpm, load: OperatingPoint::of(e) }
+    }
 }
 
 /// Parses `--load`: `preset`, `0.8bar`, `80kPa`, `80000Pa`, `50Nm`, `lambda=1.6`, or
@@ -73,6 +112,11 @@ pub fn parse_load(text: &str) -> Result<Load> {
         );
     };
     Ok(load)
+}
+
+/// [`parse_load`] as a clap value parser.
+pub fn parse_load_arg(text: &str) -> Result<Load, String> {
+    parse_load(text).map_err(|e| e.to_string().trim_start_matches("--load ").to_owned())
 }
 
 /// Parses `--cylinders`: one letter per cylinder number, cylinder 1 first: `F` firing,

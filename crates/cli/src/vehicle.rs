@@ -59,6 +59,25 @@ impl Vehicle {
         })
     }
 
+    /// What the body, element, ground or parameter `name` is — its note without the
+    /// trailing "(source)", e.g. `rear left half shaft` — or "" if the driveline has no such
+    /// name.
+    pub fn role_of(&self, name: &str) -> &str {
+        let t = self.line.topology();
+        let note = t
+            .bodies
+            .iter()
+            .find(|b| b.name == name)
+            .map(|b| b.note.as_str())
+            .or_else(|| t.elements.iter().find(|e| e.name == name).map(|e| e.note.as_str()))
+            .or_else(|| t.grounds.iter().find(|g| g.name == name).map(|g| g.note.as_str()))
+            .or_else(|| {
+                t.parameter_sets.iter().flat_map(|s| &s.scalars).find(|s| s.name == name).map(|s| s.note.as_str())
+            })
+            .unwrap_or("");
+        note.split(" (").next().unwrap_or(note)
+    }
+
     /// A short gear label for figure titles: `gear 4 (ratio 0.971, assumed)`.
     pub fn short_gear_label(&self, gear: Option<usize>) -> String {
         let t = self.line.topology();

@@ -364,7 +364,7 @@ fn bad_response_input_is_named() {
     let err = failure(&["simulate", "a4-tdi-quattro", "--gear", "4", "--ramp", "1000-3000"]);
     assert!(err.contains("FROM_RPM:TO_RPM:SECONDS"), "{err}");
     let err = failure(&["simulate", "a4-tdi-quattro", "--gear", "4", "--rpm", "2000", "--start", "warm"]);
-    assert!(err.contains("rest, static or steady"), "{err}");
+    assert!(err.contains("possible values: rest, static, steady"), "{err}");
     let err = failure(&["simulate", "a4-tdi-quattro", "--gear", "4", "--rpm", "2000", "--duration", "0.00005"]);
     assert!(err.contains("fewer than two samples"), "{err}");
     let err = failure(&[
@@ -416,7 +416,7 @@ fn report_is_one_self_contained_html_file() {
     let html = std::fs::read_to_string(dir.join("a5-tfsi-quattro-report.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
     assert_eq!(html.matches("<svg").count(), html.matches("</svg>").count());
-    assert!(html.matches("<svg").count() >= 1 + 3 + 6, "Campbell, three spectra, a map per gear");
+    assert_eq!(html.matches("<svg").count(), 2 * 6 + 3, "a map and a Campbell diagram per gear, three spectra");
     assert!(
         !html.contains("http://")
             || html.matches("http://").count() == html.matches("http://www.w3.org/2000/svg").count(),

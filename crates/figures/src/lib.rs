@@ -385,18 +385,58 @@ pub fn time_series_svg(
     Ok(svg)
 }
 
-/// Natural frequencies per gear against engine-order lines, crossings marked.
-pub fn campbell_svg(title: &str, c: &wheelspeed::Campbell, nyquist_hz: f64) -> Result<String> {
+/// The modes of one gear in a Campbell diagram.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CampbellGear {
+    /// Legend label (`gear 4`).
+    pub label: String,
+    /// Natural frequencies \[Hz\].
+    pub frequencies_hz: Vec<f64>,
+    /// Where order lines meet them: `(speed [rpm], frequency [Hz])`.
+    pub crossings: Vec<(f64, f64)>,
+}
+
+/// A Campbell diagram: natural frequencies per gear against the engine-order lines.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CampbellFigure<'a> {
+    /// Caption.
+    pub title: &'a str,
+    /// Engine speed range \[rpm\].
+    pub speed_range_rpm: (f64, f64),
+    /// Highest engine order drawn (half orders from 0.5).
+    pub max_order: f64,
+    /// The gears.
+    pub gears: &'a [CampbellGear],
+    /// The wheel-speed sensor's Nyquist frequency \[Hz\], drawn as a line.
+    pub nyquist_hz: f64,
+    /// Also draw, faint, where each order line above the Nyquist frequency shows in the
+    /// sensor's spectrum (its alias).
+    pub aliases: bool,
+}
+
+/// Where a frequency `f` shows after sampling with Nyquist frequency `nyquist_hz`: folded
+/// into `[0, nyquist_hz]` (the same rule as `spectral::alias_frequency_hz`, kept here so the
+/// figures need no model crate).
+fn folded(f: f64, nyquist_hz: f64) -> f64 {
+    let fs = 2.0 * nyquist_hz;
+    (f - fs * (f / fs).round()).abs()
+}
+
+/// Natural frequencies per gear (horizontal lines) against the engine-order lines (whole
+/// orders bold), with the crossings marked and the sensor's Nyquist frequency; optionally the
+/// aliases of the order lines.
+pub fn campbell_svg(fig: &CampbellFigure) -> Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let (lo, hi) = c.speed_range_rpm;
+        let (lo, hi) = fig.speed_range_rpm;
+        let nyquist_hz = fig.nyquist_hz;
         // Up to 2.5 × the sensor's Nyquist frequency: what folds into the sensor band from
         // the first alias, without the kHz crank modes that crowd the picture.
-        let f_top = (c.max_order * hi / 60.0).min(2.5 * nyquist_hz);
+        let f_top = (fig.max_order * hi / 60.0).min(2.5 * nyquist_hz);
         let mut chart = ChartBuilder::on(&root)
-            .caption(title, (FONT, 18))
+            .caption(fig.title, (FONT, 18))
             .margin(16)
             .x_label_area_size(48)
             .y_label_area_size(64)
@@ -410,8 +450,10 @@ pub fn campbell_svg(title: &str, c: &wheelspeed::Campbell, nyquist_hz: f64) -> R
             .axis_desc_style((FONT, 16))
             .draw()
             .map_err(err)?;
+        let alias_style = SERIES[1].mix(0.3).stroke_width(1);
         let mut order = 0.5;
-        while order <= c.max_order + 1e-9 {
+        let mut aliases_drawn = false;
+        while order <= fig.max_order + 1e-9 {
             let style =
                 if (order * 2.0).round() as usize % 4 == 0 { BLACK.stroke_width(2) } else { SERIES[7].stroke_width(1) };
             // Clip the line at the top of the chart (plotters clamps, it does not clip).
@@ -433,11 +475,31 @@ pub fn campbell_svg(title: &str, c: &wheelspeed::Campbell, nyquist_hz: f64) -> R
                     (FONT, 11),
                 )))
                 .map_err(err)?;
+            if fig.aliases && order * hi / 60.0 > nyquist_hz {
+                // The folded line is linear between the speeds where the order meets a
+                // multiple of the Nyquist frequency: exact with those as its vertices. Only the
+                // part above the Nyquist frequency is an alias; below it the line is itself.
+                let start = lo.max(60.0 * nyquist_hz / order);
+                let first = (order * start / 60.0 / nyquist_hz).floor() as usize + 1;
+                let last = (order * hi / 60.0 / nyquist_hz).floor() as usize;
+                let rpms = std::iter::once(start)
+                    .chain((first..=last).map(|m| 60.0 * m as f64 * nyquist_hz / order))
+                    .chain(std::iter::once(hi));
+                let points: Vec<(f64, f64)> = rpms.map(|r| (r, folded(order * r / 60.0, nyquist_hz))).collect();
+                // Solid and faint, not dashed: plotters writes every dash as its own element,
+                // which made each diagram 400 kB.
+                let series = chart.draw_series(std::iter::once(PathElement::new(points, alias_style))).map_err(err)?;
+                if !aliases_drawn {
+                    series
+                        .label("order lines as the sensor sees them (aliased)")
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], alias_style));
+                    aliases_drawn = true;
+                }
+            }
             order += 0.5;
         }
-        for (k, g) in c.gears.iter().enumerate() {
+        for (k, g) in fig.gears.iter().enumerate() {
             let color = SERIES[k % SERIES.len()];
-            let label = g.gear.map_or("modes".to_owned(), |n| format!("gear {n}"));
             chart
                 .draw_series(
                     g.frequencies_hz
@@ -446,14 +508,11 @@ pub fn campbell_svg(title: &str, c: &wheelspeed::Campbell, nyquist_hz: f64) -> R
                         .map(|&f| PathElement::new(vec![(lo, f), (hi, f)], color.stroke_width(1))),
                 )
                 .map_err(err)?
-                .label(label)
+                .label(g.label.clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2)));
             chart
                 .draw_series(
-                    c.crossings
-                        .iter()
-                        .filter(|x| x.gear == g.gear && x.frequency_hz <= f_top)
-                        .map(|x| Circle::new((x.speed_rpm, x.frequency_hz), 3, color.filled())),
+                    g.crossings.iter().filter(|x| x.1 <= f_top).map(|&(r, f)| Circle::new((r, f), 3, color.filled())),
                 )
                 .map_err(err)?;
         }
@@ -666,6 +725,118 @@ pub fn heatmap_svg(
             }
         }
         chart.draw_series(cells).map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// The search pattern of one gear as a tyre-pressure engineer reads it: every disturbance
+/// above the threshold where the sensor shows it, coloured by amplitude; the tyre band
+/// shaded; the driveline's modes as faint lines at the frequency the sensor shows them; the main
+/// orders labelled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchMapFigure<'a> {
+    /// Caption.
+    pub title: &'a str,
+    /// Engine speed range \[rpm\].
+    pub speed_range_rpm: (f64, f64),
+    /// The sensor's Nyquist frequency \[Hz\]: the top of the chart.
+    pub nyquist_hz: f64,
+    /// The tyre band \[Hz\], shaded.
+    pub band_hz: (f64, f64),
+    /// The disturbances: `(speed [rpm], sensor-seen frequency [Hz], amplitude)`.
+    pub points: &'a [(f64, f64, f64)],
+    /// The lowest amplitude of the colour scale (the search threshold).
+    pub threshold: f64,
+    /// What the colour measures, with its unit.
+    pub value_desc: &'a str,
+    /// Modes: `(label, sensor-seen frequency [Hz])`, drawn as faint lines.
+    pub modes: &'a [(String, f64)],
+    /// Order labels: `(label, speed [rpm], sensor-seen frequency [Hz])`.
+    pub labels: &'a [(String, f64, f64)],
+}
+
+/// Draws a [`SearchMapFigure`].
+pub fn search_map_svg(fig: &SearchMapFigure) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (lo, hi) = fig.speed_range_rpm;
+        let top = fig.nyquist_hz;
+        let amplitudes = fig.points.iter().map(|p| p.2);
+        let max = amplitudes.fold(fig.threshold, f64::max);
+        let (l_lo, l_hi) = (fig.threshold.max(f64::MIN_POSITIVE).log10(), max.log10().max(fig.threshold.log10() + 1.0));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("{} — colour: {}, log scale {:.0e} … {:.1e}", fig.title, fig.value_desc, fig.threshold, max),
+                (FONT, 16),
+            )
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(64)
+            .build_cartesian_2d(lo..hi, 0.0..top)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("engine speed [rpm]")
+            .y_desc("frequency in the sensor signal [Hz]")
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 16))
+            .draw()
+            .map_err(err)?;
+        let band = RGBColor(120, 200, 120);
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(lo, fig.band_hz.0.min(top)), (hi, fig.band_hz.1.min(top))],
+                band.mix(0.18).filled(),
+            )))
+            .map_err(err)?
+            .label(format!("tyre band {}–{} Hz", fig.band_hz.0, fig.band_hz.1))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 24, y + 5)], band.mix(0.4).filled()));
+        let mode_style = SERIES[7].mix(0.6).stroke_width(1);
+        let mut first = true;
+        // Labels closer than this to the previous one (a fraction of the chart height) are
+        // left out: near-equal modes would print on top of each other.
+        let min_label_gap = 0.025 * top;
+        let mut last_label = f64::NEG_INFINITY;
+        let mut modes: Vec<&(String, f64)> = fig.modes.iter().filter(|m| m.1 <= top).collect();
+        modes.sort_by(|a, b| a.1.total_cmp(&b.1));
+        for (label, f) in modes {
+            let series = chart
+                .draw_series(std::iter::once(PathElement::new(vec![(lo, *f), (hi, *f)], mode_style)))
+                .map_err(err)?;
+            if first {
+                series
+                    .label("driveline modes (as the sensor sees them)")
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], mode_style));
+                first = false;
+            }
+            if *f - last_label >= min_label_gap {
+                last_label = *f;
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        label.clone(),
+                        (hi - (hi - lo) * 0.12, *f + top * 0.005),
+                        (FONT, 11),
+                    )))
+                    .map_err(err)?;
+            }
+        }
+        chart
+            .draw_series(fig.points.iter().map(|&(r, f, a)| {
+                let t = ((a.log10() - l_lo) / (l_hi - l_lo)).clamp(0.0, 1.0);
+                Circle::new((r, f), 3, colour_map(t).filled())
+            }))
+            .map_err(err)?;
+        chart
+            .draw_series(
+                fig.labels
+                    .iter()
+                    .map(|(label, r, f)| Text::new(label.clone(), (*r, (*f + top * 0.012).min(top)), (FONT, 12))),
+            )
+            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
         root.present().map_err(err)?;
     }
     Ok(svg)

@@ -32,19 +32,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let speeds: Vec<f64> = (0..=100).map(|i| 1500.0 + 5.0 * i as f64).collect();
     let sweep = car.sweep(&[Some(4)], &speeds, &Load::Preset, SteadyOptions::default())?;
-    let k = sweep[0].orders.iter().position(|&o| o == 1.5).expect("order 1.5");
-    let best = sweep
-        .iter()
-        .max_by(|a, b| {
-            a.wheel("front_left").unwrap().speed[k].norm().total_cmp(&b.wheel("front_left").unwrap().speed[k].norm())
-        })
-        .expect("speeds");
+    let amplitude = |s: &wheelspeed::SteadyState| s.amplitude("front_left", 1.5).expect("order 1.5 at the front wheel");
+    let best = sweep.iter().max_by(|a, b| amplitude(a).total_cmp(&amplitude(b))).expect("speeds");
     println!(
         "front wheel, order 1.5 peaks at {:.0} rpm ({:.2} Hz): {:.2e} rad/s",
         best.speed_rpm,
-        best.frequencies_hz[k],
-        best.wheel("front_left").unwrap().speed[k].norm()
+        best.frequency_hz(1.5).expect("order 1.5"),
+        amplitude(best)
     );
-    assert!((best.frequencies_hz[k] - 45.9).abs() < 1.0);
+    assert!((best.frequency_hz(1.5).expect("order 1.5") - 45.9).abs() < 1.0);
     Ok(())
 }

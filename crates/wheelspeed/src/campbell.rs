@@ -2,6 +2,7 @@
 
 use crate::car::{Car, check_rpm};
 use crate::{Error, Result};
+use driveline::Driveline;
 
 /// The modes of one gear.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,9 +46,23 @@ pub struct Campbell {
 }
 
 impl Car {
-    /// The Campbell diagram over `[rpm_min, rpm_max]` for `gears`, half orders up to
-    /// `max_order`.
+    /// The Campbell diagram of the car's driveline: [`campbell`].
     pub fn campbell(&self, gears: &[Option<usize>], rpm_min: f64, rpm_max: f64, max_order: f64) -> Result<Campbell> {
+        campbell(self.driveline(), gears, rpm_min, rpm_max, max_order)
+    }
+}
+
+/// The Campbell diagram of `driveline` over `[rpm_min, rpm_max]` for `gears`, half orders up
+/// to `max_order`. It needs only the driveline: the engine's orders are lines `f = order ·
+/// rpm / 60` whatever the engine.
+pub fn campbell(
+    driveline: &Driveline,
+    gears: &[Option<usize>],
+    rpm_min: f64,
+    rpm_max: f64,
+    max_order: f64,
+) -> Result<Campbell> {
+    {
         check_rpm(rpm_min)?;
         check_rpm(rpm_max)?;
         if rpm_max <= rpm_min {
@@ -63,7 +78,7 @@ impl Car {
         let mut out = Vec::new();
         let mut crossings = Vec::new();
         for &gear in gears {
-            let asm = self.driveline().assemble(gear)?;
+            let asm = driveline.assemble(gear)?;
             let modes = modal::Modes::undamped(&asm)?;
             let mut frequencies_hz = Vec::new();
             let mut dominant_springs = Vec::new();

@@ -29,10 +29,9 @@
 //! let engine = engine::Engine::new(engine::samples::a4_2_0_tdi())?;
 //! let car = Car::new(line, engine)?;
 //! let ss = car.steady_state(Some(4), 1750.0, &engine::Load::MeanTorque(50.0), SteadyOptions::default())?;
-//! let rear = ss.wheel("rear_left").unwrap();
 //! // The firing order of a four-cylinder engine (order 2, 58.3 Hz at 1750 rpm) shows on the wheel.
-//! let k = ss.orders.iter().position(|&o| o == 2.0).unwrap();
-//! assert!((ss.frequencies_hz[k] - 58.333).abs() < 1e-3 && rear.speed[k].norm() > 0.0);
+//! assert!((ss.frequency_hz(2.0).unwrap() - 58.333).abs() < 1e-3);
+//! assert!(ss.amplitude("rear_left", 2.0).unwrap() > 0.0);
 //! # Ok::<(), wheelspeed::Error>(())
 //! ```
 
@@ -43,12 +42,12 @@ mod search;
 mod simulate;
 mod steady;
 
-pub use campbell::{Campbell, Crossing, GearModes};
+pub use campbell::{Campbell, Crossing, GearModes, campbell};
 pub use car::{Car, DEFAULT_SLIP_STIFFNESS_N, default_vehicle_data};
 pub use error::{Error, Result};
 pub use search::{
-    DEFAULT_THRESHOLD_RAD_S, DEFAULT_TYRE_BAND_HZ, Disturbance, FreeBand, ModeMakeup, RESONANCE_RELATIVE_DISTANCE,
-    SearchOptions, SearchPattern, mode_makeup,
+    DEFAULT_THRESHOLD_RAD_S, DEFAULT_TYRE_BAND_HZ, Disturbance, FreeBand, HeatMap, ModeMakeup,
+    RESONANCE_RELATIVE_DISTANCE, SearchOptions, SearchPattern, mode_makeup,
 };
 pub use simulate::{Simulation, SimulationOptions, SpeedProfile, Start, WheelSeries};
 pub use steady::{DEFAULT_MAX_ORDER, HARMONIC_GRID_SAMPLES, SteadyOptions, SteadyState, SteadyStateSolver, WheelState};

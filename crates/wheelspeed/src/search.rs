@@ -5,6 +5,7 @@
 use crate::car::Car;
 use crate::steady::SteadyOptions;
 use crate::{Error, Result};
+use driveline::Driveline;
 use engine::Load;
 use spectral::ToneRing;
 
@@ -105,6 +106,10 @@ pub struct FreeBand {
 pub struct SearchPattern {
     /// The options used.
     pub options: SearchOptions,
+    /// The gears searched, in order.
+    pub gears: Vec<Option<usize>>,
+    /// The engine speeds searched \[rpm\], ascending.
+    pub speeds_rpm: Vec<f64>,
     /// The modes of each gear (elastic modes only).
     pub modes: Vec<(Option<usize>, Vec<ModeMakeup>)>,
     /// Every disturbance above the threshold, gear-major then speed then order.
@@ -118,6 +123,56 @@ impl SearchPattern {
     pub fn mode(&self, gear: Option<usize>, mode: usize) -> Option<&ModeMakeup> {
         self.modes.iter().find(|(g, _)| *g == gear)?.1.iter().find(|m| m.mode == mode)
     }
+
+    /// The disturbances of `gear`, by speed then order.
+    pub fn in_gear(&self, gear: Option<usize>) -> impl Iterator<Item = &Disturbance> {
+        self.disturbances.iter().filter(move |d| d.gear == gear)
+    }
+
+    /// The disturbances of `gear` that the sensor shows inside `band_hz` (inclusive), the
+    /// strongest first.
+    pub fn peaks_in(&self, gear: Option<usize>, band_hz: (f64, f64)) -> Vec<&Disturbance> {
+        let mut hits: Vec<&Disturbance> = self
+            .in_gear(gear)
+            .filter(|d| d.sensor_frequency_hz >= band_hz.0 && d.sensor_frequency_hz <= band_hz.1)
+            .collect();
+        hits.sort_by(|a, b| b.max_amplitude_rad_s().total_cmp(&a.max_amplitude_rad_s()));
+        hits
+    }
+
+    /// The free speed bands of `gear`.
+    pub fn free_bands_in(&self, gear: Option<usize>) -> impl Iterator<Item = &FreeBand> {
+        self.free_bands.iter().filter(move |b| b.gear == gear)
+    }
+
+    /// The map of `gear` as the sensor sees it: per searched speed and per frequency bin of
+    /// width `bin_hz` from 0 to the sensor's Nyquist frequency, the largest sensor-seen
+    /// amplitude of any wheel and order in that bin (`None`: nothing above the threshold).
+    pub fn heat_map(&self, gear: Option<usize>, bin_hz: f64) -> HeatMap {
+        let nyquist = self.options.sensor.sample_rate_hz() / 2.0;
+        let bins = (nyquist / bin_hz).floor() as usize + 1;
+        let frequencies_hz: Vec<f64> = (0..bins).map(|j| j as f64 * bin_hz).collect();
+        let mut cells = vec![vec![None; bins]; self.speeds_rpm.len()];
+        for d in self.in_gear(gear) {
+            let i = self.speeds_rpm.partition_point(|&r| r < d.speed_rpm);
+            let j = ((d.sensor_frequency_hz / bin_hz).round() as usize).min(bins - 1);
+            let a = d.max_amplitude_rad_s();
+            let cell: &mut Option<f64> = &mut cells[i][j];
+            *cell = Some(cell.map_or(a, |v| v.max(a)));
+        }
+        HeatMap { speeds_rpm: self.speeds_rpm.clone(), frequencies_hz, cells }
+    }
+}
+
+/// A search pattern binned for a colour map: [`SearchPattern::heat_map`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeatMap {
+    /// Row coordinates: engine speed \[rpm\].
+    pub speeds_rpm: Vec<f64>,
+    /// Column coordinates: bin centres in the sensor's spectrum \[Hz\].
+    pub frequencies_hz: Vec<f64>,
+    /// `cells[speed][bin]`: the largest sensor-seen amplitude \[rad/s\] in the bin.
+    pub cells: Vec<Vec<Option<f64>>>,
 }
 
 fn top(names: &[String], shares: Vec<f64>) -> Vec<(String, f64)> {
@@ -127,9 +182,9 @@ fn top(names: &[String], shares: Vec<f64>) -> Vec<(String, f64)> {
     pairs
 }
 
-/// The elastic modes of the car's driveline in `gear` with their make-up.
-pub fn mode_makeup(car: &Car, gear: Option<usize>) -> Result<Vec<ModeMakeup>> {
-    let asm = car.driveline().assemble(gear)?;
+/// The elastic modes of `driveline` in `gear` with their make-up.
+pub fn mode_makeup(driveline: &Driveline, gear: Option<usize>) -> Result<Vec<ModeMakeup>> {
+    let asm = driveline.assemble(gear)?;
     let modes = modal::Modes::undamped(&asm)?;
     Ok((0..modes.len())
         .filter(|&i| modes.dominant_spring(i).is_some())
@@ -167,7 +222,7 @@ impl Car {
                 expected: "a non-negative amplitude",
             });
         }
-        let modes = gears.iter().map(|&g| Ok((g, mode_makeup(self, g)?))).collect::<Result<Vec<_>>>()?;
+        let modes = gears.iter().map(|&g| Ok((g, mode_makeup(self.driveline(), g)?))).collect::<Result<Vec<_>>>()?;
         let states = self.sweep(
             gears,
             speeds_rpm,
@@ -226,6 +281,13 @@ impl Car {
                 free_bands.push(FreeBand { gear: *gear, from_rpm: start, to_rpm: last_free });
             }
         }
-        Ok(SearchPattern { options: options.clone(), modes, disturbances, free_bands })
+        Ok(SearchPattern {
+            options: options.clone(),
+            gears: gears.to_vec(),
+            speeds_rpm: speeds_rpm.to_vec(),
+            modes,
+            disturbances,
+            free_bands,
+        })
     }
 }

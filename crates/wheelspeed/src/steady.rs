@@ -81,6 +81,22 @@ impl SteadyState {
     pub fn wheel(&self, name: &str) -> Option<&WheelState> {
         self.wheels.iter().find(|w| w.name == name)
     }
+
+    /// The index of engine order `order` in [`SteadyState::orders`] (orders are multiples of
+    /// ½, so the comparison is exact).
+    pub fn order_index(&self, order: f64) -> Option<usize> {
+        self.orders.iter().position(|&o| o == order)
+    }
+
+    /// The amplitude \[rad/s\] of wheel `wheel`'s speed at engine order `order`.
+    pub fn amplitude(&self, wheel: &str, order: f64) -> Option<f64> {
+        Some(self.wheel(wheel)?.speed[self.order_index(order)?].norm())
+    }
+
+    /// The frequency \[Hz\] of engine order `order` at this speed.
+    pub fn frequency_hz(&self, order: f64) -> Option<f64> {
+        Some(self.frequencies_hz[self.order_index(order)?])
+    }
 }
 
 /// The precomputed part of a steady state for one car in one gear: the system matrices, its

@@ -71,7 +71,7 @@ fn eight_cylinders_with_four_deactivated() {
 fn the_46_hz_mode_is_made_of_k6_and_j12() {
     let line = driveline::Driveline::new(driveline::samples::a4_tdi_quattro()).unwrap();
     let car = Car::new(line, Engine::new(engine::samples::a4_2_0_tdi()).unwrap()).unwrap();
-    let makeup = wheelspeed::mode_makeup(&car, Some(4)).unwrap();
+    let makeup = wheelspeed::mode_makeup(car.driveline(), Some(4)).unwrap();
     let m = makeup.iter().find(|m| (m.frequency_hz - 46.0).abs() < 1.0).expect("the ≈ 46 Hz mode");
     assert_eq!(m.springs[0].0, "k6", "{:?}", m.springs);
     assert_eq!(m.bodies[0].0, "J12", "{:?}", m.bodies);

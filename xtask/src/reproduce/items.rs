@@ -1037,8 +1037,7 @@ fn fig_6_5(inputs: &Inputs) -> Result<Outcome> {
     let (front, rear) = ("front_left", "rear_left");
     let rpm_thesis = published::FIG_6_5_RPM;
     let ss = car.steady_state(gear, rpm_thesis, &Load::Preset, opts)?;
-    let freq =
-        |s: &SteadyState, order: f64| s.frequencies_hz[s.orders.iter().position(|&o| o == order).expect("order")];
+    let freq = |s: &SteadyState, order: f64| s.frequency_hz(order).expect("order");
     let (_, fr) = resonance(car.driveline(), gear)?;
     // Where the sub order sits on the model's resonance: f = rpm · order / 60.
     let rpm_on = 60.0 * fr / sub;

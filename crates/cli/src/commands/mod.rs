@@ -1,0 +1,13 @@
+//! One module per command: its clap arguments, the report it computes, and how that report
+//! reads as text. Rendering to JSON, CSV and files is shared ([`crate::render`]).
+
+pub mod campbell;
+pub mod modes;
+pub mod presets;
+pub mod pressure;
+pub mod report;
+pub mod search_pattern;
+pub mod sensitivity;
+pub mod simulate;
+pub mod spectrum;
+pub mod torque;

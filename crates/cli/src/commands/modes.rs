@@ -1,0 +1,183 @@
+//! `wheelspeed modes VEHICLE [--gear N] [--modes K|all | --max-frequency HZ] [--json]`
+
+use crate::args::{self, ModeCount};
+use crate::render::{self, Align, NamedValues, Report};
+use crate::vehicle::{self, Vehicle};
+use anyhow::{Context, Result};
+use serde::Serialize;
+
+/// Natural frequencies, damping and where each mode lives.
+#[derive(clap::Args)]
+pub struct Args {
+    /// A bundled preset name (see `wheelspeed presets`) or the path of a RON driveline file.
+    vehicle: String,
+    /// Gear (1 = first) for a driveline with a gearbox.
+    #[arg(long)]
+    gear: Option<usize>,
+    /// How many modes, from the lowest: a number or `all` (default: all up to 500 bodies,
+    /// the lowest 30 above).
+    #[arg(long, value_parser = args::mode_count)]
+    modes: Option<ModeCount>,
+    /// Only the modes below this natural frequency [Hz].
+    #[arg(long, conflicts_with = "modes", value_parser = args::hertz, allow_negative_numbers = true)]
+    max_frequency: Option<f64>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A mode whose frequency may be off by more than this (relative) gets a warning: the tables
+/// print four to six significant digits (numerical choice, a margin of ten below the last).
+pub const ACCURACY_WARNING_RELATIVE: f64 = 1e-7;
+
+/// Models up to this many bodies get every mode by default (numerical choice: the full
+/// spectrum of such a tree takes well under a second).
+pub const FULL_SPECTRUM_BODIES: usize = 500;
+
+/// The modes shown by default for larger models (the lowest; `--modes all` for every one).
+pub const DEFAULT_LARGE_MODEL_MODES: usize = 30;
+
+/// One mode.
+#[derive(Serialize)]
+pub struct Mode {
+    mode: usize,
+    frequency_hz: f64,
+    damped_frequency_hz: f64,
+    damping_ratio: Option<f64>,
+    frequency_relative_accuracy: f64,
+    kinetic_energy_share: NamedValues<f64>,
+    strain_energy_share: NamedValues<f64>,
+    /// For the table: the body and the spring holding most energy, with their notes.
+    #[serde(skip)]
+    dominant: (String, String),
+}
+
+/// The modes of one driveline in one gear.
+#[derive(Serialize)]
+pub struct Modes {
+    vehicle: String,
+    description: String,
+    gear: Option<usize>,
+    gear_description: String,
+    natural_frequencies_hz: Vec<f64>,
+    modes: Vec<Mode>,
+    warnings: Vec<String>,
+    #[serde(skip)]
+    bodies: usize,
+    #[serde(skip)]
+    massless: usize,
+}
+
+/// One warning per mode whose frequency bound exceeds [`ACCURACY_WARNING_RELATIVE`].
+fn accuracy_warnings(modes: &modal::Modes) -> Vec<String> {
+    (0..modes.len())
+        .filter(|&i| modes.relative_accuracy(i) > ACCURACY_WARNING_RELATIVE)
+        .map(|i| {
+            format!(
+                "mode {} ({:.4} Hz) is accurate to only {:.1e} relative: the model is too badly scaled for the \
+                 dense eigen route (a loop in the driveline with extreme inertias or stiffnesses)",
+                i + 1,
+                modes.frequency_hz(i),
+                modes.relative_accuracy(i)
+            )
+        })
+        .collect()
+}
+
+/// `name share % (role)` for the table.
+fn labelled(v: &Vehicle, name: &str, share: f64) -> String {
+    format!("{name} {:.0} % ({})", 100.0 * share, v.role_of(name))
+}
+
+impl Args {
+    /// Computes the modes.
+    pub fn run(&self) -> Result<Modes> {
+        let v = vehicle::load(&self.vehicle)?;
+        let asm = v.assemble(self.gear)?;
+        let selection = match (self.modes, self.max_frequency) {
+            (_, Some(f)) => modal::ModeSelection::BelowHz(f),
+            (Some(ModeCount::All), None) => modal::ModeSelection::All,
+            (Some(ModeCount::Lowest(k)), None) => modal::ModeSelection::Lowest(k),
+            (None, None) if asm.len() <= FULL_SPECTRUM_BODIES => modal::ModeSelection::All,
+            (None, None) => {
+                eprintln!(
+                    "note: {} has {} bodies: showing the lowest {DEFAULT_LARGE_MODEL_MODES} modes (--modes all for \
+                     every one, --max-frequency HZ for a band)",
+                    v.origin,
+                    asm.len()
+                );
+                modal::ModeSelection::Lowest(DEFAULT_LARGE_MODEL_MODES)
+            }
+        };
+        let modes = modal::Modes::selected(&asm, selection).with_context(|| v.origin.clone())?;
+        let warnings = accuracy_warnings(&modes);
+        for w in &warnings {
+            eprintln!("warning: {}: {w}", v.origin);
+        }
+        let shares = |names: &[String], values: Vec<f64>| names.iter().cloned().zip(values).collect();
+        let list = (0..modes.len())
+            .map(|i| {
+                let d = modes.damped(i);
+                let (body, share) = modes.dominant_body(i);
+                let spring = modes
+                    .dominant_spring(i)
+                    .map_or("— (rigid-body mode)".to_owned(), |(s, share)| labelled(&v, s, share));
+                Mode {
+                    mode: i + 1,
+                    frequency_hz: modes.frequency_hz(i),
+                    damped_frequency_hz: d.frequency_hz,
+                    damping_ratio: d.damping_ratio,
+                    frequency_relative_accuracy: modes.relative_accuracy(i),
+                    kinetic_energy_share: shares(modes.body_names(), modes.kinetic_energy_shares(i)),
+                    strain_energy_share: shares(modes.spring_names(), modes.strain_energy_shares(i)),
+                    dominant: (labelled(&v, body, share), spring),
+                }
+            })
+            .collect();
+        let t = v.line.topology();
+        Ok(Modes {
+            vehicle: t.name.clone(),
+            description: t.description.clone(),
+            gear: self.gear,
+            gear_description: v.gear_label(self.gear),
+            natural_frequencies_hz: modes.frequencies_hz(),
+            modes: list,
+            warnings,
+            bodies: asm.len(),
+            massless: asm.inertias().iter().filter(|&&j| j == 0.0).count(),
+        })
+    }
+}
+
+/// Width of the "most energy" columns (numerical choice: two fit an 80-column terminal with
+/// the numbers).
+const NOTE_COLUMN_WIDTH: usize = 40;
+
+impl Report for Modes {
+    fn text(&self) -> Result<String> {
+        let condensed = if self.massless > 0 {
+            format!(" ({} massless, condensed: {} modes)", self.massless, self.modes.len())
+        } else {
+            String::new()
+        };
+        let rows = self.modes.iter().map(|m| {
+            [
+                m.mode.to_string(),
+                format!("{:.3}", m.frequency_hz),
+                format!("{:.3}", m.damped_frequency_hz),
+                m.damping_ratio.map_or("—".to_owned(), |z| format!("{:.2}", 100.0 * z)),
+                render::truncate(&m.dominant.0, NOTE_COLUMN_WIDTH),
+                render::truncate(&m.dominant.1, NOTE_COLUMN_WIDTH),
+            ]
+        });
+        let table = render::table(
+            &["mode", "f_n [Hz]", "f_d [Hz]", "ζ [%]", "most kinetic energy", "most strain energy"],
+            &[Align::Right, Align::Right, Align::Right, Align::Right, Align::Left, Align::Left],
+            rows,
+        );
+        Ok(format!(
+            "{} — {} bodies{condensed}; {}\n{}\n\n{table}",
+            self.vehicle, self.bodies, self.gear_description, self.description
+        ))
+    }
+}
