@@ -162,6 +162,17 @@ pub enum Error {
         /// The body.
         body: String,
     },
+    /// A port's kind does not fit its list (a cylinder among the outputs, a wheel among the
+    /// excitations), or two ports claim the same cylinder or wheel.
+    #[error("{list} `{port}`: {reason}")]
+    PortKind {
+        /// The port.
+        port: String,
+        /// "excitation" or "output".
+        list: &'static str,
+        /// What is wrong and the fix.
+        reason: &'static str,
+    },
     /// A shaft's geometry or material is not physical.
     #[error("shaft `{shaft}`: {reason}")]
     InvalidShaft {

@@ -41,8 +41,8 @@ pub use error::Error;
 pub use linalg::Mat;
 pub use parameters::{DERIVED_VALUE_RELATIVE_TOLERANCE, ELEMENT_SET, Parameter, ParameterKind};
 pub use topology::{
-    Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, Power, Scalar, Shaft, Topology,
-    VehicleData,
+    Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, PortKind, Power, Scalar, Shaft,
+    Topology, VehicleData, WheelPosition,
 };
 
 use std::collections::HashMap;
@@ -375,8 +375,22 @@ impl Driveline {
             lookup(format!("damper `{}` field `body`", d.name), &d.body)?;
             check_non_negative(place, "damping_nm_s_per_rad", d.damping_nm_s_per_rad)?;
         }
+        let mut claimed: Vec<PortKind> = Vec::new();
         for (list, kind) in [(&t.excitations, "excitation"), (&t.outputs, "output")] {
             for p in list {
+                let misplaced = match (p.kind(), kind) {
+                    (PortKind::Cylinder(_), "output") => Some("a cylinder port belongs in `excitations`"),
+                    (PortKind::Wheel(_), "excitation") => Some("a wheel port belongs in `outputs`"),
+                    (PortKind::Cylinder(0), _) => Some("cylinders are numbered from 1"),
+                    (k @ (PortKind::Cylinder(_) | PortKind::Wheel(_)), _) if claimed.contains(&k) => {
+                        Some("another port already is this cylinder or wheel")
+                    }
+                    _ => None,
+                };
+                if let Some(reason) = misplaced {
+                    return Err(Error::PortKind { port: p.name.clone(), list: kind, reason });
+                }
+                claimed.push(p.kind());
                 let b = lookup(format!("{kind} `{}` field `body`", p.name), &p.body)?;
                 if t.bodies[b].inertia_kg_m2 == 0.0 {
                     return Err(Error::PortOnMasslessBody { port: p.name.clone(), kind, body: p.body.clone() });

@@ -12,7 +12,7 @@
 
 use crate::topology::{
     Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, Power, Scalar, Shaft, Topology,
-    VehicleData,
+    VehicleData, WheelPosition,
 };
 
 /// Per-throw inertia of a crank throw [kg m²] (thesis Table 4.1, J2…J5).
@@ -313,8 +313,7 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
     for (i, value) in [(7, 1.0), (8, 1.0), (9, 1.0), (10, 1.8), (11, 1.8), (12, 2.0), (13, 10.0), (14, 10.0)] {
         dampers.push(damper(c(i), j(i), value, format!("absolute damping ({T41})")));
     }
-    let mut outputs =
-        vec![Port { name: "rear_left".into(), body: j(13) }, Port { name: "rear_right".into(), body: j(14) }];
+    let mut outputs = vec![Port::wheel(WheelPosition::RearLeft, j(13)), Port::wheel(WheelPosition::RearRight, j(14))];
 
     if let Some(front) = &opts.front {
         let x = front.length_ratio;
@@ -357,10 +356,7 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
         for (i, value) in [(15, 1.8), (16, 1.8), (17, 2.0), (18, 10.0), (19, 10.0)] {
             dampers.push(damper(c(i), j(i), value, format!("absolute damping, = c{} ({T42})", shift(i - 5))));
         }
-        outputs.extend([
-            Port { name: "front_left".into(), body: j(18) },
-            Port { name: "front_right".into(), body: j(19) },
-        ]);
+        outputs.extend([Port::wheel(WheelPosition::FrontLeft, j(18)), Port::wheel(WheelPosition::FrontRight, j(19))]);
     }
 
     let gearbox = opts.gear_ratios.as_ref().map(|(ratios, source)| Gearbox {
@@ -381,7 +377,7 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
         elements,
         grounds,
         dampers,
-        excitations: (1..=n).map(|i| Port { name: format!("cylinder_{i}"), body: throw(i) }).collect(),
+        excitations: (1..=n).map(|i| Port::cylinder(i, throw(i))).collect(),
         outputs,
         gearbox,
         final_drive,

@@ -279,6 +279,84 @@ pub struct Port {
     pub name: String,
     /// The body it acts on or observes.
     pub body: String,
+    /// What the port is; see [`Port::kind`] for a port that does not say.
+    #[serde(default, skip_serializing_if = "PortKind::is_unspecified")]
+    pub kind: PortKind,
+}
+
+/// What a port is, so that a tool finds the cylinders and the wheels by kind, not by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum PortKind {
+    /// Not given: [`Port::kind`] infers it from the name (`cylinder_N`, `rear_left`, …), the
+    /// convention of files written before ports had kinds.
+    #[default]
+    Unspecified,
+    /// Where cylinder N's gas and inertia torque enters (an excitation; N from 1).
+    Cylinder(usize),
+    /// A wheel whose speed is observed (an output).
+    Wheel(WheelPosition),
+    /// Any other port.
+    Other,
+}
+
+impl PortKind {
+    /// Whether the kind was left out.
+    pub fn is_unspecified(&self) -> bool {
+        *self == Self::Unspecified
+    }
+}
+
+/// Where a wheel sits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum WheelPosition {
+    /// Front left.
+    FrontLeft,
+    /// Front right.
+    FrontRight,
+    /// Rear left.
+    RearLeft,
+    /// Rear right.
+    RearRight,
+}
+
+impl WheelPosition {
+    /// Every position.
+    pub const ALL: [Self; 4] = [Self::FrontLeft, Self::FrontRight, Self::RearLeft, Self::RearRight];
+
+    /// The conventional port name: `front_left`, …
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::FrontLeft => "front_left",
+            Self::FrontRight => "front_right",
+            Self::RearLeft => "rear_left",
+            Self::RearRight => "rear_right",
+        }
+    }
+}
+
+impl Port {
+    /// The excitation port of cylinder `n` (from 1) on `body`, named `cylinder_n`.
+    pub fn cylinder(n: usize, body: impl Into<String>) -> Self {
+        Self { name: format!("cylinder_{n}"), body: body.into(), kind: PortKind::Cylinder(n) }
+    }
+
+    /// The output port of the wheel at `position` on `body`, named by the position.
+    pub fn wheel(position: WheelPosition, body: impl Into<String>) -> Self {
+        Self { name: position.name().to_owned(), body: body.into(), kind: PortKind::Wheel(position) }
+    }
+
+    /// The port's kind: as given, or for a port that does not say, inferred from its name by
+    /// the convention of the files written before kinds existed (`cylinder_N` a cylinder,
+    /// `front_left` … `rear_right` a wheel, anything else [`PortKind::Other`]).
+    pub fn kind(&self) -> PortKind {
+        if self.kind != PortKind::Unspecified {
+            return self.kind;
+        }
+        if let Some(n) = self.name.strip_prefix("cylinder_").and_then(|n| n.parse::<usize>().ok()).filter(|&n| n > 0) {
+            return PortKind::Cylinder(n);
+        }
+        WheelPosition::ALL.into_iter().find(|w| w.name() == self.name).map_or(PortKind::Other, PortKind::Wheel)
+    }
 }
 
 /// A gearbox: the element that carries the gear ratio, and the ratio of each gear.

@@ -32,8 +32,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             note: String::new(),
         }],
         dampers: vec![],
-        excitations: vec![Port { name: "cylinder_1".into(), body: "J1".into() }],
-        outputs: vec![Port { name: "rear_left".into(), body: "J2".into() }],
+        excitations: vec![Port::cylinder(1, "J1")],
+        outputs: vec![Port::wheel(driveline::WheelPosition::RearLeft, "J2")],
         ..Default::default()
     };
     let asm = Driveline::new(topology)?.assemble(None)?;

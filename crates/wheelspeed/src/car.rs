@@ -1,7 +1,7 @@
 //! A car: an engine on a driveline, with the ports that join them and the car data.
 
 use crate::{Error, Result};
-use driveline::{Assembly, Driveline, VehicleData};
+use driveline::{Assembly, Driveline, PortKind, VehicleData};
 use engine::{Engine, Load, RoadLoad};
 use std::collections::VecDeque;
 
@@ -39,18 +39,18 @@ pub struct Car {
 }
 
 impl Car {
-    /// Joins `engine` to `driveline`: every cylinder `i` must have an excitation port named
-    /// `cylinder_i`, and the driveline needs at least one output (wheel).
+    /// Joins `engine` to `driveline`: every cylinder `i` must have an excitation port of kind
+    /// [`PortKind::Cylinder`]`(i)` (a port without a kind named `cylinder_i` is one, see
+    /// [`driveline::Port::kind`]), and the driveline needs at least one output (wheel).
     pub fn new(driveline: Driveline, engine: Engine) -> Result<Self> {
         let t = driveline.topology();
         let n = engine.cylinder_count();
         let ports: Vec<&str> = t.excitations.iter().map(|p| p.name.as_str()).collect();
         let mut cylinder_bodies = Vec::with_capacity(n);
         for c in 1..=n {
-            let name = format!("cylinder_{c}");
-            let port = t.excitations.iter().find(|p| p.name == name).ok_or_else(|| {
+            let port = t.excitations.iter().find(|p| p.kind() == PortKind::Cylinder(c)).ok_or_else(|| {
                 Error::Mismatch(format!(
-                    "engine `{}` has {n} cylinders but driveline `{}` has no excitation port `{name}` \
+                    "engine `{}` has {n} cylinders but driveline `{}` has no excitation port for cylinder {c} \
                      (its ports: {}); use a driveline with {n} crank throws (driveline::samples::rabeih)",
                     engine.spec().name,
                     t.name,
@@ -59,11 +59,11 @@ impl Car {
             })?;
             cylinder_bodies.push(driveline.body_index(&port.body).expect("validated port"));
         }
-        if t.excitations.iter().filter(|p| p.name.starts_with("cylinder_")).count() != n {
+        let cylinder_ports = t.excitations.iter().filter(|p| matches!(p.kind(), PortKind::Cylinder(_))).count();
+        if cylinder_ports != n {
             return Err(Error::Mismatch(format!(
-                "driveline `{}` has {} cylinder ports but engine `{}` has {n} cylinders",
+                "driveline `{}` has {cylinder_ports} cylinder ports but engine `{}` has {n} cylinders",
                 t.name,
-                t.excitations.iter().filter(|p| p.name.starts_with("cylinder_")).count(),
                 engine.spec().name
             )));
         }

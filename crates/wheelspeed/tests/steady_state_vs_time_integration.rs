@@ -118,7 +118,7 @@ fn engine_and_driveline_must_fit() {
     let mut six = engine::samples::a4_2_0_tdi();
     six.cylinders = 6;
     let err = Car::new(line, engine::Engine::new(six).unwrap()).unwrap_err();
-    assert!(err.to_string().contains("cylinder_5"), "{err}");
+    assert!(err.to_string().contains("no excitation port for cylinder 5"), "{err}");
     let car = a4();
     assert!(car.steady_state(Some(4), 0.0, &Load::Preset, SteadyOptions::default()).is_err());
     assert!(car.steady_state(Some(9), 1500.0, &Load::Preset, SteadyOptions::default()).is_err());
