@@ -83,7 +83,7 @@ impl Vehicle {
         let t = self.line.topology();
         match (&t.gearbox, gear) {
             (Some(gb), Some(g)) if g >= 1 && g <= gb.ratios.len() => {
-                let assumed = if gb.source.contains("assumed") { ", assumed" } else { "" };
+                let assumed = if gb.assumed { ", assumed" } else { "" };
                 format!("gear {g} (ratio {}{assumed})", gb.ratios[g - 1])
             }
             _ => "no gearbox".to_owned(),

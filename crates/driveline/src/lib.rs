@@ -281,6 +281,7 @@ fn expand_shafts(mut t: Topology) -> Result<Topology> {
         }
         for j in 1..n {
             t.bodies.push(Body {
+                assumed: false,
                 name: node(j),
                 inertia_kg_m2: segment_inertia,
                 note: format!("shaft `{}` node {j} of {n} (lumped segment inertia)", s.name),
@@ -288,6 +289,7 @@ fn expand_shafts(mut t: Topology) -> Result<Topology> {
         }
         for j in 1..=n {
             t.elements.push(Element {
+                assumed: false,
                 name: format!("{}_k{j}", s.name),
                 from: node(j - 1),
                 to: node(j),
@@ -652,11 +654,15 @@ mod tests {
         Topology {
             name: "chain".into(),
             description: String::new(),
-            bodies: names.iter().map(|n| Body { name: (*n).into(), inertia_kg_m2: 1.0, note: String::new() }).collect(),
+            bodies: names
+                .iter()
+                .map(|n| Body { assumed: false, name: (*n).into(), inertia_kg_m2: 1.0, note: String::new() })
+                .collect(),
             elements: names
                 .windows(2)
                 .enumerate()
                 .map(|(i, w)| Element {
+                    assumed: false,
                     name: format!("k{}", i + 1),
                     from: w[0].into(),
                     to: w[1].into(),
@@ -719,6 +725,7 @@ mod tests {
         let mut t = chain(&["a", "b", "c", "d"]);
         t.elements.remove(1); // b–c removed: {a, b} and {c, d}
         t.grounds.push(Ground {
+            assumed: false,
             name: "g".into(),
             body: "d".into(),
             stiffness_nm_per_rad: 1.0,
@@ -740,7 +747,8 @@ mod tests {
     #[test]
     fn gear_selection_errors() {
         let mut t = chain(&["a", "b"]);
-        t.gearbox = Some(Gearbox { element: "k1".into(), ratios: vec![3.0, 1.0], source: String::new() });
+        t.gearbox =
+            Some(Gearbox { assumed: false, element: "k1".into(), ratios: vec![3.0, 1.0], source: String::new() });
         let d = Driveline::new(t).unwrap();
         assert!(matches!(d.assemble(None), Err(Error::GearRequired { count: 2 })));
         assert!(matches!(d.assemble(Some(3)), Err(Error::GearOutOfRange { gear: 3, count: 2 })));

@@ -164,7 +164,7 @@ fn audi_quattro_with(
     vehicle: VehicleData,
     inertia_rule: InertiaRule,
 ) -> Topology {
-    rabeih(&RabeihOptions {
+    let mut t = rabeih(&RabeihOptions {
         name: name.into(),
         description: description.into(),
         cylinders: 4,
@@ -177,7 +177,12 @@ fn audi_quattro_with(
                 .into(),
         )),
         vehicle: Some(vehicle),
-    })
+    });
+    // Every Audi gear set is assumed (MODEL.md §5.3): the thesis gives one ratio at most.
+    if let Some(gb) = t.gearbox.as_mut() {
+        gb.assumed = true;
+    }
+    t
 }
 
 /// Gear ratios of the A5 2.0 TFSI quattro preset: its 4th gear equals the A4's 3rd (thesis
@@ -193,6 +198,7 @@ pub const AUDI_REFERRED_FINAL_DRIVE: f64 = 3.5;
 /// typical published figures) with `engine` as its default engine.
 fn quattro_estate(engine: &str, mass_kg: f64) -> VehicleData {
     VehicleData {
+        assumed: true,
         engine: engine.into(),
         rolling_radius_m: 0.32,
         referred_ratio: AUDI_REFERRED_FINAL_DRIVE,
@@ -240,8 +246,9 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
     const T41: &str = "thesis Table 4.1";
     const T42: &str = "thesis Table 4.2";
 
-    let body = |name: String, inertia: f64, note: String| Body { name, inertia_kg_m2: inertia, note };
+    let body = |name: String, inertia: f64, note: String| Body { assumed: false, name, inertia_kg_m2: inertia, note };
     let element = |name: String, from: String, to: String, k: f64, c: f64, note: String| Element {
+        assumed: false,
         name,
         from,
         to,
@@ -250,8 +257,13 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
         ratio: None,
         note,
     };
-    let damper =
-        |name: String, body: String, c: f64, note: String| Damper { name, body, damping_nm_s_per_rad: c, note };
+    let damper = |name: String, body: String, c: f64, note: String| Damper {
+        assumed: false,
+        name,
+        body,
+        damping_nm_s_per_rad: c,
+        note,
+    };
 
     let mut bodies = vec![body(j(1), 0.3, format!("torsional damper / pulley ({T41})"))];
     let mut elements = vec![];
@@ -300,6 +312,7 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
         element(k(13), j(12), j(13), 5.0e3, 0.0, format!("rear left half shaft ({T41})")),
     ]);
     let tyre = |name: String, body: String, note: String| Ground {
+        assumed: false,
         name,
         body,
         stiffness_nm_per_rad: 2.0e3,
@@ -360,11 +373,13 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
     }
 
     let gearbox = opts.gear_ratios.as_ref().map(|(ratios, source)| Gearbox {
+        assumed: false,
         element: k(8),
         ratios: ratios.clone(),
         source: source.clone(),
     });
     let final_drive = opts.final_drive.as_ref().map(|(ratio, source)| FinalDrive {
+        assumed: false,
         elements: if opts.front.is_some() { vec![k(11), k(18)] } else { vec![k(11)] },
         ratio: *ratio,
         source: source.clone(),
@@ -506,15 +521,17 @@ pub fn on_rig(t: &Topology, rig: Rig) -> Topology {
         Rig::SpeedControlled(m) => {
             for b in t.bodies.iter_mut().filter(|b| on_wheel(&b.name)) {
                 b.inertia_kg_m2 = m.inertia_kg_m2;
-                b.note = format!("rig hub motor in place of the wheel (assumed, thesis §5.1.2); {}", b.note);
+                b.note = format!("rig hub motor in place of the wheel (thesis §5.1.2); {}", b.note);
+                b.assumed = true;
             }
             for w in &wheels {
                 t.grounds.push(Ground {
+                    assumed: true,
                     name: format!("motor_{w}"),
                     body: w.clone(),
                     stiffness_nm_per_rad: m.integral_gain_nm_per_rad,
                     damping_nm_s_per_rad: m.proportional_gain_nm_s_per_rad,
-                    note: "rig motor's PI speed controller: K_i as a spring, K_p as a damper (assumed)".into(),
+                    note: "rig motor's PI speed controller: K_i as a spring, K_p as a damper".into(),
                 });
             }
         }
@@ -526,6 +543,7 @@ pub fn on_rig(t: &Topology, rig: Rig) -> Topology {
                 assert!(e.ratio.is_none(), "element `{}` to a wheel has a ratio", e.name);
                 let body = if on_wheel(&e.to) { e.from.clone() } else { e.to.clone() };
                 t.grounds.push(Ground {
+                    assumed: false,
                     name: e.name.clone(),
                     body,
                     stiffness_nm_per_rad: e.stiffness_nm_per_rad,
@@ -643,7 +661,8 @@ pub const SHAFT_CLAMP_STIFFNESS_NM_PER_RAD: f64 = 1e12;
 /// `f_n = (2n − 1)/(4L) · √(G/ρ)` (794.6, 2384, 3973 Hz), which the discretisation approaches
 /// as `O(1/N²)`. The source of `data/examples/steel-shaft-fixed-free.ron` (200 segments).
 pub fn steel_shaft_fixed_free(segments: usize) -> Topology {
-    let body = |name: &str, note: &str| Body { name: name.into(), inertia_kg_m2: 0.0, note: note.into() };
+    let body =
+        |name: &str, note: &str| Body { assumed: false, name: name.into(), inertia_kg_m2: 0.0, note: note.into() };
     Topology {
         name: "steel-shaft-fixed-free".into(),
         description: format!(
@@ -656,6 +675,7 @@ pub fn steel_shaft_fixed_free(segments: usize) -> Topology {
         ],
         elements: vec![],
         grounds: vec![Ground {
+            assumed: true,
             name: "clamp".into(),
             body: "root".into(),
             stiffness_nm_per_rad: SHAFT_CLAMP_STIFFNESS_NM_PER_RAD,
@@ -692,6 +712,7 @@ pub fn lumped_chain(n: usize, branched: bool) -> Topology {
     assert!(n >= 1, "at least one body");
     let bodies = (0..n)
         .map(|i| Body {
+            assumed: true,
             name: format!("b{i}"),
             inertia_kg_m2: 0.01 * (1.0 + (i % 7) as f64 * 15.0),
             note: String::new(),
@@ -699,6 +720,7 @@ pub fn lumped_chain(n: usize, branched: bool) -> Topology {
         .collect();
     let elements = (1..n)
         .map(|i| Element {
+            assumed: true,
             name: format!("k{i}"),
             from: format!("b{}", if branched && i % 4 == 3 { i - 2 } else { i - 1 }),
             to: format!("b{i}"),
@@ -714,6 +736,7 @@ pub fn lumped_chain(n: usize, branched: bool) -> Topology {
         bodies,
         elements,
         grounds: vec![Ground {
+            assumed: true,
             name: "ground".into(),
             body: "b0".into(),
             stiffness_nm_per_rad: 1e3,

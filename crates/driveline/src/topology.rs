@@ -194,6 +194,10 @@ pub struct VehicleData {
     /// Where these values come from.
     #[serde(default)]
     pub note: String,
+    /// Whether the value is assumed (not from the thesis or a cited source): reports list it
+    /// and label it wherever it is printed. The note or source says why.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub assumed: bool,
 }
 
 /// A rigid rotating body.
@@ -207,6 +211,10 @@ pub struct Body {
     /// What the body is and where the value comes from.
     #[serde(default)]
     pub note: String,
+    /// Whether the value is assumed (not from the thesis or a cited source): reports list it
+    /// and label it wherever it is printed. The note or source says why.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub assumed: bool,
 }
 
 /// A torsional spring between two bodies, with an optional relative damper in parallel and
@@ -235,6 +243,10 @@ pub struct Element {
     /// What the element is and where the values come from.
     #[serde(default)]
     pub note: String,
+    /// Whether the value is assumed (not from the thesis or a cited source): reports list it
+    /// and label it wherever it is printed. The note or source says why.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub assumed: bool,
 }
 
 /// A spring and/or damper from one body to ground.
@@ -254,6 +266,10 @@ pub struct Ground {
     /// What it is and where the values come from.
     #[serde(default)]
     pub note: String,
+    /// Whether the value is assumed (not from the thesis or a cited source): reports list it
+    /// and label it wherever it is printed. The note or source says why.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub assumed: bool,
 }
 
 /// An absolute viscous damper on one body.
@@ -269,6 +285,10 @@ pub struct Damper {
     /// Where the value comes from.
     #[serde(default)]
     pub note: String,
+    /// Whether the value is assumed (not from the thesis or a cited source): reports list it
+    /// and label it wherever it is printed. The note or source says why.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub assumed: bool,
 }
 
 /// A named place where a torque enters or a speed is observed.
@@ -370,6 +390,10 @@ pub struct Gearbox {
     /// Where the ratios come from ("assumed" where they are not published).
     #[serde(default)]
     pub source: String,
+    /// Whether the value is assumed (not from the thesis or a cited source): reports list it
+    /// and label it wherever it is printed. The note or source says why.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub assumed: bool,
 }
 
 /// A final drive: one ratio carried by one or more elements (one per driven axle).
@@ -383,4 +407,8 @@ pub struct FinalDrive {
     /// Where the ratio comes from.
     #[serde(default)]
     pub source: String,
+    /// Whether the value is assumed (not from the thesis or a cited source): reports list it
+    /// and label it wherever it is printed. The note or source says why.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub assumed: bool,
 }

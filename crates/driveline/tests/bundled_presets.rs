@@ -38,8 +38,11 @@ fn thesis_structure() {
     let a4 = samples::a4_tdi_quattro();
     let gb = a4.gearbox.as_ref().unwrap();
     assert_eq!((gb.element.as_str(), gb.ratios.len()), ("k8", 6));
-    assert!(gb.source.contains("assumed"));
+    assert!(gb.assumed && a4.vehicle.as_ref().unwrap().assumed);
     assert_eq!(a4.final_drive.as_ref().unwrap().ratio, 1.0);
+    // Rabeih's own values are the thesis's, none assumed.
+    let rabeih = samples::rabeih_2wd();
+    assert!(rabeih.bodies.iter().all(|b| !b.assumed) && rabeih.elements.iter().all(|e| !e.assumed));
 }
 
 #[test]

@@ -5,20 +5,31 @@
 //! give are MODEL.md §3's documented defaults and say "assumed".
 
 use crate::spec::{Combustion, EngineSpec, Fuel, Geometry, OperatingPoint, STANDARD_ATMOSPHERE_PA, Thermo};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
-fn sources(entries: &[(&str, &str)]) -> BTreeMap<String, String> {
-    let mut map: BTreeMap<String, String> = [
-        ("thermo", "MODEL.md §3 defaults (assumed): IVC −180°, EVO 180°, k_c = k_e = 1.30, c_v 1000 J/(kg K), T_im 300 K, p_em 1.1 bar"),
+/// Where the values come from: `(field path, source)`, cited and assumed listed apart so
+/// that [`EngineSpec::assumed`] says which are assumed as data. Every bundled engine shares
+/// the first entries of each list.
+type Sources = (BTreeMap<String, String>, BTreeSet<String>);
+
+fn sources(cited: &[(&str, &str)], assumed: &[(&str, &str)]) -> Sources {
+    let shared_cited = [
         ("crankcase_pressure_pa", "ambient (MODEL.md §4)"),
         ("reciprocating_mass_kg", "0, as in the thesis"),
         ("firing_order", "1-3-4-2 (MODEL.md §4)"),
-    ]
-    .iter()
-    .map(|(k, v)| (k.to_string(), v.to_string()))
-    .collect();
-    map.extend(entries.iter().map(|(k, v)| (k.to_string(), v.to_string())));
-    map
+    ];
+    let shared_assumed = [(
+        "thermo",
+        "MODEL.md §3 defaults: IVC −180°, EVO 180°, k_c = k_e = 1.30, c_v 1000 J/(kg K), T_im 300 K, p_em 1.1 bar",
+    )];
+    let assumed_entries: Vec<&(&str, &str)> = shared_assumed.iter().chain(assumed).collect();
+    let map = shared_cited
+        .iter()
+        .chain(cited)
+        .chain(assumed_entries.iter().copied())
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    (map, assumed_entries.iter().map(|(k, _)| k.to_string()).collect())
 }
 
 /// A four-cylinder preset with the defaults every bundled engine shares: default firing
@@ -34,7 +45,7 @@ fn four_cylinder(
     combustion: Combustion,
     thermo: Thermo,
     operating_point: OperatingPoint,
-    sources: BTreeMap<String, String>,
+    (sources, assumed): Sources,
 ) -> EngineSpec {
     EngineSpec {
         name: name.into(),
@@ -52,6 +63,7 @@ fn four_cylinder(
         cylinder_states: None,
         charge_scale: None,
         sources,
+        assumed,
     }
 }
 
@@ -69,16 +81,18 @@ pub fn gm_family2_si() -> EngineSpec {
         Combustion { start_deg: -35.0, flame_development_deg: 10.0, rapid_burn_deg: 20.0, mfb50_optimum_deg: 8.0 },
         Thermo { heating_value_j_per_kg: 45.0e6, ..Thermo::defaults(Fuel::Petrol, 0.1) },
         OperatingPoint { intake_pressure_pa: 0.5e5, lambda: 1.0 },
-        sources(&[
-            ("geometry", "thesis Table 5.4"),
-            ("rod_length_m", "thesis Table 5.4"),
-            ("cylinders", "GM Family II is an inline four"),
-            ("combustion", "thesis Table 5.5 (RPM1); MFB50_opt 8° ATDC (Eriksson–Andersson)"),
-            ("thermo.residual_gas_fraction", "thesis Table 5.4"),
-            ("thermo.heating_value_j_per_kg", "thesis Table 5.4"),
-            ("operating_point.lambda", "thesis Table 5.4"),
-            ("operating_point.intake_pressure_pa", "assumed (Fig. 5.2 is not tabulated)"),
-        ]),
+        sources(
+            &[
+                ("geometry", "thesis Table 5.4"),
+                ("rod_length_m", "thesis Table 5.4"),
+                ("cylinders", "GM Family II is an inline four"),
+                ("combustion", "thesis Table 5.5 (RPM1); MFB50_opt 8° ATDC (Eriksson–Andersson)"),
+                ("thermo.residual_gas_fraction", "thesis Table 5.4"),
+                ("thermo.heating_value_j_per_kg", "thesis Table 5.4"),
+                ("operating_point.lambda", "thesis Table 5.4"),
+            ],
+            &[("operating_point.intake_pressure_pa", "Fig. 5.2 is not tabulated")],
+        ),
     )
 }
 
@@ -105,15 +119,16 @@ pub fn a4_2_0_tdi() -> EngineSpec {
         Combustion { start_deg: -5.0, flame_development_deg: 6.0, rapid_burn_deg: 24.0, mfb50_optimum_deg: 8.0 },
         Thermo::defaults(Fuel::Diesel, 0.05),
         OperatingPoint { intake_pressure_pa: 1.0e5, lambda: 2.0 },
-        sources(&[
-            ("geometry", "thesis Tables 5.7 and 6.1"),
-            ("rod_length_m", "assumed (MODEL.md §3)"),
-            ("cylinders", "1968 cm³ inline four (thesis Table 5.7)"),
-            ("combustion", "assumed (MODEL.md §3 diesel defaults; thesis §3.3.7)"),
-            ("thermo.residual_gas_fraction", "assumed (MODEL.md §3, thesis §3.3.7)"),
-            ("thermo.heating_value_j_per_kg", "assumed (MODEL.md §3)"),
-            ("operating_point", "assumed (MODEL.md §3)"),
-        ]),
+        sources(
+            &[("geometry", "thesis Tables 5.7 and 6.1"), ("cylinders", "1968 cm³ inline four (thesis Table 5.7)")],
+            &[
+                ("rod_length_m", "MODEL.md §3"),
+                ("combustion", "MODEL.md §3 diesel defaults; thesis §3.3.7"),
+                ("thermo.residual_gas_fraction", "MODEL.md §3, thesis §3.3.7"),
+                ("thermo.heating_value_j_per_kg", "MODEL.md §3"),
+                ("operating_point", "MODEL.md §3"),
+            ],
+        ),
     )
 }
 
@@ -130,15 +145,16 @@ pub fn a5_2_0_tfsi() -> EngineSpec {
         Combustion { start_deg: -25.0, flame_development_deg: 10.0, rapid_burn_deg: 20.0, mfb50_optimum_deg: 8.0 },
         Thermo::defaults(Fuel::Petrol, 0.1),
         OperatingPoint { intake_pressure_pa: 0.5e5, lambda: 1.0 },
-        sources(&[
-            ("geometry", "thesis Table 6.2"),
-            ("rod_length_m", "assumed (MODEL.md §3)"),
-            ("cylinders", "1984 cm³ inline four (thesis Table 6.2)"),
-            ("combustion", "assumed (MODEL.md §3)"),
-            ("thermo.residual_gas_fraction", "assumed (MODEL.md §3)"),
-            ("thermo.heating_value_j_per_kg", "assumed (MODEL.md §3)"),
-            ("operating_point", "assumed (MODEL.md §3)"),
-        ]),
+        sources(
+            &[("geometry", "thesis Table 6.2"), ("cylinders", "1984 cm³ inline four (thesis Table 6.2)")],
+            &[
+                ("rod_length_m", "MODEL.md §3"),
+                ("combustion", "MODEL.md §3"),
+                ("thermo.residual_gas_fraction", "MODEL.md §3"),
+                ("thermo.heating_value_j_per_kg", "MODEL.md §3"),
+                ("operating_point", "MODEL.md §3"),
+            ],
+        ),
     )
 }
 

@@ -1,7 +1,7 @@
 //! The engine description: plain structs with units in their field names, read from RON.
 
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// The fuel, which sets the defaults for the stoichiometric air/fuel ratio and the heating
 /// value (MODEL.md §3).
@@ -221,9 +221,13 @@ pub struct EngineSpec {
     /// (that cylinder's p_ivc = scale · p_im); `None` = all 1.
     #[serde(default)]
     pub charge_scale: Option<Vec<f64>>,
-    /// Where each value comes from: field path → source ("thesis Table 5.4", "assumed", …).
+    /// Where each value comes from: field path → source ("thesis Table 5.4", "MODEL.md §3", …).
     #[serde(default)]
     pub sources: BTreeMap<String, String>,
+    /// The field paths of [`EngineSpec::sources`] whose values are assumed (not from the
+    /// thesis or a cited source): reports list and label them.
+    #[serde(default, skip_serializing_if = "BTreeSet::is_empty")]
+    pub assumed: BTreeSet<String>,
 }
 
 /// Default crankcase pressure: one standard atmosphere \[Pa\] (MODEL.md §4).

@@ -25,8 +25,11 @@ fn geometry_matches_the_thesis_tables() {
     // Table 5.4 gives V_cl, from which ε ≈ 8.55 (MODEL.md §3).
     let gm = Engine::new(samples::gm_family2_si()).unwrap();
     assert!((gm.geometry().compression_ratio() - 8.555).abs() < 1e-3);
-    // Every value the thesis does not give is labelled assumed.
+    // Every value the thesis does not give is marked assumed, and has a source entry.
     for s in samples::presets() {
-        assert!(s.sources.values().any(|v| v.contains("assumed")), "{}", s.name);
+        assert!(s.assumed.contains("thermo"), "{}", s.name);
+        assert!(s.assumed.iter().all(|k| s.sources.contains_key(k)), "{}", s.name);
     }
+    assert!(samples::a4_2_0_tdi().assumed.contains("rod_length_m"));
+    assert!(!samples::gm_family2_si().assumed.contains("geometry"));
 }

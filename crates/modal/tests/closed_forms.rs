@@ -19,10 +19,11 @@ fn two_inertias(j1: f64, j2: f64, k: f64, ratio: Option<f64>) -> Topology {
         name: "two".into(),
         description: String::new(),
         bodies: vec![
-            Body { name: "J1".into(), inertia_kg_m2: j1, note: String::new() },
-            Body { name: "J2".into(), inertia_kg_m2: j2, note: String::new() },
+            Body { assumed: false, name: "J1".into(), inertia_kg_m2: j1, note: String::new() },
+            Body { assumed: false, name: "J2".into(), inertia_kg_m2: j2, note: String::new() },
         ],
         elements: vec![Element {
+            assumed: false,
             name: "k1".into(),
             from: "J1".into(),
             to: "J2".into(),
@@ -121,9 +122,10 @@ fn single_damped_oscillator() {
     let t = Topology {
         name: "sdof".into(),
         description: String::new(),
-        bodies: vec![Body { name: "J".into(), inertia_kg_m2: j, note: String::new() }],
+        bodies: vec![Body { assumed: false, name: "J".into(), inertia_kg_m2: j, note: String::new() }],
         elements: vec![],
         grounds: vec![Ground {
+            assumed: false,
             name: "k".into(),
             body: "J".into(),
             stiffness_nm_per_rad: k,

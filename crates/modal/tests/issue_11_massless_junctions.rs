@@ -16,9 +16,15 @@ fn modes(t: Topology) -> modal::Modes {
 fn split(mut t: Topology, name: &str, f: f64) -> Topology {
     let i = t.elements.iter().position(|e| e.name == name).unwrap();
     let e = t.elements.remove(i);
-    t.bodies.push(Body { name: format!("{name}_junction"), inertia_kg_m2: 0.0, note: "massless".into() });
+    t.bodies.push(Body {
+        assumed: false,
+        name: format!("{name}_junction"),
+        inertia_kg_m2: 0.0,
+        note: "massless".into(),
+    });
     let junction = format!("{name}_junction");
     t.elements.push(Element {
+        assumed: false,
         name: format!("{name}a"),
         from: e.from.clone(),
         to: junction.clone(),
@@ -28,6 +34,7 @@ fn split(mut t: Topology, name: &str, f: f64) -> Topology {
         note: String::new(),
     });
     t.elements.push(Element {
+        assumed: false,
         name: format!("{name}b"),
         from: junction,
         to: e.to,
@@ -89,8 +96,9 @@ fn a_spring_split_by_a_massless_junction_is_the_same_driveline() {
 fn a_massless_leaf_changes_nothing() {
     let base = samples::rabeih_2wd();
     let mut t = base.clone();
-    t.bodies.push(Body { name: "sensor_ring".into(), inertia_kg_m2: 0.0, note: String::new() });
+    t.bodies.push(Body { assumed: false, name: "sensor_ring".into(), inertia_kg_m2: 0.0, note: String::new() });
     t.elements.push(Element {
+        assumed: false,
         name: "ring_mount".into(),
         from: "J13".into(),
         to: "sensor_ring".into(),

@@ -10,12 +10,18 @@ use std::f64::consts::PI;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (j1, j2, k, kg) = (1.0, 0.5, 4.0e4, 2.0e3);
-    let body = |name: &str, inertia: f64| Body { name: name.into(), inertia_kg_m2: inertia, note: String::new() };
+    let body = |name: &str, inertia: f64| Body {
+        assumed: false,
+        name: name.into(),
+        inertia_kg_m2: inertia,
+        note: String::new(),
+    };
     let topology = Topology {
         name: "two-inertia".into(),
         description: "J1 –k– J2 –kg– ground".into(),
         bodies: vec![body("J1", j1), body("J2", j2)],
         elements: vec![Element {
+            assumed: false,
             name: "k".into(),
             from: "J1".into(),
             to: "J2".into(),
@@ -25,6 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             note: String::new(),
         }],
         grounds: vec![Ground {
+            assumed: false,
             name: "kg".into(),
             body: "J2".into(),
             stiffness_nm_per_rad: kg,

@@ -10,6 +10,7 @@ use std::collections::VecDeque;
 pub fn default_vehicle_data() -> VehicleData {
     let road = RoadLoad::mid_size_car();
     VehicleData {
+        assumed: false,
         engine: String::new(),
         rolling_radius_m: road.rolling_radius_m,
         referred_ratio: 1.0,

@@ -133,12 +133,18 @@ fn a_massless_junction_in_the_steady_state_and_the_time_integration() {
     let mut t = driveline::samples::a4_tdi_quattro();
     let i = t.elements.iter().position(|e| e.name == "k9").unwrap();
     let e = t.elements.remove(i);
-    t.bodies.push(driveline::Body { name: "k9_junction".into(), inertia_kg_m2: 0.0, note: String::new() });
+    t.bodies.push(driveline::Body {
+        assumed: false,
+        name: "k9_junction".into(),
+        inertia_kg_m2: 0.0,
+        note: String::new(),
+    });
     for (name, from, to, k) in [
         ("k9a", e.from.clone(), "k9_junction".to_owned(), e.stiffness_nm_per_rad / 0.4),
         ("k9b", "k9_junction".to_owned(), e.to.clone(), e.stiffness_nm_per_rad / 0.6),
     ] {
         t.elements.push(driveline::Element {
+            assumed: false,
             name: name.into(),
             from,
             to,

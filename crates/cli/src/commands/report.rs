@@ -138,38 +138,44 @@ impl crate::render::Report for Written {
     }
 }
 
-/// Whether a note or source marks its value as assumed (the drivelines' convention: an
-/// assumed value's note says "assumed").
-fn is_assumed(note: &str) -> bool {
-    note.contains("assumed")
-}
-
+/// Every value whose provenance a reader should see: the assumed bodies, springs, grounds and
+/// dampers, the gear and final-drive ratios, the car data and the engine's sources, each with
+/// its `assumed` flag from the topology or the engine spec.
 fn provenance(v: &Vehicle, car: &Car) -> Vec<Provenance> {
     let t = v.line.topology();
-    let entry = |what: String, value: String, source: &str| Provenance {
+    let entry = |what: String, value: String, source: &str, assumed: bool| Provenance {
         what,
         value,
         source: source.to_owned(),
-        assumed: is_assumed(source),
+        assumed,
     };
     let mut out: Vec<Provenance> = Vec::new();
     out.extend(
         t.bodies
             .iter()
-            .filter(|b| is_assumed(&b.note))
-            .map(|b| entry(format!("body {}", b.name), format!("{} kg m²", b.inertia_kg_m2), &b.note)),
+            .filter(|b| b.assumed)
+            .map(|b| entry(format!("body {}", b.name), format!("{} kg m²", b.inertia_kg_m2), &b.note, true)),
     );
     out.extend(
-        t.elements
-            .iter()
-            .filter(|e| is_assumed(&e.note))
-            .map(|e| entry(format!("element {}", e.name), format!("{} N m/rad", e.stiffness_nm_per_rad), &e.note)),
+        t.elements.iter().filter(|e| e.assumed).map(|e| {
+            entry(format!("element {}", e.name), format!("{} N m/rad", e.stiffness_nm_per_rad), &e.note, true)
+        }),
+    );
+    out.extend(t.grounds.iter().filter(|g| g.assumed).map(|g| {
+        let value = format!("{} N m/rad, {} N m s/rad", g.stiffness_nm_per_rad, g.damping_nm_s_per_rad);
+        entry(format!("ground {}", g.name), value, &g.note, true)
+    }));
+    out.extend(
+        t.dampers.iter().filter(|d| d.assumed).map(|d| {
+            entry(format!("damper {}", d.name), format!("{} N m s/rad", d.damping_nm_s_per_rad), &d.note, true)
+        }),
     );
     if let Some(gb) = &t.gearbox {
-        out.push(entry(format!("gear ratios on {}", gb.element), format!("{:?}", gb.ratios), &gb.source));
+        out.push(entry(format!("gear ratios on {}", gb.element), format!("{:?}", gb.ratios), &gb.source, gb.assumed));
     }
     if let Some(fd) = &t.final_drive {
-        out.push(entry(format!("final drive on {}", fd.elements.join(", ")), fd.ratio.to_string(), &fd.source));
+        let what = format!("final drive on {}", fd.elements.join(", "));
+        out.push(entry(what, fd.ratio.to_string(), &fd.source, fd.assumed));
     }
     let d = car.data();
     out.push(entry(
@@ -185,8 +191,12 @@ fn provenance(v: &Vehicle, car: &Car) -> Vec<Provenance> {
             d.slip_stiffness_n
         ),
         &d.note,
+        d.assumed,
     ));
-    out.extend(car.engine().spec().sources.iter().map(|(k, s)| entry(format!("engine {k}"), String::new(), s)));
+    let spec = car.engine().spec();
+    out.extend(
+        spec.sources.iter().map(|(k, s)| entry(format!("engine {k}"), String::new(), s, spec.assumed.contains(k))),
+    );
     out
 }
 
