@@ -40,9 +40,30 @@ use linalg::{ComplexLu, Mat, c64};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A matrix entry is NaN or infinite, or the matrices differ in size or symmetry.
-    #[error("invalid system: {0}")]
-    InvalidSystem(String),
+    /// A system matrix is not `n × n` (`n` from M).
+    #[error("invalid system: {matrix} is {rows}×{columns}, expected {n}×{n}")]
+    Shape {
+        /// `M`, `C` or `K`.
+        matrix: &'static str,
+        /// Its rows.
+        rows: usize,
+        /// Its columns.
+        columns: usize,
+        /// The size of M.
+        n: usize,
+    },
+    /// A system matrix entry is not usable.
+    #[error("invalid system: {matrix}[{row}, {column}] {defect}")]
+    Entry {
+        /// `M`, `C` or `K`.
+        matrix: &'static str,
+        /// Row.
+        row: usize,
+        /// Column.
+        column: usize,
+        /// What is wrong (`is not finite`, `breaks the symmetry`, …).
+        defect: &'static str,
+    },
     /// The system matrix at this frequency (or the effective matrix of a time step) is
     /// singular: e.g. an undamped resonance hit exactly, or a static solve of a driveline
     /// without ground.
@@ -125,26 +146,33 @@ impl LinearSystem {
         let n = mass.nrows();
         for (name, a) in [("M", mass), ("C", damping), ("K", stiffness)] {
             if a.nrows() != n || a.ncols() != n {
-                return Err(Error::InvalidSystem(format!("{name} is {}×{}, expected {n}×{n}", a.nrows(), a.ncols())));
+                return Err(Error::Shape { matrix: name, rows: a.nrows(), columns: a.ncols(), n });
             }
             for i in 0..n {
                 for j in 0..n {
                     if !a[(i, j)].is_finite() {
-                        return Err(Error::InvalidSystem(format!("{name}[{i}, {j}] is not finite")));
+                        return Err(Error::Entry { matrix: name, row: i, column: j, defect: "is not finite" });
                     }
                     let tol = 1e-12 * (a[(i, i)].abs() + a[(j, j)].abs()).max(f64::MIN_POSITIVE);
                     if (a[(i, j)] - a[(j, i)]).abs() > tol {
-                        return Err(Error::InvalidSystem(format!("{name} is not symmetric at ({i}, {j})")));
+                        return Err(Error::Entry {
+                            matrix: name,
+                            row: i,
+                            column: j,
+                            defect: "differs from its transpose: the matrix must be symmetric",
+                        });
                     }
                 }
             }
         }
         for i in 0..n {
             if mass[(i, i)].is_nan() || mass[(i, i)] < 0.0 {
-                return Err(Error::InvalidSystem(format!(
-                    "M[{i}, {i}] = {} must be positive (or 0 for a massless degree of freedom)",
-                    mass[(i, i)]
-                )));
+                return Err(Error::Entry {
+                    matrix: "M",
+                    row: i,
+                    column: i,
+                    defect: "is negative or NaN: an inertia must be positive (or 0 for a massless degree of freedom)",
+                });
             }
         }
         let mut edges = Vec::new();

@@ -46,8 +46,39 @@ pub enum Error {
         what: &'static str,
     },
     /// A parameter is out of range.
-    #[error("{0}")]
-    Parameter(String),
+    #[error("{name} = {value}: {expected}")]
+    Parameter {
+        /// The parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
+    /// Inputs that go together have different lengths.
+    #[error("{what}: lengths {first} and {second} differ")]
+    LengthMismatch {
+        /// Which inputs.
+        what: &'static str,
+        /// The first length.
+        first: usize,
+        /// The second length.
+        second: usize,
+    },
+    /// Sample times do not increase.
+    #[error("times must increase: sample {index} is not after the one before")]
+    NotIncreasing {
+        /// The index of the sample where time stops increasing.
+        index: usize,
+    },
+    /// The wheel turns backwards: a tone ring needs forward rotation.
+    #[error("the wheel turns backwards between {from_s} s and {to_s} s: a tone ring needs forward rotation")]
+    Backwards {
+        /// Start of the step \[s\].
+        from_s: f64,
+        /// End of the step \[s\].
+        to_s: f64,
+    },
     /// A sample is NaN or infinite.
     #[error("sample {index} is not finite")]
     NonFinite {
@@ -58,6 +89,21 @@ pub enum Error {
 
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// A segment of `len` samples overlapping the next by `overlap`: `len ≥ 2`, `overlap < len`.
+fn check_segment(len: usize, overlap: usize) -> Result<()> {
+    if len < 2 {
+        return Err(Error::Parameter { name: "segment length", value: len as f64, expected: "at least 2 samples" });
+    }
+    if overlap >= len {
+        return Err(Error::Parameter {
+            name: "overlap",
+            value: overlap as f64,
+            expected: "fewer samples than the segment length",
+        });
+    }
+    Ok(())
+}
 
 fn check_finite(x: &[f64]) -> Result<()> {
     match x.iter().position(|v| !v.is_finite()) {
@@ -256,14 +302,13 @@ pub fn welch(x: &[f64], opts: &WelchOptions) -> Result<Psd> {
     check_finite(x)?;
     let l = opts.segment_len;
     if !(opts.sample_rate_hz.is_finite() && opts.sample_rate_hz > 0.0) {
-        return Err(Error::Parameter(format!("sample rate {} Hz must be positive", opts.sample_rate_hz)));
+        return Err(Error::Parameter {
+            name: "sample rate [Hz]",
+            value: opts.sample_rate_hz,
+            expected: "a positive, finite rate",
+        });
     }
-    if l < 2 || opts.overlap >= l {
-        return Err(Error::Parameter(format!(
-            "segment length {l} must be ≥ 2 and larger than the overlap {}",
-            opts.overlap
-        )));
-    }
+    check_segment(l, opts.overlap)?;
     if x.len() < l {
         return Err(Error::TooShort { len: x.len(), needed: l, what: "one Welch segment" });
     }
@@ -385,11 +430,7 @@ pub fn spectrogram(
     overlap: usize,
     window: Window,
 ) -> Result<Spectrogram> {
-    if segment_len < 2 || overlap >= segment_len {
-        return Err(Error::Parameter(format!(
-            "segment length {segment_len} must be ≥ 2 and larger than the overlap {overlap}"
-        )));
-    }
+    check_segment(segment_len, overlap)?;
     if x.len() < segment_len {
         return Err(Error::TooShort { len: x.len(), needed: segment_len, what: "one spectrogram segment" });
     }

@@ -48,10 +48,14 @@ impl ToneRing {
     /// A perfect ring of `teeth` teeth reported at `sample_rate_hz`.
     pub fn new(teeth: usize, sample_rate_hz: f64) -> Result<Self> {
         if teeth == 0 {
-            return Err(Error::Parameter("a tone ring needs at least one tooth".into()));
+            return Err(Error::Parameter { name: "teeth", value: 0.0, expected: "at least one tooth" });
         }
         if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
-            return Err(Error::Parameter(format!("sensor sample rate {sample_rate_hz} Hz must be positive")));
+            return Err(Error::Parameter {
+                name: "sensor sample rate [Hz]",
+                value: sample_rate_hz,
+                expected: "a positive, finite rate",
+            });
         }
         Ok(Self { teeth, sample_rate_hz, pitch_errors_rad: Vec::new() })
     }
@@ -60,15 +64,19 @@ impl ToneRing {
     /// assumes the nominal pitch, so the errors show as a wheel-order pattern in the speed).
     pub fn with_pitch_errors(mut self, errors_rad: Vec<f64>) -> Result<Self> {
         if errors_rad.len() != self.teeth {
-            return Err(Error::Parameter(format!(
-                "{} pitch errors for {} teeth: give one per tooth",
-                errors_rad.len(),
-                self.teeth
-            )));
+            return Err(Error::LengthMismatch {
+                what: "pitch errors and teeth (give one error per tooth)",
+                first: errors_rad.len(),
+                second: self.teeth,
+            });
         }
         let pitch = self.pitch_rad();
         if let Some(e) = errors_rad.iter().find(|e| !e.is_finite() || e.abs() >= 0.5 * pitch) {
-            return Err(Error::Parameter(format!("pitch error {e} rad must be finite and below half a pitch")));
+            return Err(Error::Parameter {
+                name: "pitch error [rad]",
+                value: *e,
+                expected: "finite and below half a pitch",
+            });
         }
         self.pitch_errors_rad = errors_rad;
         Ok(self)
@@ -110,7 +118,8 @@ impl ToneRing {
     pub fn edges(&self, times: &[f64], angle: &[f64], speed: &[f64]) -> Result<Vec<Edge>> {
         let n = times.len();
         if angle.len() != n || speed.len() != n {
-            return Err(Error::Parameter("times, angle and speed must have the same length".into()));
+            let other = if angle.len() != n { angle.len() } else { speed.len() };
+            return Err(Error::LengthMismatch { what: "times against angle or speed", first: n, second: other });
         }
         crate::check_finite(angle)?;
         crate::check_finite(speed)?;
@@ -127,12 +136,10 @@ impl ToneRing {
             let (t0, t1, a0, a1) = (times[i], times[i + 1], angle[i], angle[i + 1]);
             let h = t1 - t0;
             if h.is_nan() || h <= 0.0 {
-                return Err(Error::Parameter(format!("times must increase (sample {i})")));
+                return Err(Error::NotIncreasing { index: i + 1 });
             }
             if a1 < a0 {
-                return Err(Error::Parameter(format!(
-                    "the wheel turns backwards between {t0} s and {t1} s: a tone ring needs forward rotation"
-                )));
+                return Err(Error::Backwards { from_s: t0, to_s: t1 });
             }
             let (m0, m1) = (h * speed[i], h * speed[i + 1]);
             let p = |s: f64| {

@@ -46,33 +46,30 @@ impl Car {
     pub fn new(driveline: Driveline, engine: Engine) -> Result<Self> {
         let t = driveline.topology();
         let n = engine.cylinder_count();
-        let ports: Vec<&str> = t.excitations.iter().map(|p| p.name.as_str()).collect();
         let mut cylinder_bodies = Vec::with_capacity(n);
         for c in 1..=n {
             let port = t.excitations.iter().find(|p| p.kind() == PortKind::Cylinder(c)).ok_or_else(|| {
-                Error::Mismatch(format!(
-                    "engine `{}` has {n} cylinders but driveline `{}` has no excitation port for cylinder {c} \
-                     (its ports: {}); use a driveline with {n} crank throws (driveline::samples::rabeih)",
-                    engine.spec().name,
-                    t.name,
-                    ports.join(", ")
-                ))
+                Error::MissingCylinderPort {
+                    engine: engine.spec().name.clone(),
+                    cylinders: n,
+                    driveline: t.name.clone(),
+                    missing: c,
+                    ports: t.excitations.iter().map(|p| p.name.clone()).collect(),
+                }
             })?;
             cylinder_bodies.push(driveline.body_index(&port.body).expect("validated port"));
         }
         let cylinder_ports = t.excitations.iter().filter(|p| matches!(p.kind(), PortKind::Cylinder(_))).count();
         if cylinder_ports != n {
-            return Err(Error::Mismatch(format!(
-                "driveline `{}` has {cylinder_ports} cylinder ports but engine `{}` has {n} cylinders",
-                t.name,
-                engine.spec().name
-            )));
+            return Err(Error::CylinderCount {
+                driveline: t.name.clone(),
+                ports: cylinder_ports,
+                engine: engine.spec().name.clone(),
+                cylinders: n,
+            });
         }
         if t.outputs.is_empty() {
-            return Err(Error::Mismatch(format!(
-                "driveline `{}` has no outputs: name the wheel bodies in `outputs` (rear_left, …)",
-                t.name
-            )));
+            return Err(Error::NoOutputs { driveline: t.name.clone() });
         }
         let wheels =
             t.outputs.iter().map(|p| (p.name.clone(), driveline.body_index(&p.body).expect("validated"))).collect();
@@ -161,11 +158,7 @@ impl Car {
         let factors = self.speed_factors(asm);
         self.wheels
             .iter()
-            .map(|(name, body)| {
-                factors[*body].ok_or_else(|| {
-                    Error::Mismatch(format!("wheel `{name}` is not connected to the crank through elements"))
-                })
-            })
+            .map(|(name, body)| factors[*body].ok_or_else(|| Error::WheelNotConnected { wheel: name.clone() }))
             .collect()
     }
 

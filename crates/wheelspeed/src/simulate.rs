@@ -47,12 +47,10 @@ impl SpeedProfile {
     /// between, constant after the last.
     pub fn recorded(times_s: Vec<f64>, speed_rpm: Vec<f64>) -> Result<Self> {
         if times_s.len() != speed_rpm.len() || times_s.len() < 2 {
-            return Err(Error::Mismatch(
-                "a recorded profile needs at least two (time, rpm) pairs of equal count".into(),
-            ));
+            return Err(Error::Profile { reason: "give at least two (time, rpm) pairs, as many times as speeds" });
         }
         if times_s[0] != 0.0 || times_s.windows(2).any(|w| w[1] <= w[0]) || times_s.iter().any(|t| !t.is_finite()) {
-            return Err(Error::Mismatch("recorded profile times must start at 0 and increase".into()));
+            return Err(Error::Profile { reason: "times must be finite, start at 0 and increase" });
         }
         for &r in &speed_rpm {
             check_rpm(r)?;
@@ -336,9 +334,7 @@ impl Car {
             Start::Static | Start::SteadyState => {
                 let harmonics = engine.torque_harmonics(&crank::CycleGrid::new(HARMONIC_GRID_SAMPLES));
                 let ss = solver.solve(rpm0, &harmonics)?;
-                let mut position = ss.static_angles.clone().ok_or_else(|| {
-                    Error::Mismatch("a static or steady-state start needs a driveline with ground (tyres)".into())
-                })?;
+                let mut position = ss.static_angles.clone().ok_or(Error::NoGround)?;
                 let mut velocity = vec![0.0; n];
                 if options.start == Start::SteadyState {
                     let omega = units::rpm_to_rad_per_s(rpm0);
@@ -401,7 +397,7 @@ impl Car {
             }
         }
         if nm.position().iter().chain(nm.velocity()).any(|v| !v.is_finite()) {
-            return Err(Error::Mismatch("the simulation produced a non-finite state".into()));
+            return Err(Error::Diverged { time_s: times_s.last().copied().unwrap_or(0.0) });
         }
         Ok(Simulation {
             times_s,
