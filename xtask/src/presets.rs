@@ -3,6 +3,7 @@
 //! `data/engines/*.ron`), so no matrix or parameter list is ever copied by hand.
 
 use anyhow::{Context, Result, bail};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The text of a driveline preset file: a header saying where it comes from, then the topology.
@@ -41,16 +42,19 @@ fn expected(root: &Path) -> Vec<(PathBuf, String)> {
     vehicles.chain(engines).chain(examples).collect()
 }
 
-/// Writes `text` to `path` through a temporary file and a rename: never a half-written file.
+/// Writes `text` to `path` through a temporary sibling (`tempfile`) renamed into place:
+/// never a half-written file.
 pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut builder = tempfile::Builder::new();
+    // Ordinary permissions (0o666 less the umask), not tempfile's private 0o600.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut tmp = builder.tempfile_in(dir).with_context(|| format!("writing {}", path.display()))?;
+    tmp.write_all(text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+    tmp.persist(path).with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
 }
 
 pub fn run(root: &Path, check: bool) -> Result<()> {
