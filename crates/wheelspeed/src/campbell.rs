@@ -6,6 +6,7 @@ use driveline::Driveline;
 
 /// The modes of one gear.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct GearModes {
     /// Gear.
     pub gear: Option<usize>,
@@ -17,6 +18,7 @@ pub struct GearModes {
 
 /// An engine order meeting a natural frequency.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Crossing {
     /// Gear.
     pub gear: Option<usize>,
@@ -34,6 +36,7 @@ pub struct Crossing {
 
 /// Natural frequencies per gear and their crossings with engine orders.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Campbell {
     /// Speed range \[rpm\].
     pub speed_range_rpm: (f64, f64),

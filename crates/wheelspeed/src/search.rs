@@ -47,6 +47,7 @@ impl Default for SearchOptions {
 
 /// A driveline mode and what it is made of.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ModeMakeup {
     /// Mode number from 1.
     pub mode: usize,
@@ -92,6 +93,7 @@ impl Disturbance {
 
 /// A band of engine speed free of in-band disturbances above the threshold.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FreeBand {
     /// Gear.
     pub gear: Option<usize>,
@@ -166,6 +168,7 @@ impl SearchPattern {
 
 /// A search pattern binned for a colour map: [`SearchPattern::heat_map`].
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct HeatMap {
     /// Row coordinates: engine speed \[rpm\].
     pub speeds_rpm: Vec<f64>,

@@ -40,17 +40,6 @@ pub struct Gear {
     dominant_springs: Vec<String>,
 }
 
-/// An order line meeting a natural frequency.
-#[derive(Serialize)]
-pub struct Crossing {
-    gear: Option<usize>,
-    mode: usize,
-    frequency_hz: f64,
-    order: f64,
-    speed_rpm: f64,
-    dominant_spring: String,
-}
-
 /// The Campbell diagram.
 #[derive(Serialize)]
 pub struct Campbell {
@@ -59,7 +48,7 @@ pub struct Campbell {
     max_order: f64,
     sensor_nyquist_hz: f64,
     gears: Vec<Gear>,
-    crossings: Vec<Crossing>,
+    crossings: Vec<wheelspeed::Crossing>,
     #[serde(skip)]
     title: String,
 }
@@ -110,18 +99,7 @@ impl Args {
                     dominant_springs: g.dominant_springs,
                 })
                 .collect(),
-            crossings: c
-                .crossings
-                .into_iter()
-                .map(|x| Crossing {
-                    gear: x.gear,
-                    mode: x.mode,
-                    frequency_hz: x.frequency_hz,
-                    order: x.order,
-                    speed_rpm: x.speed_rpm,
-                    dominant_spring: x.dominant_spring,
-                })
-                .collect(),
+            crossings: c.crossings,
             title,
         })
     }

@@ -137,14 +137,6 @@ fn makeups_json<S: serde::Serializer>(modes: &NamedValues<Vec<Makeup>>, s: S) ->
     s.collect_map(modes.0.iter().map(|(g, list)| (g, list.iter().map(Makeup::json).collect::<Vec<_>>())))
 }
 
-/// A speed band free of in-band disturbances.
-#[derive(Serialize)]
-pub struct FreeBand {
-    gear: Option<usize>,
-    from_rpm: f64,
-    to_rpm: f64,
-}
-
 /// The options the search ran with.
 #[derive(Serialize)]
 pub struct Options {
@@ -168,7 +160,7 @@ pub struct SearchPattern {
     #[serde(serialize_with = "makeups_json")]
     modes: NamedValues<Vec<Makeup>>,
     disturbances: Vec<Disturbance>,
-    free_bands: Vec<FreeBand>,
+    free_bands: Vec<wheelspeed::FreeBand>,
     /// Per gear: its label for the text.
     #[serde(skip)]
     labels: Vec<(Option<usize>, String)>,
@@ -261,11 +253,7 @@ impl Args {
                 })
                 .collect(),
             disturbances,
-            free_bands: p
-                .free_bands
-                .iter()
-                .map(|b| FreeBand { gear: b.gear, from_rpm: b.from_rpm, to_rpm: b.to_rpm })
-                .collect(),
+            free_bands: p.free_bands.clone(),
             labels: gears.iter().map(|&g| (g, l.vehicle.short_gear_label(g))).collect(),
         })
     }
