@@ -917,3 +917,16 @@ mod tests {
         assert!(outside.norm_max() < 1e-14);
     }
 }
+
+/// The least-squares solution of `A x ≈ b` for each column of `b` through the normal
+/// equations, with `(AᵀA)⁻¹` — the unscaled covariance of the coefficients. For the small,
+/// well-conditioned fits of order tracking and model updating (the caller keeps the columns
+/// apart: normal equations square the condition number); `Singular` when `AᵀA` is not
+/// positive definite to working precision.
+pub fn least_squares(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<(Mat<f64>, Mat<f64>)> {
+    use faer::linalg::solvers::{DenseSolveCore, Solve};
+    let normal = a.transpose() * a;
+    let rhs = a.transpose() * b;
+    let llt = normal.llt(Side::Lower).map_err(|_| Error::Singular)?;
+    Ok((llt.solve(&rhs), llt.inverse()))
+}

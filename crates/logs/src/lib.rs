@@ -1,0 +1,26 @@
+//! # logs — recorded wheel-speed runs in
+//!
+//! What flows *into* the model: a run recorded on the car, as an ECU logs it.
+//!
+//! * [`Log::read_csv`] streams a CSV log — a time column, the engine speed, optionally the
+//!   gear, one speed column per wheel with its unit in the header name — and refuses
+//!   anything it would have to guess: irregular or missing samples, NaN cells, time going
+//!   backwards, unknown columns; every error names the line and the column.
+//! * [`track_orders`] measures each engine order's amplitude against engine speed by a
+//!   least-squares order filter: in each window the wheel speed is fitted by the orders'
+//!   sines and cosines of the *crank angle* (integrated from the logged engine speed). That
+//!   works where resampling to the crank angle cannot — at a 200 Hz sensor rate most orders
+//!   lie above the Nyquist frequency and alias, but their phase model is known, so the fit
+//!   separates them as long as their aliases differ within the window. The bandwidth of each
+//!   track is the window's, `≈ 1/T`.
+//! * [`find_resonances`] picks the peaks of the tracks and fits a single-degree-of-freedom
+//!   magnitude around each: natural frequency and damping ratio with standard errors from
+//!   the fit's covariance.
+
+mod orders;
+mod reader;
+mod resonance;
+
+pub use orders::{OrderTrack, SEPARATION_BANDWIDTHS, TrackError, TrackOptions, track_orders};
+pub use reader::{Error, Log, MAX_HEADER_BYTES, SAMPLE_JITTER_RELATIVE, SpeedUnit, WheelColumn};
+pub use resonance::{Resonance, ResonanceOptions, find_resonances};

@@ -1,0 +1,184 @@
+//! Least-squares order tracking against the crank angle.
+
+use crate::Log;
+use linalg::Mat;
+use std::f64::consts::PI;
+
+/// Two orders whose aliased frequencies in a window are closer than this many bandwidths
+/// (`1/T`) cannot be told apart by a window of length `T`: both are left out of that window,
+/// and so is an order whose alias is that close to 0 Hz (the window's mean and trend) or to
+/// the Nyquist frequency (where its sine vanishes at the samples). Numerical choice: one
+/// bandwidth is the width of the window's spectral main lobe.
+pub const SEPARATION_BANDWIDTHS: f64 = 1.0;
+
+/// How to track.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackOptions {
+    /// The engine orders to track (multiples of the crank speed: 2 is the firing order of a
+    /// four-cylinder four-stroke).
+    pub orders: Vec<f64>,
+    /// Window length \[s\]: the bandwidth of every track is `1/window_s`.
+    pub window_s: f64,
+    /// Step between window starts \[s\].
+    pub hop_s: f64,
+}
+
+impl Default for TrackOptions {
+    /// Half orders 0.5 … 4, 1 s windows every 0.5 s (assumed: at a 1000 rpm/s run-up the
+    /// engine speed moves ±250 rpm within a window, less than a resonance's width above
+    /// 2000 rpm; shorter windows widen the bandwidth).
+    fn default() -> Self {
+        Self { orders: (1..=8).map(|h| h as f64 / 2.0).collect(), window_s: 1.0, hop_s: 0.5 }
+    }
+}
+
+/// What can go wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrackError {
+    /// The options cannot be used on this log.
+    #[error("order tracking: {0}")]
+    Options(&'static str),
+}
+
+/// One order at one wheel over the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OrderTrack {
+    /// The wheel.
+    pub wheel: String,
+    /// The engine order.
+    pub order: f64,
+    /// The mean engine speed of each window \[rpm\].
+    pub speeds_rpm: Vec<f64>,
+    /// The order's amplitude in each window \[rad/s\]; `None` where the window cannot
+    /// separate it (see [`SEPARATION_BANDWIDTHS`]).
+    pub amplitudes_rad_s: Vec<Option<f64>>,
+    /// The standard error of each amplitude \[rad/s\], from the fit's residual.
+    pub amplitude_std_rad_s: Vec<Option<f64>>,
+    /// How the track was computed.
+    pub method: &'static str,
+    /// The track's bandwidth \[Hz\]: `1/window`.
+    pub bandwidth_hz: f64,
+}
+
+/// Where `f` shows after sampling at `fs`: folded into `[0, fs/2]`.
+fn alias(f: f64, fs: f64) -> f64 {
+    let r = f.abs().rem_euclid(fs);
+    if r > fs / 2.0 { fs - r } else { r }
+}
+
+/// The crank angle \[rad\] at every sample, from the logged engine speed (trapezoidal rule).
+fn crank_angle(log: &Log) -> Vec<f64> {
+    let w = |i: usize| 2.0 * PI * log.engine_rpm[i] / 60.0;
+    let mut phi = Vec::with_capacity(log.times_s.len());
+    phi.push(0.0);
+    for i in 1..log.times_s.len() {
+        let dt = log.times_s[i] - log.times_s[i - 1];
+        phi.push(phi[i - 1] + 0.5 * (w(i) + w(i - 1)) * dt);
+    }
+    phi
+}
+
+/// Per window: its mean speed, and per order and wheel `(amplitude, std)`.
+type Window = (f64, Vec<Vec<Option<(f64, f64)>>>);
+
+/// Tracks every order of `options` at every wheel of `log` with the least-squares order
+/// filter: in each window the wheel speed is fitted by a constant, a linear trend and, per
+/// order `o`, `a cos(o φ) + b sin(o φ)` with `φ` the crank angle; the amplitude is
+/// `√(a² + b²)`. The phase model is exact whatever the sampling, so orders far above the
+/// Nyquist frequency are tracked through their aliases — as long as no two of them alias
+/// to the same frequency within the window's bandwidth.
+pub fn track_orders(log: &Log, options: &TrackOptions) -> Result<Vec<OrderTrack>, TrackError> {
+    let fs = log.sample_rate_hz();
+    let len = (options.window_s * fs).round() as usize;
+    let hop = (options.hop_s * fs).round() as usize;
+    if !(options.window_s.is_finite() && options.hop_s.is_finite()) || len < 8 || hop == 0 {
+        return Err(TrackError::Options("the window must hold at least 8 samples and the hop at least one"));
+    }
+    if len > log.times_s.len() {
+        return Err(TrackError::Options("the log is shorter than one window"));
+    }
+    if options.orders.is_empty() || options.orders.iter().any(|o| !(o.is_finite() && *o > 0.0)) {
+        return Err(TrackError::Options("give positive engine orders"));
+    }
+    let phi = crank_angle(log);
+    let bandwidth = 1.0 / options.window_s;
+    let gap = SEPARATION_BANDWIDTHS * bandwidth;
+    let starts: Vec<usize> = (0..=(log.times_s.len() - len) / hop).map(|k| k * hop).collect();
+    let window = |start: usize| -> Window {
+        let range = start..start + len;
+        let rpm = log.engine_rpm[range.clone()].iter().sum::<f64>() / len as f64;
+        let seen: Vec<f64> = options.orders.iter().map(|o| alias(o * rpm / 60.0, fs)).collect();
+        let separable: Vec<bool> = (0..seen.len())
+            .map(|k| {
+                seen[k] >= gap
+                    && fs / 2.0 - seen[k] >= gap
+                    && (0..seen.len()).all(|j| j == k || (seen[j] - seen[k]).abs() >= gap)
+            })
+            .collect();
+        let kept: Vec<usize> = (0..seen.len()).filter(|&k| separable[k]).collect();
+        // Orders refused because they share an alias still carry signal there: one sine
+        // pair per shared alias models it (unreported), or it would leak into the trend and
+        // from there into the kept orders.
+        let mut nuisance: Vec<usize> = Vec::new();
+        for k in (0..seen.len()).filter(|&k| !separable[k]) {
+            let inside = seen[k] >= gap && fs / 2.0 - seen[k] >= gap;
+            if inside && nuisance.iter().all(|&j| (seen[j] - seen[k]).abs() >= gap) {
+                nuisance.push(k);
+            }
+        }
+        let columns: Vec<usize> = kept.iter().chain(&nuisance).copied().collect();
+        let p = 2 + 2 * columns.len();
+        let tc = log.times_s[start + len / 2];
+        let a = Mat::from_fn(len, p, |r, c| {
+            let i = start + r;
+            match c {
+                0 => 1.0,
+                1 => log.times_s[i] - tc,
+                _ => {
+                    let o = options.orders[columns[(c - 2) / 2]];
+                    if c % 2 == 0 { (o * phi[i]).cos() } else { (o * phi[i]).sin() }
+                }
+            }
+        });
+        let b = Mat::from_fn(len, log.wheels.len(), |r, w| log.wheels[w].1[start + r]);
+        let mut out = vec![vec![None; log.wheels.len()]; options.orders.len()];
+        let Ok((x, inverse)) = linalg::least_squares(a.as_ref(), b.as_ref()) else { return (rpm, out) };
+        let residual = &b - &a * &x;
+        for w in 0..log.wheels.len() {
+            let rss: f64 = (0..len).map(|r| residual[(r, w)].powi(2)).sum();
+            let variance = rss / (len - p).max(1) as f64;
+            for (slot, &k) in kept.iter().enumerate() {
+                let (ic, is) = (2 + 2 * slot, 3 + 2 * slot);
+                let (c, s) = (x[(ic, w)], x[(is, w)]);
+                let amplitude = c.hypot(s);
+                // Delta method: var(√(c² + s²)) ≈ gᵀ Σ g with g = (c, s)/A.
+                let var = if amplitude > 0.0 {
+                    variance * (c * c * inverse[(ic, ic)] + s * s * inverse[(is, is)] + 2.0 * c * s * inverse[(ic, is)])
+                        / (amplitude * amplitude)
+                } else {
+                    variance * inverse[(ic, ic)]
+                };
+                out[k][w] = Some((amplitude, var.max(0.0).sqrt()));
+            }
+        }
+        (rpm, out)
+    };
+    let windows: Vec<Window> = starts.iter().map(|&s| window(s)).collect();
+    let mut tracks = Vec::with_capacity(log.wheels.len() * options.orders.len());
+    for (w, (wheel, _)) in log.wheels.iter().enumerate() {
+        for (k, &order) in options.orders.iter().enumerate() {
+            let cells: Vec<Option<(f64, f64)>> = windows.iter().map(|(_, o)| o[k][w]).collect();
+            tracks.push(OrderTrack {
+                wheel: wheel.clone(),
+                order,
+                speeds_rpm: windows.iter().map(|(r, _)| *r).collect(),
+                amplitudes_rad_s: cells.iter().map(|c| c.map(|v| v.0)).collect(),
+                amplitude_std_rad_s: cells.iter().map(|c| c.map(|v| v.1)).collect(),
+                method: "least-squares order filter on the crank angle",
+                bandwidth_hz: bandwidth,
+            });
+        }
+    }
+    Ok(tracks)
+}
