@@ -1,6 +1,7 @@
 //! `cargo xtask <command>`: project automation (matklad's xtask convention; the alias is in
 //! `.cargo/config.toml`). One module per subcommand.
 
+mod example_log;
 mod presets;
 mod reproduce;
 mod test;
@@ -36,6 +37,9 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Write the README's model-updating example log `data/logs/a4-tdi-quattro-runup-43hz.csv`
+    /// (a synthetic run-up with a known truth).
+    ExampleLog,
     /// Run every test of the project (installs headless Chromium for the report check where it
     /// can, then `cargo test --workspace`); further arguments go to `cargo test`.
     Test {
@@ -56,6 +60,7 @@ fn main() -> ExitCode {
         Command::Presets { check } => presets::run(&workspace_root(), check),
         Command::Reproduce { only, check, threads } => reproduce::run(&workspace_root(), &only, check, threads),
         Command::Test { args } => test::run(&workspace_root(), &args),
+        Command::ExampleLog => example_log::run(&workspace_root()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

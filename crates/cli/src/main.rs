@@ -48,6 +48,12 @@ enum Command {
     SearchPattern(search_pattern::Args),
     /// One self-contained HTML report of a vehicle (inline SVG, opens offline).
     Report(report::Args),
+    /// Order analysis of a recorded wheel-speed log: amplitude per order against engine
+    /// speed, the rpm × frequency map, the resonances in the run; with --vehicle beside the
+    /// model's prediction.
+    Orders(orders::Args),
+    /// Fit chosen parameters of a vehicle to a recorded run (resonances or order tracks).
+    Fit(fit::Args),
 }
 
 fn run(command: Command) -> anyhow::Result<String> {
@@ -62,6 +68,8 @@ fn run(command: Command) -> anyhow::Result<String> {
         Command::Campbell(a) => print(&a.run()?, a.json),
         Command::SearchPattern(a) => print(&a.run()?, a.json),
         Command::Report(a) => print(&a.run()?, false),
+        Command::Orders(a) => print(&a.run()?, a.json),
+        Command::Fit(a) => print(&a.run()?, a.json),
     }
 }
 

@@ -425,3 +425,83 @@ fn report_is_one_self_contained_html_file() {
     assert!(html.contains("Assumed parameters") && html.contains("assumed"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+const EXAMPLE_LOG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/logs/a4-tdi-quattro-runup-43hz.csv");
+
+/// Issue 13: `orders --json` has `orders` (per wheel and order: speeds and amplitudes) and
+/// `resonances` with the specified keys; the example run's resonance is at the rig's 43 Hz
+/// (the truth it was generated with), within three of its standard errors.
+#[test]
+fn orders_of_the_example_run() {
+    let v = json(&["orders", EXAMPLE_LOG, "--orders", "2", "--json"]);
+    let tracks = v["orders"].as_array().unwrap();
+    assert_eq!(tracks.len(), 4, "four wheels, one order");
+    assert!(tracks[0]["speeds_rpm"].as_array().unwrap().len() > 50 && tracks[0]["amplitudes_rad_s"].is_array());
+    assert!(tracks[0]["method"].as_str().unwrap().contains("least-squares") && tracks[0]["bandwidth_hz"] == 1.0);
+    let resonances = v["resonances"].as_array().unwrap();
+    assert!(!resonances.is_empty());
+    for r in resonances {
+        for key in ["wheel", "frequency_hz", "frequency_std_hz", "order", "speed_rpm", "damping_ratio"] {
+            assert!(!r[key].is_null(), "{key}");
+        }
+        let (f, s) = (r["frequency_hz"].as_f64().unwrap(), r["frequency_std_hz"].as_f64().unwrap());
+        assert!((f - 43.0).abs() <= 3.0 * s, "{f} ± {s}");
+    }
+}
+
+/// Issue 13: `fit --json` names its parameters with initial, value, scale and std; the
+/// example run gives k6 back (truth × 0.7976) within two of its reported standard errors
+/// (the run-up's peak puts the mode at 42.73 ± 0.21 Hz for the truth's 43.0: the resonance
+/// route carries that into k6 as 2.1 %, with a 1.7 % standard error), and two parameters for one
+/// resonance are refused with `identifiable: false` and no values; `--ron` writes a preset
+/// that loads and has the fitted mode.
+#[test]
+fn fit_to_the_example_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let ron = dir.path().join("fitted.ron");
+    let v = json(&[
+        "fit",
+        "a4-tdi-quattro",
+        "--log",
+        EXAMPLE_LOG,
+        "--params",
+        "k6",
+        "--orders",
+        "2",
+        "--ron",
+        ron.to_str().unwrap(),
+        "--json",
+    ]);
+    let p = &v["parameters"][0];
+    assert_eq!(p["name"], "k6");
+    let scale = p["scale"].as_f64().unwrap();
+    let std = p["std"].as_f64().unwrap() / p["initial"].as_f64().unwrap();
+    assert!((scale - 0.7976).abs() <= 2.0 * std && std < 0.03, "{scale} ± {std}");
+    assert_eq!(p["value"].as_f64().unwrap(), scale * p["initial"].as_f64().unwrap());
+    assert!(p["std"].as_f64().unwrap() > 0.0 && v["identifiable"] == true);
+    assert!(v["residual_after"].as_f64().unwrap() < v["residual_before"].as_f64().unwrap());
+    let modes = json(&["modes", ron.to_str().unwrap(), "--gear", "4", "--json"]);
+    let f6 = modes["natural_frequencies_hz"][5].as_f64().unwrap();
+    assert!((f6 - v["resonances"][0]["measured_hz"].as_f64().unwrap()).abs() < 1e-6, "{f6}");
+    let two = json(&["fit", "a4-tdi-quattro", "--log", EXAMPLE_LOG, "--params", "k6,J12", "--orders", "2", "--json"]);
+    assert_eq!(two["identifiable"], false);
+    assert!(two["parameters"].as_array().unwrap().iter().all(|p| p["value"].is_null()));
+    assert!(two["reason"].as_str().unwrap().contains("cannot separate"));
+    let err = failure(&["fit", "a4-tdi-quattro", "--log", EXAMPLE_LOG, "--params", "k99"]);
+    assert!(err.contains("k99"), "{err}");
+}
+
+/// Bad logs through the command line: the file and the line are named, exit code 2.
+#[test]
+fn bad_logs_are_named() {
+    let bad = temp_file(
+        "backwards.csv",
+        "time_s,engine_speed_rpm,rear_left_rad_s\n0,1000,30\n0.005,1000,30\n0.001,1000,30\n",
+    );
+    let err = failure(&["orders", bad.to_str().unwrap()]);
+    assert!(err.contains("backwards.csv:4") && err.contains("time_s"), "{err}");
+    let empty = temp_file("empty.csv", "");
+    assert!(failure(&["orders", empty.to_str().unwrap()]).contains("empty"));
+    let err = failure(&["orders", "/no/such/log.csv"]);
+    assert!(err.contains("/no/such/log.csv"), "{err}");
+}

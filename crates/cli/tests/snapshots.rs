@@ -125,6 +125,20 @@ fn report() {
     insta::assert_snapshot!("report_text", out.replace(dir.path().to_str().unwrap(), "<DIR>"));
 }
 
+/// The bundled example run (`cargo xtask example-log`).
+const EXAMPLE_LOG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/logs/a4-tdi-quattro-runup-43hz.csv");
+
+#[test]
+fn orders_and_fit() {
+    let relative = |text: String| text.replace(EXAMPLE_LOG, "data/logs/a4-tdi-quattro-runup-43hz.csv");
+    let args = ["orders", EXAMPLE_LOG, "--vehicle", "a4-tdi-quattro", "--orders", "2,4"];
+    insta::assert_snapshot!("orders_text", relative(text(&args)));
+    insta::assert_snapshot!("orders_json_schema", json_schema(&[&args[..], &["--json"]].concat()));
+    let args = ["fit", "a4-tdi-quattro", "--log", EXAMPLE_LOG, "--params", "k6", "--orders", "2"];
+    insta::assert_snapshot!("fit_text", relative(text(&args)));
+    insta::assert_snapshot!("fit_json_schema", json_schema(&[&args[..], &["--json"]].concat()));
+}
+
 /// The wording of the commonest mistakes: each names the argument and the fix.
 #[test]
 fn errors() {

@@ -778,9 +778,35 @@ impl ComplexLu {
     }
 }
 
+/// The least-squares solution of `A x ≈ b` for each column of `b` through the normal
+/// equations, with `(AᵀA)⁻¹` — the unscaled covariance of the coefficients. For the small,
+/// well-conditioned fits of order tracking and model updating (the caller keeps the columns
+/// apart: normal equations square the condition number); `Singular` when `AᵀA` is not
+/// positive definite to working precision.
+pub fn least_squares(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<(Mat<f64>, Mat<f64>)> {
+    use faer::linalg::solvers::{DenseSolveCore, Solve};
+    let normal = a.transpose() * a;
+    let rhs = a.transpose() * b;
+    let llt = normal.llt(Side::Lower).map_err(|_| Error::Singular)?;
+    Ok((llt.solve(&rhs), llt.inverse()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A straight line through exact points comes back exactly, and the covariance is
+    /// `(AᵀA)⁻¹`: for x = 0, 1, 2, 3 the slope's variance factor is 1/5.
+    #[test]
+    fn least_squares_recovers_a_line_and_its_covariance() {
+        let a = Mat::from_fn(4, 2, |i, j| if j == 0 { 1.0 } else { i as f64 });
+        let b = Mat::from_fn(4, 1, |i, _| 2.0 - 0.5 * i as f64);
+        let (x, c) = least_squares(a.as_ref(), b.as_ref()).unwrap();
+        assert!((x[(0, 0)] - 2.0).abs() < 1e-14 && (x[(1, 0)] + 0.5).abs() < 1e-14);
+        assert!((c[(1, 1)] - 0.2).abs() < 1e-14, "{:?}", c[(1, 1)]);
+        let dependent = Mat::from_fn(4, 2, |i, _| i as f64);
+        assert!(least_squares(dependent.as_ref(), b.as_ref()).is_err());
+    }
 
     /// K φ = λ M φ residuals and M-orthonormality, scaled by ε·n·‖·‖ (faer's own test habit).
     fn check_solution(k: MatRef<'_, f64>, m: MatRef<'_, f64>, eig: &SymmetricDefiniteEigen) {
@@ -916,17 +942,4 @@ mod tests {
         let outside = q.subcols(2, 2).adjoint() * &v;
         assert!(outside.norm_max() < 1e-14);
     }
-}
-
-/// The least-squares solution of `A x ≈ b` for each column of `b` through the normal
-/// equations, with `(AᵀA)⁻¹` — the unscaled covariance of the coefficients. For the small,
-/// well-conditioned fits of order tracking and model updating (the caller keeps the columns
-/// apart: normal equations square the condition number); `Singular` when `AᵀA` is not
-/// positive definite to working precision.
-pub fn least_squares(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<(Mat<f64>, Mat<f64>)> {
-    use faer::linalg::solvers::{DenseSolveCore, Solve};
-    let normal = a.transpose() * a;
-    let rhs = a.transpose() * b;
-    let llt = normal.llt(Side::Lower).map_err(|_| Error::Singular)?;
-    Ok((llt.solve(&rhs), llt.inverse()))
 }

@@ -59,6 +59,10 @@ pub struct OrderTrack {
     pub method: &'static str,
     /// The track's bandwidth \[Hz\]: `1/window`.
     pub bandwidth_hz: f64,
+    /// How many windows each sample is in (`window / hop`, at least 1): successive points
+    /// are correlated, and a fit to the track counts its points as `1/overlap` as many
+    /// independent ones.
+    pub overlap: f64,
 }
 
 /// Where `f` shows after sampling at `fs`: folded into `[0, fs/2]`.
@@ -177,6 +181,7 @@ pub fn track_orders(log: &Log, options: &TrackOptions) -> Result<Vec<OrderTrack>
                 amplitude_std_rad_s: cells.iter().map(|c| c.map(|v| v.1)).collect(),
                 method: "least-squares order filter on the crank angle",
                 bandwidth_hz: bandwidth,
+                overlap: (len as f64 / hop as f64).max(1.0),
             });
         }
     }

@@ -113,14 +113,19 @@ fn median(mut v: Vec<f64>) -> f64 {
 pub fn find_resonances(tracks: &[OrderTrack], options: &ResonanceOptions) -> Vec<Resonance> {
     let mut out = Vec::new();
     for t in tracks {
-        let points: Vec<(f64, f64, f64)> = t
+        // (rpm, amplitude, std) with the window index, for the gaps left by unresolved windows.
+        let indexed: Vec<(usize, (f64, f64, f64))> = t
             .speeds_rpm
             .iter()
             .zip(&t.amplitudes_rad_s)
             .zip(&t.amplitude_std_rad_s)
-            .filter_map(|((&rpm, a), s)| Some((rpm, (*a)?, (*s)?)))
-            .filter(|p| p.1 > 0.0)
+            .enumerate()
+            .filter_map(|(k, ((&rpm, a), s))| Some((k, (rpm, (*a)?, (*s)?))))
+            .filter(|p| p.1.1 > 0.0)
             .collect();
+        let points: Vec<(f64, f64, f64)> = indexed.iter().map(|p| p.1).collect();
+        let window_of = |i: usize| indexed[i].0;
+        let mut covered = 0;
         if points.len() < options.min_points {
             continue;
         }
@@ -140,9 +145,23 @@ pub fn find_resonances(tracks: &[OrderTrack], options: &ResonanceOptions) -> Vec
                 hi += 1;
             }
             let region = &points[lo..=hi];
-            if region.len() < options.min_points {
+            // One resonance per region (its highest point); a region that runs into windows
+            // the tracker could not resolve (an alias at 0 Hz or at the Nyquist frequency)
+            // has an edge made by the gap, not by the mode.
+            let contiguous = window_of(hi) - window_of(lo) == hi - lo;
+            let runs_into_gap = (lo == 0 && window_of(0) > 0)
+                || (hi + 1 == points.len() && window_of(hi) + 1 < t.speeds_rpm.len())
+                || (lo > 0 && window_of(lo) - window_of(lo - 1) > 1)
+                || (hi + 1 < points.len() && window_of(hi + 1) - window_of(hi) > 1);
+            if region.len() < options.min_points
+                || i < covered
+                || region.iter().any(|p| p.1 > a)
+                || !contiguous
+                || runs_into_gap
+            {
                 continue;
             }
+            covered = hi + 1;
             let f_of = |rpm: f64| t.order * rpm / 60.0;
             let f_peak = f_of(points[i].0);
             // Start: half-power width where both sides cross a/√2, else 5 % damping.
@@ -158,6 +177,8 @@ pub fn find_resonances(tracks: &[OrderTrack], options: &ResonanceOptions) -> Vec
                 region.iter().map(|&(rpm, amp, std)| (f_of(rpm), amp.ln(), (std / amp).max(1e-6))).collect();
             let start = [(a * 2.0 * zeta0).ln(), f_peak, zeta0];
             let Some((theta, cov)) = fit(&data, start) else { continue };
+            // Overlapping windows share samples: the points are not independent.
+            let inflate = t.overlap.max(1.0).sqrt();
             let (fn_hz, zeta) = (theta[1], theta[2]);
             let (f_lo, f_hi) = (data[0].0, data[data.len() - 1].0);
             // A natural frequency outside the fitted points is an extrapolation, not a find.
@@ -169,9 +190,9 @@ pub fn find_resonances(tracks: &[OrderTrack], options: &ResonanceOptions) -> Vec
                 order: t.order,
                 speed_rpm: points[i].0,
                 frequency_hz: fn_hz,
-                frequency_std_hz: cov[(1, 1)].max(0.0).sqrt(),
+                frequency_std_hz: inflate * cov[(1, 1)].max(0.0).sqrt(),
                 damping_ratio: zeta,
-                damping_std: cov[(2, 2)].max(0.0).sqrt(),
+                damping_std: inflate * cov[(2, 2)].max(0.0).sqrt(),
                 peak_amplitude_rad_s: a,
             });
         }

@@ -33,7 +33,9 @@ mod condense;
 mod damped;
 mod sensitivity;
 
-pub use sensitivity::{RANK_RESOLUTION_PERCENT, Sensitivity, SensitivityEntry, sensitivity, sensitivity_in_set};
+pub use sensitivity::{
+    RANK_RESOLUTION_PERCENT, Sensitivity, SensitivityEntry, frequency_log_derivatives, sensitivity, sensitivity_in_set,
+};
 
 use driveline::Assembly;
 use linalg::{Mat, MatRef, SymmetricDefiniteEigen, c64};

@@ -114,21 +114,10 @@ fn sensitivity_of(
     let f0 = base.frequency_hz(i);
     let phi: Vec<f64> = base.shapes().col(i).iter().copied().collect();
 
-    let values: std::collections::HashMap<String, f64> =
-        line.parameters().into_iter().map(|p| (p.name, p.value)).collect();
-    // dλ/dv for one component value v.
-    let dlambda_dv = |name: &str| -> f64 {
-        if let Some(b) = asm.body_index(name) {
-            -lambda * phi[b] * phi[b]
-        } else {
-            let s = asm.springs().iter().find(|s| s.name == name).expect("a parameter names a body or a spring");
-            s.strain(&phi).powi(2)
-        }
-    };
+    let values = component_values(line);
     let mut entries = Vec::new();
     for p in parameters {
-        // v_c = v_c⁰ (p/p⁰)^e  ⇒  dλ/dp = Σ e · v_c / p · dλ/dv_c.
-        let dlambda: f64 = p.components().map(|(c, e)| f64::from(e) * values[c] / p.value * dlambda_dv(c)).sum();
+        let dlambda = dlambda_dln(&asm, &phi, lambda, p, &values) / p.value;
         let derivative = if f0 > 0.0 { dlambda / (8.0 * PI * PI * f0) } else { 0.0 };
         let perturbed = line.with_scaled(p, 1.0 + change)?;
         let modes = Modes::undamped(&perturbed.assemble(gear)?)?;
@@ -156,4 +145,63 @@ fn sensitivity_of(
     let key = |e: &SensitivityEntry| (e.change_percent.abs() / RANK_RESOLUTION_PERCENT).round();
     entries.sort_by(|a, b| key(b).total_cmp(&key(a)).then_with(|| a.parameter.cmp(&b.parameter)));
     Ok(Sensitivity { mode, base_frequency_hz: f0, change, parameter_set: ELEMENT_SET.to_owned(), entries })
+}
+
+/// The value of every inertia and stiffness by name.
+fn component_values(line: &Driveline) -> std::collections::HashMap<String, f64> {
+    line.parameters().into_iter().map(|p| (p.name, p.value)).collect()
+}
+
+/// `dλ/d ln p` of the `M`-normalised mode `(λ, φ)` of `asm` for parameter `p`: with
+/// `v_c = v_c⁰ (p/p⁰)^e`, `dλ/d ln p = Σ_c e · v_c · dλ/dv_c`, `dλ/dk = strain(φ)²`,
+/// `dλ/dJ_b = −λ φ_b²`.
+fn dlambda_dln(
+    asm: &driveline::Assembly,
+    phi: &[f64],
+    lambda: f64,
+    p: &Parameter,
+    values: &std::collections::HashMap<String, f64>,
+) -> f64 {
+    let dlambda_dv = |name: &str| -> f64 {
+        if let Some(b) = asm.body_index(name) {
+            -lambda * phi[b] * phi[b]
+        } else {
+            let s = asm.springs().iter().find(|s| s.name == name).expect("a parameter names a body or a spring");
+            s.strain(phi).powi(2)
+        }
+    };
+    p.components().map(|(c, e)| f64::from(e) * values[c] * dlambda_dv(c)).sum()
+}
+
+/// The natural frequencies \[Hz\] of `modes` (counted from 1, ascending, as [`Modes`]) of
+/// `line` in `gear` and their exact logarithmic derivatives `∂f/∂ln p` \[Hz\] for each of
+/// `parameters` (any set's, see [`Driveline::parameter_set`]): `result.1[i][j]` for mode
+/// `modes[i]` and parameter `j`. Exact for simple modes (`∂f/∂ln p = (∂λ/∂ln p)/(8π² f)`);
+/// the Jacobian of model updating.
+pub fn frequency_log_derivatives(
+    line: &Driveline,
+    gear: Option<usize>,
+    modes: &[usize],
+    parameters: &[Parameter],
+) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    let asm = line.assemble(gear)?;
+    let base = Modes::undamped(&asm)?;
+    let values = component_values(line);
+    let mut frequencies = Vec::with_capacity(modes.len());
+    let mut derivatives = Vec::with_capacity(modes.len());
+    for &mode in modes {
+        if mode == 0 || mode > base.len() {
+            return Err(Error::NoSuchMode { mode, count: base.len() });
+        }
+        let (lambda, f) = (base.eigenvalue(mode - 1), base.frequency_hz(mode - 1));
+        let phi: Vec<f64> = base.shapes().col(mode - 1).iter().copied().collect();
+        frequencies.push(f);
+        derivatives.push(
+            parameters
+                .iter()
+                .map(|p| if f > 0.0 { dlambda_dln(&asm, &phi, lambda, p, &values) / (8.0 * PI * PI * f) } else { 0.0 })
+                .collect(),
+        );
+    }
+    Ok((frequencies, derivatives))
 }

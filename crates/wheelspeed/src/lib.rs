@@ -38,6 +38,8 @@
 mod campbell;
 mod car;
 mod error;
+mod fit;
+mod measured;
 mod search;
 mod simulate;
 mod steady;
@@ -45,6 +47,11 @@ mod steady;
 pub use campbell::{Campbell, Crossing, GearModes, campbell};
 pub use car::{Car, DEFAULT_SLIP_STIFFNESS_N, default_vehicle_data};
 pub use error::{Error, Result};
+pub use fit::{
+    Fit, FitTarget, FittedParameter, MATCH_RELATIVE, MAX_RELATIVE_STD, MIN_SINGULAR_RATIO, MIN_TRACK_RELATIVE_STD,
+    MIN_TRACK_SNR, MeasuredResonance, SCALE_BOUNDS, fit_orders, fit_resonances,
+};
+pub use measured::{MIN_SENSOR_GAIN, PREDICTION_STEP_S, PredictedTrack, RunAnalysis, analyse_run};
 pub use search::{
     DEFAULT_THRESHOLD_RAD_S, DEFAULT_TYRE_BAND_HZ, Disturbance, FreeBand, HeatMap, ModeMakeup,
     RESONANCE_RELATIVE_DISTANCE, SearchOptions, SearchPattern, mode_makeup,

@@ -2,7 +2,9 @@
 //! reads as text. Rendering to JSON, CSV and files is shared ([`crate::render`]).
 
 pub mod campbell;
+pub mod fit;
 pub mod modes;
+pub mod orders;
 pub mod presets;
 pub mod pressure;
 pub mod report;

@@ -1,0 +1,135 @@
+//! Hidden truth for issue 13: run-ups recorded from a car whose clutch spring k6 is 10 %
+//! softer than the preset, through the 200 Hz tone-ring sensor with tooth-pitch errors and
+//! noise. The order analysis finds the shifted resonance; the fit recovers the change within
+//! its standard error and 2 % — from the resonance (exact eigen-derivatives) and from the
+//! order tracks (the model's run through the same sensor); parameters the run cannot see or
+//! separate are reported as such, with no number.
+
+use driveline::Driveline;
+use engine::Load;
+use logs::{Log, ResonanceOptions, TrackOptions};
+use spectral::ToneRing;
+use wheelspeed::{Car, MeasuredResonance, SimulationOptions, SpeedProfile, Start};
+
+/// The hidden change.
+const K6_SCALE: f64 = 0.9;
+
+/// Deterministic pseudo-random numbers in [−½, ½) (test data only).
+struct Noise(u64);
+impl Noise {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
+fn preset() -> Driveline {
+    Driveline::new(driveline::samples::a4_tdi_quattro()).unwrap()
+}
+
+fn car(line: Driveline) -> Car {
+    Car::new(line, engine::Engine::new(engine::samples::a4_2_0_tdi()).unwrap()).unwrap()
+}
+
+/// A run-up `from → to` rpm in `seconds` in 4th gear at the preset load, recorded by a ring
+/// with ±0.1 % pitch errors (assumed, a good ring) plus 2e-4 rad/s of noise.
+fn recorded(from: f64, to: f64, seconds: f64) -> Log {
+    let truth = preset().with_scaled_parameter("k6", K6_SCALE).unwrap();
+    let profile = SpeedProfile::ramp(from, to, seconds).unwrap();
+    let options = SimulationOptions {
+        step_s: wheelspeed::PREDICTION_STEP_S,
+        duration_s: seconds,
+        start: Start::SteadyState,
+        ..Default::default()
+    };
+    let sim = car(truth).simulate(Some(4), &profile, &Load::Preset, &options, &mut |_| {}).unwrap();
+    let mut noise = Noise(42);
+    let pitch = 2.0 * std::f64::consts::PI / 48.0;
+    let errors: Vec<f64> = (0..48).map(|_| 2e-3 * pitch * noise.next()).collect();
+    let ring = ToneRing::new(48, 200.0).unwrap().with_pitch_errors(errors).unwrap();
+    let measured = sim.sensor(&ring).unwrap();
+    let times: Vec<f64> = measured[0].1.iter().map(|s| s.time_s).collect();
+    Log {
+        source: "hidden-truth run".into(),
+        engine_rpm: times.iter().map(|&t| profile.rpm_at(t)).collect(),
+        gears: Some(vec![4; times.len()]),
+        wheels: measured
+            .into_iter()
+            .map(|(n, s)| (n, s.iter().map(|x| x.speed_rad_s + 2e-4 * noise.next()).collect()))
+            .collect(),
+        times_s: times,
+    }
+}
+
+fn names(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| (*s).to_owned()).collect()
+}
+
+#[test]
+fn the_resonance_moves_and_the_fit_finds_why() {
+    // 1000 → 2000 rpm in 40 s: the firing order sweeps mode 6's half-power width (≈ 2 Hz)
+    // in ≈ 2.5 s, slow against the 1 s analysis window.
+    let log = recorded(1000.0, 2000.0, 40.0);
+    let ring = ToneRing::new(48, 200.0).unwrap();
+    let track = TrackOptions { orders: vec![2.0, 4.0], window_s: 1.0, hop_s: 0.25 };
+    let analysis = wheelspeed::analyse_run(&log, &ring, &track, &ResonanceOptions::default()).unwrap();
+    // Mode 6 (k6 and J12, Table 4.4's 46 Hz) moves to ≈ 43.5 Hz with k6 × 0.9; every wheel
+    // sees it through the firing order.
+    let mode6: Vec<_> = analysis.resonances.iter().filter(|r| r.order == 2.0).collect();
+    assert_eq!(mode6.len(), 4, "{:?}", analysis.resonances);
+    let truth_hz =
+        modal::Modes::undamped(&preset().with_scaled_parameter("k6", K6_SCALE).unwrap().assemble(Some(4)).unwrap())
+            .unwrap()
+            .frequency_hz(5);
+    for r in &mode6 {
+        // Within three of its standard errors of the truth's undamped frequency (the fitted
+        // single-mode peak also carries the damping and the sweep's smearing).
+        assert!((r.frequency_hz - truth_hz).abs() <= 3.0 * r.frequency_std_hz, "{r:?} vs {truth_hz}");
+    }
+    let measured: Vec<MeasuredResonance> =
+        mode6.iter().map(|r| MeasuredResonance { frequency_hz: r.frequency_hz, std_hz: r.frequency_std_hz }).collect();
+    let fit = wheelspeed::fit_resonances(&preset(), Some(4), "elements", &names(&["k6"]), &measured).unwrap();
+    assert!(fit.identifiable, "{:?}", fit.reason);
+    let k6 = &fit.parameters[0];
+    let (scale, std) = (k6.scale.unwrap(), k6.std.unwrap() / k6.initial);
+    assert!((scale - K6_SCALE).abs() <= 2.0 * std && (scale - K6_SCALE).abs() <= 0.02 * K6_SCALE, "{k6:?}");
+    // The preset misses the run's resonance by more than 3 of its standard errors; one
+    // parameter for one target meets it exactly.
+    assert!(fit.residual_after < 1e-6 && fit.residual_before > 3.0, "{} → {}", fit.residual_before, fit.residual_after);
+    // One resonance cannot separate two parameters, and the stiff crankshaft section k2
+    // (1e6 N m/rad, 20 times k6) barely moves it: neither gets a number.
+    let two = wheelspeed::fit_resonances(&preset(), Some(4), "elements", &names(&["k6", "J17"]), &measured).unwrap();
+    assert!(!two.identifiable && two.parameters.iter().all(|p| p.value.is_none()), "{two:?}");
+    assert!(two.reason.as_deref().unwrap().contains("1 resonances for 2 parameters"), "{:?}", two.reason);
+    let k2 = wheelspeed::fit_resonances(&preset(), Some(4), "elements", &names(&["k2"]), &measured).unwrap();
+    assert!(!k2.identifiable && k2.parameters[0].value.is_none(), "{:?}", k2.reason);
+    assert!(k2.reason.as_deref().unwrap().contains("k2 is not seen"), "{:?}", k2.reason);
+}
+
+/// The order tracks of a short run-up through the resonance, fitted by the model's own run
+/// through the same sensor: k6 comes back within its standard error and 2 %.
+#[test]
+fn the_order_tracks_give_the_same_answer() {
+    let log = recorded(1150.0, 1500.0, 6.0);
+    let ring = ToneRing::new(48, 200.0).unwrap();
+    let track = TrackOptions { orders: vec![2.0], window_s: 0.5, hop_s: 0.25 };
+    let fit = wheelspeed::fit_orders(
+        &car(preset()),
+        Some(4),
+        &Load::Preset,
+        "elements",
+        &names(&["k6"]),
+        &log,
+        &track,
+        &ring,
+    )
+    .unwrap();
+    assert!(fit.identifiable, "{:?}", fit.reason);
+    let k6 = &fit.parameters[0];
+    let (scale, std) = (k6.scale.unwrap(), k6.std.unwrap() / k6.initial);
+    assert!(
+        (scale - K6_SCALE).abs() <= (2.0 * std).max(0.005) && (scale - K6_SCALE).abs() <= 0.02 * K6_SCALE,
+        "{k6:?}"
+    );
+    assert!(fit.residual_after < fit.residual_before);
+}
