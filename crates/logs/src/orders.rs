@@ -2,6 +2,7 @@
 
 use crate::Log;
 use linalg::Mat;
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Two orders whose aliased frequencies in a window are closer than this many bandwidths
@@ -168,7 +169,8 @@ pub fn track_orders(log: &Log, options: &TrackOptions) -> Result<Vec<OrderTrack>
         }
         (rpm, out)
     };
-    let windows: Vec<Window> = starts.iter().map(|&s| window(s)).collect();
+    // Windows are independent: in parallel, in order (deterministic).
+    let windows: Vec<Window> = starts.par_iter().map(|&s| window(s)).collect();
     let mut tracks = Vec::with_capacity(log.wheels.len() * options.orders.len());
     for (w, (wheel, _)) in log.wheels.iter().enumerate() {
         for (k, &order) in options.orders.iter().enumerate() {
