@@ -107,6 +107,25 @@ pub struct Fit {
     pub driveline: Driveline,
 }
 
+/// The parameters `names` of the set `set` of `line`, in that order.
+fn lookup(line: &Driveline, set: &str, names: &[String]) -> Result<Vec<Parameter>> {
+    if names.is_empty() {
+        return Err(Error::Parameter { field: "parameters", value: 0.0, expected: "at least one parameter to fit" });
+    }
+    let all = line.parameter_set(set)?;
+    names
+        .iter()
+        .map(|n| {
+            all.iter().find(|p| &p.name == n).cloned().ok_or_else(|| {
+                Error::Driveline(driveline::Error::UnknownParameter {
+                    name: n.clone(),
+                    known: all.iter().map(|p| p.name.clone()).collect(),
+                })
+            })
+        })
+        .collect()
+}
+
 /// `line` with every `parameters[j]` scaled by `exp(u[j])`.
 fn scaled(line: &Driveline, parameters: &[Parameter], u: &[f64]) -> Result<Driveline> {
     let mut out = line.clone();
@@ -146,21 +165,7 @@ pub fn fit_resonances(
     names: &[String],
     measured: &[MeasuredResonance],
 ) -> Result<Fit> {
-    let all = line.parameter_set(set)?;
-    let parameters: Vec<Parameter> = names
-        .iter()
-        .map(|n| {
-            all.iter().find(|p| &p.name == n).cloned().ok_or_else(|| {
-                Error::Driveline(driveline::Error::UnknownParameter {
-                    name: n.clone(),
-                    known: all.iter().map(|p| p.name.clone()).collect(),
-                })
-            })
-        })
-        .collect::<Result<_>>()?;
-    if parameters.is_empty() {
-        return Err(Error::Parameter { field: "parameters", value: 0.0, expected: "at least one parameter to fit" });
-    }
+    let parameters = lookup(line, set, names)?;
     // Match to the elastic modes at the preset's values.
     let modes = modal::Modes::undamped(&line.assemble(gear)?)?;
     let elastic: Vec<usize> = (0..modes.len()).filter(|&i| modes.dominant_spring(i).is_some()).collect();
@@ -388,18 +393,7 @@ pub fn fit_orders(
     ring: &ToneRing,
 ) -> Result<Fit> {
     let line = car.driveline();
-    let all = line.parameter_set(set)?;
-    let parameters: Vec<Parameter> = names
-        .iter()
-        .map(|n| {
-            all.iter().find(|p| &p.name == n).cloned().ok_or_else(|| {
-                Error::Driveline(driveline::Error::UnknownParameter {
-                    name: n.clone(),
-                    known: all.iter().map(|p| p.name.clone()).collect(),
-                })
-            })
-        })
-        .collect::<Result<_>>()?;
+    let parameters = lookup(line, set, names)?;
     let tracker = |l: &logs::Log| -> Result<Vec<OrderTrack>> {
         logs::track_orders(l, track).map_err(|_| Error::Parameter {
             field: "track options",
