@@ -16,6 +16,13 @@ pub struct Loaded {
     pub engine_origin: String,
 }
 
+impl Loaded {
+    /// Where the car came from, for messages: `preset `a4-tdi-quattro` with preset `a4-2.0-tdi``.
+    pub fn origins(&self) -> String {
+        format!("{} with {}", self.vehicle.origin, self.engine_origin)
+    }
+}
+
 /// Whether the command works in one gear (then a gearbox needs `--gear`) or sweeps them.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub enum Gears {

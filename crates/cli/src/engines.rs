@@ -54,10 +54,8 @@ pub struct OperatingPoint {
     lambda: f64,
 }
 
-impl OperatingPoint {
-    /// The operating point of `e`.
-    pub fn of(e: &Engine) -> Self {
-        let op = e.spec().operating_point;
+impl From<engine::OperatingPoint> for OperatingPoint {
+    fn from(op: engine::OperatingPoint) -> Self {
         Self { intake_pressure_pa: op.intake_pressure_pa, lambda: op.lambda }
     }
 }
@@ -74,7 +72,12 @@ pub struct EngineSummary {
 impl EngineSummary {
     /// `e` at `rpm`.
     pub fn of(e: &Engine, rpm: f64) -> Self {
-        Self { engine: e.spec().name.clone(), fuel: e.spec().fuel.name(), speed_rpm: rpm, load: OperatingPoint::of(e) }
+        Self {
+            engine: e.spec().name.clone(),
+            fuel: e.spec().fuel.name(),
+            speed_rpm: rpm,
+            load: e.spec().operating_point.into(),
+        }
     }
 }
 

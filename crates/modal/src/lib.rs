@@ -85,6 +85,25 @@ pub struct DampedMode {
     pub eigenvalue: c64,
 }
 
+/// One mode as a value: what [`Modes::mode`] returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mode {
+    /// Its index (0-based, ascending frequency).
+    pub index: usize,
+    /// Undamped natural frequency \[Hz\].
+    pub frequency_hz: f64,
+    /// Bound on the relative error of the frequency ([`Modes::relative_accuracy`]).
+    pub relative_accuracy: f64,
+    /// The damped counterpart.
+    pub damped: DampedMode,
+    /// The `M`-normalised shape, one entry per body.
+    pub shape: Vec<f64>,
+    /// The body holding most kinetic energy and its share.
+    pub dominant_body: (String, f64),
+    /// The spring holding most strain energy and its share (`None` for a rigid-body mode).
+    pub dominant_spring: Option<(String, f64)>,
+}
+
 /// Which modes to compute: every one, or a part of the spectrum for models of thousands of
 /// bodies (a discretised shaft), where the search pattern and the report need only the
 /// modes below a few hundred hertz. On a tree a selection costs `O(n)` per mode.
@@ -279,6 +298,21 @@ impl Modes {
     /// The damped counterpart of mode `i`.
     pub fn damped(&self, i: usize) -> DampedMode {
         self.damped[i]
+    }
+
+    /// Mode `i` (0-based) as one value: frequency, accuracy, damped mode, shape and where it
+    /// lives.
+    pub fn mode(&self, i: usize) -> Mode {
+        let (body, share) = self.dominant_body(i);
+        Mode {
+            index: i,
+            frequency_hz: self.frequency_hz(i),
+            relative_accuracy: self.relative_accuracy(i),
+            damped: self.damped[i],
+            shape: self.shapes.col(i).iter().copied().collect(),
+            dominant_body: (body.to_owned(), share),
+            dominant_spring: self.dominant_spring(i).map(|(s, x)| (s.to_owned(), x)),
+        }
     }
 
     /// Body names, in the order of [`Modes::kinetic_energy_shares`].

@@ -74,6 +74,10 @@ pub struct SteadyState {
     pub wheels: Vec<WheelState>,
     /// Static twist of every body \[rad\] (`None` without ground).
     pub static_angles: Option<Vec<f64>>,
+    /// The engine's operating point the load resolved to (intake pressure, λ) — set by
+    /// [`Car::steady_state`] and [`Car::sweep`]; `None` from [`SteadyStateSolver::solve`],
+    /// which is given the torque harmonics, not the load.
+    pub operating_point: Option<engine::OperatingPoint>,
 }
 
 impl SteadyState {
@@ -239,6 +243,7 @@ impl<'a> SteadyStateSolver<'a> {
             angles,
             wheels,
             static_angles,
+            operating_point: None,
         })
     }
 }
@@ -254,7 +259,9 @@ impl Car {
     ) -> Result<SteadyState> {
         let engine = self.engine_at(load, gear, speed_rpm)?;
         let harmonics = engine.torque_harmonics(&crank::CycleGrid::new(HARMONIC_GRID_SAMPLES));
-        SteadyStateSolver::new(self, gear, options)?.solve(speed_rpm, &harmonics)
+        let mut ss = SteadyStateSolver::new(self, gear, options)?.solve(speed_rpm, &harmonics)?;
+        ss.operating_point = Some(engine.spec().operating_point);
+        Ok(ss)
     }
 
     /// Steady states over every (gear, speed) pair, in parallel with rayon (faer runs
@@ -276,20 +283,23 @@ impl Car {
         let fixed = if speed_dependent {
             None
         } else {
-            Some(
-                self.engine_at(load, gears.first().copied().flatten(), speeds_rpm.first().copied().unwrap_or(1000.0))?
-                    .torque_harmonics(&grid),
-            )
+            let e =
+                self.engine_at(load, gears.first().copied().flatten(), speeds_rpm.first().copied().unwrap_or(1000.0))?;
+            Some((e.torque_harmonics(&grid), e.spec().operating_point))
         };
         let solvers = gears.iter().map(|&g| SteadyStateSolver::new(self, g, options)).collect::<Result<Vec<_>>>()?;
         let jobs: Vec<(usize, f64)> = (0..gears.len()).flat_map(|g| speeds_rpm.iter().map(move |&r| (g, r))).collect();
         jobs.par_iter()
-            .map(|&(g, rpm)| match &fixed {
-                Some(h) => solvers[g].solve(rpm, h),
-                None => {
-                    let e = self.engine_at(load, gears[g], rpm)?;
-                    solvers[g].solve(rpm, &e.torque_harmonics(&grid))
-                }
+            .map(|&(g, rpm)| {
+                let (mut ss, op) = match &fixed {
+                    Some((h, op)) => (solvers[g].solve(rpm, h)?, *op),
+                    None => {
+                        let e = self.engine_at(load, gears[g], rpm)?;
+                        (solvers[g].solve(rpm, &e.torque_harmonics(&grid))?, e.spec().operating_point)
+                    }
+                };
+                ss.operating_point = Some(op);
+                Ok(ss)
             })
             .collect()
     }

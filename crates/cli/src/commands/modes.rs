@@ -117,20 +117,20 @@ impl Args {
         let shares = |names: &[String], values: Vec<f64>| names.iter().cloned().zip(values).collect();
         let list = (0..modes.len())
             .map(|i| {
-                let d = modes.damped(i);
-                let (body, share) = modes.dominant_body(i);
-                let spring = modes
-                    .dominant_spring(i)
-                    .map_or("— (rigid-body mode)".to_owned(), |(s, share)| labelled(&v, s, share));
+                let m = modes.mode(i);
+                let spring = m
+                    .dominant_spring
+                    .as_ref()
+                    .map_or("— (rigid-body mode)".to_owned(), |(s, share)| labelled(&v, s, *share));
                 Mode {
                     mode: i + 1,
-                    frequency_hz: modes.frequency_hz(i),
-                    damped_frequency_hz: d.frequency_hz,
-                    damping_ratio: d.damping_ratio,
-                    frequency_relative_accuracy: modes.relative_accuracy(i),
+                    frequency_hz: m.frequency_hz,
+                    damped_frequency_hz: m.damped.frequency_hz,
+                    damping_ratio: m.damped.damping_ratio,
+                    frequency_relative_accuracy: m.relative_accuracy,
                     kinetic_energy_share: shares(modes.body_names(), modes.kinetic_energy_shares(i)),
                     strain_energy_share: shares(modes.spring_names(), modes.strain_energy_shares(i)),
-                    dominant: (labelled(&v, body, share), spring),
+                    dominant: (labelled(&v, &m.dominant_body.0, m.dominant_body.1), spring),
                 }
             })
             .collect();

@@ -137,7 +137,7 @@ impl Args {
         let result =
             l.car.simulate(self.car.gear, &profile, &l.load, &options, &mut |f| bar.set_position((100.0 * f) as u64));
         bar.finish_and_clear();
-        let result = result.with_context(|| l.vehicle.origin.clone())?;
+        let result = result.with_context(|| l.origins())?;
         if result.times_s.len() < 2 {
             bail!("--duration {} s records fewer than two samples: simulate for longer", self.duration);
         }

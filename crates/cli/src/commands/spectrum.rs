@@ -97,8 +97,9 @@ impl Args {
         }
         let options = SteadyOptions { max_order: self.orders, tyre_slip_damping: self.slip_damping };
         let (gear, rpm) = (self.car.gear, self.rpm);
-        let ss = l.car.steady_state(gear, rpm, &l.load, options).with_context(|| l.vehicle.origin.clone())?;
-        let engine = l.car.engine_at(&l.load, gear, rpm).with_context(|| l.engine_origin.clone())?;
+        let ss = l.car.steady_state(gear, rpm, &l.load, options).with_context(|| l.origins())?;
+        let op = ss.operating_point.context("the steady state carries its operating point")?;
+        let engine = l.car.engine().spec().name.clone();
         let chosen: Vec<&wheelspeed::WheelState> = ss
             .wheels
             .iter()
@@ -121,7 +122,7 @@ impl Args {
         let title = format!(
             "{} + {} — {rpm} rpm, {}, mean torque {:.1} N m",
             l.vehicle.line.topology().name,
-            engine.spec().name,
+            engine,
             l.vehicle.short_gear_label(gear),
             ss.mean_torque_nm
         );
@@ -152,14 +153,13 @@ impl Args {
             Ok(figures::order_spectrum_svg(&title, &series, fs / 2.0)?.into_bytes())
         })?;
         files.persist()?;
-        let op = engine.spec().operating_point;
         Ok(Spectrum {
             vehicle: l.vehicle.line.topology().name.clone(),
-            engine: engine.spec().name.clone(),
+            engine,
             speed_rpm: rpm,
             gear,
             gear_description: l.vehicle.gear_label(gear),
-            load: OperatingPoint::of(&engine),
+            load: OperatingPoint::from(op),
             mean_torque_nm: ss.mean_torque_nm,
             tyre_slip_damping: self.slip_damping,
             sensor: Sensor { teeth: ring.teeth(), sample_rate_hz: fs },
