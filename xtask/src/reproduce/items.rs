@@ -306,10 +306,10 @@ fn printed_tolerance(p: &Printed) -> String {
     format!("±{} (one unit of the last printed digit)", p.last_digit)
 }
 
-/// Amplitude of engine order `order` on `wheel`.
+/// Amplitude of engine order `order` on `wheel` (the facade's getter; the items list only
+/// orders and wheels the steady state has).
 fn amp(ss: &SteadyState, wheel: &str, order: f64) -> f64 {
-    let k = ss.orders.iter().position(|&o| (o - order).abs() < 1e-9).expect("order listed");
-    ss.wheel(wheel).expect("wheel").speed[k].norm()
+    ss.amplitude(wheel, order).expect("an order and a wheel of the steady state")
 }
 
 /// Root sum square of the orders `keep` selects on `wheel`.
@@ -341,14 +341,14 @@ fn axle(wheel: &str) -> &str {
     wheel.split('_').next().unwrap_or(wheel)
 }
 
+/// A CSV file of numbers through the `csv` crate (`header` comma separated).
 fn csv_of(header: &str, rows: impl IntoIterator<Item = Vec<f64>>) -> String {
-    let mut s = format!("{header}\n");
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header.split(',')).expect("writing to memory");
     for r in rows {
-        let line: Vec<String> = r.iter().map(|v| format!("{v}")).collect();
-        s.push_str(&line.join(","));
-        s.push('\n');
+        w.write_record(r.iter().map(|v| v.to_string())).expect("writing to memory");
     }
-    s
+    String::from_utf8(w.into_inner().expect("writing to memory")).expect("numbers are UTF-8")
 }
 
 /// The PSD change (amplitude squared) of an amplitude change, both in %.
