@@ -27,6 +27,7 @@ pub struct SensorSample {
 /// and the last edge before `t_{j−1}`, divided by the time between those two edges. With no
 /// new edge in an interval it repeats its last value (assumed; slow wheels only).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ToneRing {
     teeth: usize,
     sample_rate_hz: f64,

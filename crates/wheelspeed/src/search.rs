@@ -23,6 +23,7 @@ pub const RESONANCE_RELATIVE_DISTANCE: f64 = 0.05;
 
 /// Options of [`Car::search_pattern`].
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SearchOptions {
     /// The tyre band \[Hz\] (in the sensor's spectrum).
     pub band_hz: (f64, f64),
@@ -61,6 +62,7 @@ pub struct ModeMakeup {
 
 /// One expected peak.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Disturbance {
     /// Gear.
     pub gear: Option<usize>,
@@ -105,6 +107,7 @@ pub struct FreeBand {
 
 /// The search pattern of a car over gears and speeds.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SearchPattern {
     /// The options used.
     pub options: SearchOptions,

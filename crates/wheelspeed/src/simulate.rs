@@ -148,6 +148,7 @@ impl Default for SimulationOptions {
 
 /// One wheel's recorded motion (real wheel).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct WheelSeries {
     /// Output name.
     pub name: String,
@@ -159,6 +160,7 @@ pub struct WheelSeries {
 
 /// The result of [`Car::simulate`].
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Simulation {
     /// Recorded times \[s\].
     pub times_s: Vec<f64>,

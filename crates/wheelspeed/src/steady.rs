@@ -30,6 +30,7 @@ impl Default for SteadyOptions {
 
 /// One wheel's steady state.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct WheelState {
     /// Output name (`rear_left`, …).
     pub name: String,
@@ -56,6 +57,7 @@ impl WheelState {
 
 /// The steady state of a car at one engine speed in one gear.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SteadyState {
     /// Engine speed \[rpm\].
     pub speed_rpm: f64,
