@@ -21,6 +21,9 @@ mod orders;
 mod reader;
 mod resonance;
 
-pub use orders::{OrderTrack, SEPARATION_BANDWIDTHS, TrackError, TrackOptions, track_orders};
+pub use orders::{
+    COT_MAX_FREQUENCY_FRACTION, OrderTrack, SEPARATION_BANDWIDTHS, TrackError, TrackOptions, track_orders,
+    track_orders_resampled,
+};
 pub use reader::{Error, Log, MAX_HEADER_BYTES, SAMPLE_JITTER_RELATIVE, SpeedUnit, WheelColumn};
 pub use resonance::{Resonance, ResonanceOptions, find_resonances};

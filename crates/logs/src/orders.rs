@@ -189,3 +189,112 @@ pub fn track_orders(log: &Log, options: &TrackOptions) -> Result<Vec<OrderTrack>
     }
     Ok(tracks)
 }
+
+/// Computed order tracking keeps an order only while its frequency stays below this fraction
+/// of the sample rate in the window (numerical choice: the cubic interpolation onto the
+/// crank-angle grid — Catmull–Rom, response `(9 cos(ω/2) − cos(3ω/2))/8` at a half-sample
+/// offset — attenuates an order by at most 1.7 % at 0.15 of the sample rate, 5 % at 0.2;
+/// towards the Nyquist frequency it loses the order altogether — the least-squares filter
+/// has no such limit).
+pub const COT_MAX_FREQUENCY_FRACTION: f64 = 0.15;
+
+/// Computed order tracking: per window, the wheel speed resampled to a uniform crank-angle
+/// grid (cubic Hermite interpolation in time at the instants the crank reaches each grid
+/// angle) over a whole number of crank revolutions, its straight line removed, and each
+/// order's amplitude from the discrete Fourier sum at that order. The field's classic method; valid only where the
+/// sampling does not alias the order (below [`COT_MAX_FREQUENCY_FRACTION`] of the sample
+/// rate): elsewhere the cell is `None`. A cross-check of [`track_orders`] where both apply.
+pub fn track_orders_resampled(log: &Log, options: &TrackOptions) -> Result<Vec<OrderTrack>, TrackError> {
+    let fs = log.sample_rate_hz();
+    let len = (options.window_s * fs).round() as usize;
+    let hop = (options.hop_s * fs).round() as usize;
+    if !(options.window_s.is_finite() && options.hop_s.is_finite()) || len < 8 || hop == 0 {
+        return Err(TrackError::Options("the window must hold at least 8 samples and the hop at least one"));
+    }
+    if len > log.times_s.len() {
+        return Err(TrackError::Options("the log is shorter than one window"));
+    }
+    let phi = crank_angle(log);
+    let starts: Vec<usize> = (0..=(log.times_s.len() - len) / hop).map(|k| k * hop).collect();
+    // Per window: mean rpm and per order and wheel the amplitude.
+    let windows: Vec<(f64, Vec<Vec<Option<f64>>>)> = starts
+        .par_iter()
+        .map(|&start| {
+            let end = start + len - 1;
+            let rpm = log.engine_rpm[start..=end].iter().sum::<f64>() / len as f64;
+            let rpm_max = log.engine_rpm[start..=end].iter().copied().fold(0.0, f64::max);
+            let mut out = vec![vec![None; log.wheels.len()]; options.orders.len()];
+            let revolutions = ((phi[end] - phi[start]) / (2.0 * PI)).floor() as usize;
+            // Grid: as many angles per revolution as the window has samples per revolution.
+            let per_rev = (fs * 60.0 / rpm_max.max(1.0)).floor() as usize;
+            if revolutions == 0 || per_rev < 2 {
+                return (rpm, out);
+            }
+            let n = revolutions * per_rev;
+            let step = 2.0 * PI / per_rev as f64;
+            // The instants the crank reaches each grid angle, and the speed there.
+            let mut i = start;
+            let grid: Vec<Vec<f64>> = (0..log.wheels.len()).map(|_| Vec::with_capacity(n)).collect();
+            let mut grid = grid;
+            for k in 0..n {
+                let target = phi[start] + k as f64 * step;
+                while i + 1 < end && phi[i + 1] < target {
+                    i += 1;
+                }
+                let (t0, t1) = (log.times_s[i], log.times_s[i + 1]);
+                let s = ((target - phi[i]) / (phi[i + 1] - phi[i])).clamp(0.0, 1.0);
+                let h = t1 - t0;
+                for (w, (_, x)) in log.wheels.iter().enumerate() {
+                    // Catmull–Rom (cubic Hermite with centred slopes) between samples i, i+1.
+                    let slope = |j: usize| {
+                        let (a, b) = (j.saturating_sub(1).max(start), (j + 1).min(end));
+                        (x[b] - x[a]) / (log.times_s[b] - log.times_s[a]) * h
+                    };
+                    let (p0, p1, m0, m1) = (x[i], x[i + 1], slope(i), slope(i + 1));
+                    let (s2, s3) = (s * s, s * s * s);
+                    let v = (2.0 * s3 - 3.0 * s2 + 1.0) * p0
+                        + (s3 - 2.0 * s2 + s) * m0
+                        + (-2.0 * s3 + 3.0 * s2) * p1
+                        + (s3 - s2) * m1;
+                    grid[w].push(v);
+                }
+            }
+            for (k, &o) in options.orders.iter().enumerate() {
+                if o * rpm_max / 60.0 > COT_MAX_FREQUENCY_FRACTION * fs {
+                    continue;
+                }
+                for (w, g) in grid.iter().enumerate() {
+                    // Remove the window's straight line first: a run-up's rising mean speed
+                    // would leak into the low orders of the Fourier sum.
+                    let jm = (n - 1) as f64 / 2.0;
+                    let mean = g.iter().sum::<f64>() / n as f64;
+                    let sxx: f64 = (0..n).map(|j| (j as f64 - jm).powi(2)).sum();
+                    let slope = g.iter().enumerate().map(|(j, &v)| (j as f64 - jm) * (v - mean)).sum::<f64>() / sxx;
+                    let (c, s) = g.iter().enumerate().fold((0.0, 0.0), |(c, s), (j, &v)| {
+                        let (sn, cs) = (o * j as f64 * step).sin_cos();
+                        let d = v - mean - slope * (j as f64 - jm);
+                        (c + d * cs, s + d * sn)
+                    });
+                    out[k][w] = Some(2.0 / n as f64 * c.hypot(s));
+                }
+            }
+            (rpm, out)
+        })
+        .collect();
+    let mut tracks = Vec::new();
+    for (w, (wheel, _)) in log.wheels.iter().enumerate() {
+        for (k, &order) in options.orders.iter().enumerate() {
+            tracks.push(OrderTrack {
+                wheel: wheel.clone(),
+                order,
+                speeds_rpm: windows.iter().map(|(r, _)| *r).collect(),
+                amplitudes_rad_s: windows.iter().map(|(_, o)| o[k][w]).collect(),
+                amplitude_std_rad_s: vec![None; windows.len()],
+                method: "computed order tracking (resampled to the crank angle)",
+                bandwidth_hz: 1.0 / options.window_s,
+                overlap: (len as f64 / hop as f64).max(1.0),
+            });
+        }
+    }
+    Ok(tracks)
+}

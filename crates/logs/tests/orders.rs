@@ -110,3 +110,34 @@ fn a_resonance_is_found_with_its_damping() {
     assert!((r.damping_ratio - zeta).abs() <= 3.0 * r.damping_std.max(0.002), "{r:?}");
     assert!(r.frequency_std_hz < 0.5 && (r.frequency_hz - fn_hz).abs() < 0.02 * fn_hz, "{r:?}");
 }
+
+/// Two independent routes agree: computed order tracking (resampling to the crank angle)
+/// and the least-squares filter give the same amplitude for orders below a quarter of the
+/// fifth of the sample rate, on a run-up with noise: within 2 % of the strongest order (the
+/// cubic resampling's error on that order, [`logs::COT_MAX_FREQUENCY_FRACTION`], spreads to
+/// the others as the resampling offsets vary).
+#[test]
+fn resampled_and_least_squares_tracks_agree_below_the_aliases() {
+    let l = log(20.0, |t| 900.0 + 30.0 * t, &[(1.0, 0.004), (2.0, 0.01)], 1e-4);
+    let options = TrackOptions { orders: vec![1.0, 2.0, 3.0], window_s: 1.0, hop_s: 1.0 };
+    let ls = track_orders(&l, &options).unwrap();
+    let cot = logs::track_orders_resampled(&l, &options).unwrap();
+    let mut compared = 0;
+    for (a, b) in ls.iter().zip(&cot) {
+        assert_eq!((a.order, &a.wheel), (b.order, &b.wheel));
+        assert!(b.method.contains("computed order tracking"));
+        for (x, y) in a.amplitudes_rad_s.iter().zip(&b.amplitudes_rad_s) {
+            if let (Some(x), Some(y)) = (x, y) {
+                let truth = [0.004, 0.01, 0.0][(a.order - 1.0) as usize];
+                if truth > 0.0 {
+                    assert!((y - x).abs() <= 0.02 * 0.01, "order {}: {x} vs {y}", a.order);
+                    compared += 1;
+                }
+            }
+        }
+    }
+    assert!(compared >= 20, "{compared}");
+    // Above a fifth of the sample rate the resampled track says nothing.
+    let order3 = cot.iter().find(|t| t.order == 3.0).unwrap();
+    assert!(order3.amplitudes_rad_s.iter().zip(&order3.speeds_rpm).all(|(a, r)| a.is_none() || 3.0 * r / 60.0 <= 31.0));
+}

@@ -95,7 +95,12 @@ pub struct Orders {
     speed_range_rpm: [f64; 2],
     gear: Option<u32>,
     method: String,
+    /// The least-squares tracks of every order and wheel, then the computed-order-tracking
+    /// tracks (resampled to the crank angle) where they apply.
     orders: Vec<Track>,
+    /// Largest difference between the two methods where both apply, relative to each
+    /// track's largest amplitude.
+    methods_max_difference: Option<f64>,
     resonances: Vec<Resonance>,
     #[serde(skip_serializing_if = "Option::is_none")]
     vehicle: Option<String>,
@@ -184,6 +189,32 @@ impl Args {
                 })
             })
             .collect();
+        // The classic method as a cross-check where the sampling does not alias the order.
+        let resampled = logs::track_orders_resampled(&log, &track).with_context(|| log.source.clone())?;
+        // Largest difference between the methods relative to the track's largest amplitude
+        // (relative to each cell, a weak order's noise would dominate).
+        let agreement = analysis
+            .tracks
+            .iter()
+            .zip(&resampled)
+            .filter_map(|(a, b)| {
+                let scale = a.amplitudes_rad_s.iter().flatten().copied().fold(0.0, f64::max);
+                let pairs =
+                    a.amplitudes_rad_s.iter().zip(&b.amplitudes_rad_s).filter_map(|(x, y)| Some(((*x)?, (*y)?)));
+                pairs.map(|(x, y)| (y - x).abs() / scale).reduce(f64::max).filter(|_| scale > 0.0)
+            })
+            .reduce(f64::max);
+        let resampled_tracks =
+            resampled.iter().filter(|t| t.amplitudes_rad_s.iter().any(Option::is_some)).map(|t| Track {
+                wheel: t.wheel.clone(),
+                order: t.order,
+                method: t.method,
+                bandwidth_hz: t.bandwidth_hz,
+                speeds_rpm: t.speeds_rpm.clone(),
+                amplitudes_rad_s: t.amplitudes_rad_s.clone(),
+                amplitude_std_rad_s: t.amplitude_std_rad_s.clone(),
+                model_amplitudes_rad_s: None,
+            });
         let tracks: Vec<Track> = analysis
             .tracks
             .iter()
@@ -197,6 +228,7 @@ impl Args {
                 amplitude_std_rad_s: t.amplitude_std_rad_s.clone(),
                 model_amplitudes_rad_s: model_of(t),
             })
+            .chain(resampled_tracks)
             .collect();
         let mut files = Files::default();
         files.add(self.svg.as_deref(), || {
@@ -277,6 +309,7 @@ impl Args {
                 self.hop
             ),
             orders: tracks,
+            methods_max_difference: agreement,
             resonances: analysis
                 .resonances
                 .iter()
@@ -337,11 +370,11 @@ impl Report for Orders {
                 .filter_map(|(&r, a)| Some((r, (*a)?)))
                 .max_by(|a, b| a.1.total_cmp(&b.1))
         };
-        out += "\norders (largest amplitude in the run, as the sensor reports it):\n";
+        out += "\norders (least-squares filter; largest amplitude in the run, as the sensor reports it):\n";
         out += &render::table(
             &["wheel", "order", "max [rad/s]", "at [rpm]", "resolved"],
             &[Left, Right, Right, Right, Right],
-            self.orders.iter().map(|t| {
+            self.orders.iter().filter(|t| t.method.starts_with("least-squares")).map(|t| {
                 let resolved = t.amplitudes_rad_s.iter().filter(|a| a.is_some()).count();
                 let (r, a) = peak(t).unwrap_or((f64::NAN, f64::NAN));
                 [
@@ -353,6 +386,15 @@ impl Report for Orders {
                 ]
             }),
         );
+        if let Some(d) = self.methods_max_difference {
+            out += &format!(
+                "computed order tracking (resampled to the crank angle, orders below {} of the sample rate) differs \
+                 from these by at most {:.1} % of each track's largest amplitude: resampling cannot tell an order \
+                 from a higher one folded onto it by the sampling, the least-squares filter models both\n",
+                logs::COT_MAX_FREQUENCY_FRACTION,
+                100.0 * d
+            );
+        }
         if let Some(v) = &self.vehicle {
             out += &format!("\nmeasured / model ({v}, steady state through the same sensor):\n");
             out += &render::table(
