@@ -31,10 +31,20 @@ fn car(line: Driveline) -> Car {
     Car::new(line, engine::Engine::new(engine::samples::a4_2_0_tdi()).unwrap()).unwrap()
 }
 
-/// A run-up `from → to` rpm in `seconds` in 4th gear at the preset load, recorded by a ring
-/// with ±0.1 % pitch errors (assumed, a good ring) plus 2e-4 rad/s of noise.
+/// A run-up `from → to` rpm in `seconds` in 4th gear at the preset load of the car with k6 ×
+/// [`K6_SCALE`], recorded by a ring with ±0.1 % pitch errors (assumed, a good ring) plus
+/// 2e-4 rad/s of noise.
 fn recorded(from: f64, to: f64, seconds: f64) -> Log {
-    let truth = preset().with_scaled_parameter("k6", K6_SCALE).unwrap();
+    recorded_with(&[("k6", K6_SCALE)], PITCH_ERROR_FRACTION, from, to, seconds)
+}
+
+/// Tooth-pitch errors: ±0.1 % of a pitch (assumed, a good ring).
+const PITCH_ERROR_FRACTION: f64 = 2e-3;
+
+/// As [`recorded`], for the car with the preset's parameters scaled by `truth`, and pitch
+/// errors of ±`pitch_error / 2` of a pitch.
+fn recorded_with(truth: &[(&str, f64)], pitch_error: f64, from: f64, to: f64, seconds: f64) -> Log {
+    let truth = truth.iter().fold(preset(), |line, (name, scale)| line.with_scaled_parameter(name, *scale).unwrap());
     let profile = SpeedProfile::ramp(from, to, seconds).unwrap();
     let options = SimulationOptions {
         step_s: wheelspeed::PREDICTION_STEP_S,
@@ -45,7 +55,7 @@ fn recorded(from: f64, to: f64, seconds: f64) -> Log {
     let sim = car(truth).simulate(Some(4), &profile, &Load::Preset, &options, &mut |_| {}).unwrap();
     let mut noise = Noise(42);
     let pitch = 2.0 * std::f64::consts::PI / 48.0;
-    let errors: Vec<f64> = (0..48).map(|_| 2e-3 * pitch * noise.next()).collect();
+    let errors: Vec<f64> = (0..48).map(|_| pitch_error * pitch * noise.next()).collect();
     let ring = ToneRing::new(48, 200.0).unwrap().with_pitch_errors(errors).unwrap();
     let measured = sim.sensor(&ring).unwrap();
     let times: Vec<f64> = measured[0].1.iter().map(|s| s.time_s).collect();
@@ -132,4 +142,54 @@ fn the_order_tracks_give_the_same_answer() {
         "{k6:?}"
     );
     assert!(fit.residual_after < fit.residual_before);
+}
+
+/// The issue's two hidden changes, k6 × 0.9 and J17 × 1.2, from one slow run-up that crosses
+/// both mode 6 (≈ 44 Hz, order 2 near 1300 rpm) and mode 7 (≈ 72 Hz near 2150 rpm, the
+/// differentials' mode, strongest at the front wheels): their eigen-derivatives point in
+/// different directions (mode 6 mostly k6, mode 7 mostly J17), so the two resonances make
+/// the pair identifiable; the fit to the order tracks (the model's own run through the same
+/// sensor) recovers both within two standard errors and 2 % (measured: k6 × 0.89999 ±
+/// 0.0006, J17 × 1.1990 ± 0.0009). The resonance route identifies them too but carries the
+/// run-up's bias on each peak (k6 × 0.863 ± 0.012: a peak measured during a sweep is not the
+/// mode's frequency), so only its identifiability is asserted.
+///
+/// With a **perfect tone ring**: the ±0.1 % pitch errors of the other tests put wheel-order
+/// content into the order-2 track above 2000 rpm that buries mode 7's peak (measured: the
+/// track jumps 0.5 … 9 mrad/s from window to window there, against a clean 5 mrad/s peak
+/// without them) — the order filter does not yet model the wheel orders (issue 13's note).
+#[test]
+fn two_resonances_separate_two_parameters() {
+    let truth = [("k6", 0.9), ("J17", 1.2)];
+    // 20 rpm/s: the firing order crosses mode 7's narrow peak (≈ 100 rpm) in 5 s.
+    let log = recorded_with(&truth, 0.0, 1000.0, 2600.0, 80.0);
+    let ring = ToneRing::new(48, 200.0).unwrap();
+    let track = TrackOptions { orders: vec![2.0], window_s: 1.0, hop_s: 0.25 };
+    let analysis = wheelspeed::analyse_run(&log, &ring, &track, &ResonanceOptions::default()).unwrap();
+    let measured: Vec<MeasuredResonance> = analysis
+        .resonances
+        .iter()
+        .map(|r| MeasuredResonance { frequency_hz: r.frequency_hz, std_hz: r.frequency_std_hz })
+        .collect();
+    let by_resonances =
+        wheelspeed::fit_resonances(&preset(), Some(4), "elements", &names(&["k6", "J17"]), &measured).unwrap();
+    assert!(by_resonances.identifiable, "{:?} {:?}", by_resonances.reason, analysis.resonances);
+    assert_eq!(by_resonances.targets.iter().map(|t| t.mode).collect::<Vec<_>>(), vec![6, 7]);
+    let fit = wheelspeed::fit_orders(
+        &car(preset()),
+        Some(4),
+        &Load::Preset,
+        "elements",
+        &names(&["k6", "J17"]),
+        &log,
+        &track,
+        &ring,
+    )
+    .unwrap();
+    assert!(fit.identifiable, "{:?}", fit.reason);
+    for (p, (name, scale)) in fit.parameters.iter().zip(truth) {
+        assert_eq!(p.name, name);
+        let (s, std) = (p.scale.unwrap(), p.std.unwrap() / p.initial);
+        assert!((s - scale).abs() <= 2.0 * std && (s - scale).abs() <= 0.02 * scale, "{p:?}");
+    }
 }
