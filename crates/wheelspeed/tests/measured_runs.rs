@@ -157,7 +157,10 @@ fn the_order_tracks_give_the_same_answer() {
 /// With a **perfect tone ring**: the ±0.1 % pitch errors of the other tests put wheel-order
 /// content into the order-2 track above 2000 rpm that buries mode 7's peak (measured: the
 /// track jumps 0.5 … 9 mrad/s from window to window there, against a clean 5 mrad/s peak
-/// without them) — the order filter does not yet model the wheel orders (issue 13's note).
+/// without them). Modelling 24 harmonics of each wheel's turn as nuisance in the order filter
+/// did not remove it (tried, not kept: the ECU's reported speed carries each tooth's error as
+/// a step in the wheel angle, with content far above the 24th harmonic, folded by the
+/// sampling) — see issue 13's note.
 #[test]
 fn two_resonances_separate_two_parameters() {
     let truth = [("k6", 0.9), ("J17", 1.2)];
