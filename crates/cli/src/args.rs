@@ -191,44 +191,110 @@ pub enum LoadChoice {
     Given(Load),
 }
 
-/// Parses [`LoadChoice`] (the forms of [`engines::parse_load`], plus `road`).
+/// Parses an engine's `--load`: `preset`, `0.8bar`, `80kPa`, `80000Pa`, `50Nm`,
+/// `lambda=1.6`, or `road:RATIO` (the road load of a mid-size car,
+/// [`engine::RoadLoad::mid_size_car`], through an overall ratio gear × final drive).
+pub fn engine_load(text: &str) -> Result<Load, String> {
+    let number = |s: &str| -> Result<f64, String> {
+        let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;
+        if !v.is_finite() {
+            return Err("the value must be finite".into());
+        }
+        Ok(v)
+    };
+    let lower = text.trim().to_ascii_lowercase();
+    Ok(if lower == "preset" {
+        Load::Preset
+    } else if let Some(v) = lower.strip_prefix("lambda=") {
+        Load::Lambda(number(v)?)
+    } else if let Some(v) = lower.strip_prefix("road:") {
+        Load::Road { road: engine::RoadLoad::mid_size_car(), overall_ratio: number(v)? }
+    } else if let Some(v) = lower.strip_suffix("kpa") {
+        Load::IntakePressure(number(v)? * 1e3)
+    } else if let Some(v) = lower.strip_suffix("bar") {
+        Load::IntakePressure(units::bar_to_pa(number(v)?))
+    } else if let Some(v) = lower.strip_suffix("pa") {
+        Load::IntakePressure(number(v)?)
+    } else if let Some(v) = lower.strip_suffix("nm") {
+        Load::MeanTorque(number(v)?)
+    } else {
+        return Err("not understood: use an intake pressure (`0.8bar`, `80kPa`), a mean torque (`50Nm`), \
+                    `lambda=1.6`, `road:4.1` (road load through overall ratio 4.1) or `preset`"
+            .into());
+    })
+}
+
+/// Parses [`LoadChoice`]: the forms of [`engine_load`], plus `road`.
 pub fn load(text: &str) -> Result<LoadChoice, String> {
     if text.trim().eq_ignore_ascii_case("road") {
         return Ok(LoadChoice::Road);
     }
-    match engines::parse_load(text).map_err(|e| e.to_string())? {
+    match engine_load(text)? {
         Load::Preset => Ok(LoadChoice::Preset),
         other => Ok(LoadChoice::Given(other)),
     }
 }
 
-/// `--cylinders`: letters per cylinder or the active set; checked against the engine's count
-/// when it is loaded.
+/// `--cylinders`: one state per cylinder, cylinder 1 first, or the set of active cylinders
+/// (the others deactivated); its count is checked once the engine is known.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct CylinderSpec(pub String);
+pub enum CylinderSpec {
+    /// `F` firing, `M` misfire, `D` deactivated per cylinder (`FFMF`).
+    States(Vec<CylinderState>),
+    /// The cylinders that fire (`1,4,6,7`), numbered from 1.
+    Active(Vec<usize>),
+}
 
 impl CylinderSpec {
     /// The states for an engine of `count` cylinders.
     pub fn states(&self, count: usize) -> anyhow::Result<Vec<CylinderState>> {
-        engines::parse_cylinders(&self.0, count)
+        match self {
+            Self::States(states) if states.len() != count => anyhow::bail!(
+                "--cylinders has {} letters for {count} cylinders: give one letter per cylinder, cylinder 1 first",
+                states.len()
+            ),
+            Self::States(states) => Ok(states.clone()),
+            Self::Active(active) => {
+                let mut states = vec![CylinderState::Deactivated; count];
+                for &n in active {
+                    if n == 0 || n > count {
+                        anyhow::bail!("--cylinders: cylinder {n} does not exist (1..={count})");
+                    }
+                    states[n - 1] = CylinderState::Firing;
+                }
+                Ok(states)
+            }
+        }
     }
 }
 
-/// Parses [`CylinderSpec`] as far as it can without the engine (the count is checked once
-/// the engine is known).
+/// Parses [`CylinderSpec`].
 pub fn cylinders(text: &str) -> Result<CylinderSpec, String> {
     let t = text.trim();
     if t.is_empty() {
         return Err("give one letter per cylinder (e.g. FFMF) or the active cylinders (e.g. 1,4,6,7)".into());
     }
     if t.chars().any(|c| c.is_ascii_digit()) {
-        if let Some(part) = t.split(',').find(|p| p.trim().parse::<usize>().is_err()) {
-            return Err(format!("`{part}` is not a cylinder number; list active cylinders like 1,4,6,7"));
-        }
-    } else if let Some((i, c)) = t.chars().enumerate().find(|(_, c)| !"FMD".contains(c.to_ascii_uppercase())) {
-        return Err(format!("letter {} is `{c}`; use F (firing), M (misfire) or D (deactivated)", i + 1));
+        return t
+            .split(',')
+            .map(|p| {
+                p.trim()
+                    .parse::<usize>()
+                    .map_err(|_| format!("`{p}` is not a cylinder number; list active cylinders like 1,4,6,7"))
+            })
+            .collect::<Result<_, _>>()
+            .map(CylinderSpec::Active);
     }
-    Ok(CylinderSpec(t.to_owned()))
+    t.chars()
+        .enumerate()
+        .map(|(i, c)| match c.to_ascii_uppercase() {
+            'F' => Ok(CylinderState::Firing),
+            'M' => Ok(CylinderState::Misfire),
+            'D' => Ok(CylinderState::Deactivated),
+            other => Err(format!("letter {} is `{other}`; use F (firing), M (misfire) or D (deactivated)", i + 1)),
+        })
+        .collect::<Result<_, _>>()
+        .map(CylinderSpec::States)
 }
 
 /// The car a whole-car command works on.
@@ -270,6 +336,27 @@ impl SensorArgs {
     }
 }
 
+/// How a recorded run is order-tracked (`orders`, `fit`).
+#[derive(Args, Debug, Clone)]
+pub struct TrackArgs {
+    /// Engine orders to track, comma separated.
+    #[arg(long, value_delimiter = ',', default_values_t = logs::TrackOptions::default().orders)]
+    pub orders: Vec<f64>,
+    /// Analysis window [s]: the bandwidth of every track is 1/window.
+    #[arg(long, default_value_t = logs::TrackOptions::default().window_s, value_parser = seconds)]
+    pub window: f64,
+    /// Step between windows [s].
+    #[arg(long, default_value_t = logs::TrackOptions::default().hop_s, value_parser = seconds)]
+    pub hop: f64,
+}
+
+impl TrackArgs {
+    /// The tracker's options.
+    pub fn options(&self) -> logs::TrackOptions {
+        logs::TrackOptions { orders: self.orders.clone(), window_s: self.window, hop_s: self.hop }
+    }
+}
+
 /// The engine an engine command works on.
 #[derive(Args, Debug, Clone)]
 pub struct EngineArgs {
@@ -282,7 +369,7 @@ pub struct EngineArgs {
     /// Load: `0.8bar` or `80kPa` (intake pressure), `50Nm` (target mean torque, met by the
     /// intake pressure of a petrol engine or λ of a diesel), `lambda=1.6`, `road:4.1` (road
     /// load of a mid-size car through overall ratio 4.1), or `preset` (default).
-    #[arg(long, allow_hyphen_values = true, value_parser = engines::parse_load_arg)]
+    #[arg(long, allow_hyphen_values = true, value_parser = engine_load)]
     pub load: Option<Load>,
     /// State per cylinder, cylinder 1 first: F firing, M misfire, D deactivated (e.g. FFMF).
     #[arg(long, value_parser = cylinders)]
@@ -330,7 +417,19 @@ mod tests {
         assert_eq!(load("preset").unwrap(), LoadChoice::Preset);
         assert_eq!(load("50Nm").unwrap(), LoadChoice::Given(Load::MeanTorque(50.0)));
         assert!(load("fast").is_err());
-        assert!(cylinders("FFMF").is_ok() && cylinders("1,4,6").is_ok());
+        assert_eq!(engine_load("0.8bar").unwrap(), Load::IntakePressure(0.8e5));
+        assert_eq!(engine_load("80kPa").unwrap(), Load::IntakePressure(80e3));
+        assert_eq!(engine_load("lambda=1.6").unwrap(), Load::Lambda(1.6));
+        assert!(matches!(engine_load("road:4.1").unwrap(), Load::Road { overall_ratio, .. } if overall_ratio == 4.1));
+        assert!(engine_load("NaNbar").is_err());
+        assert_eq!(cylinders("FfMD").unwrap().states(4).unwrap()[2], CylinderState::Misfire);
         assert!(cylinders("FFX").is_err() && cylinders("").is_err());
+        assert!(cylinders("FFF").unwrap().states(4).unwrap_err().to_string().contains("3 letters for 4 cylinders"));
+        let active = cylinders("1,4").unwrap().states(4).unwrap();
+        assert_eq!(
+            active,
+            vec![CylinderState::Firing, CylinderState::Deactivated, CylinderState::Deactivated, CylinderState::Firing]
+        );
+        assert!(cylinders("1,9").unwrap().states(4).is_err());
     }
 }
