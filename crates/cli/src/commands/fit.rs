@@ -1,7 +1,7 @@
 //! `wheelspeed fit <VEHICLE> --log <LOG> --params k6,J12 [--parameter-set S] [--targets
 //! resonances|orders] [--json] [--ron FILE]`: model updating from a recorded run.
 
-use crate::args::{self, CarArgs, SensorArgs};
+use crate::args::{CarArgs, SensorArgs, TrackArgs};
 use crate::car::{self, Gears};
 use crate::render::{self, Align, Files, Report};
 use anyhow::{Context, Result, bail};
@@ -36,15 +36,8 @@ pub struct Args {
     /// What to fit.
     #[arg(long, value_enum, default_value_t = Targets::Resonances)]
     targets: Targets,
-    /// Engine orders to analyse, comma separated.
-    #[arg(long, value_delimiter = ',', default_values_t = logs::TrackOptions::default().orders)]
-    orders: Vec<f64>,
-    /// Analysis window [s].
-    #[arg(long, default_value_t = logs::TrackOptions::default().window_s, value_parser = args::seconds)]
-    window: f64,
-    /// Step between windows [s].
-    #[arg(long, default_value_t = logs::TrackOptions::default().hop_s, value_parser = args::seconds)]
-    hop: f64,
+    #[command(flatten)]
+    track: TrackArgs,
     #[command(flatten)]
     sensor: SensorArgs,
     /// Print one JSON object instead of tables.
@@ -114,7 +107,7 @@ impl Args {
         };
         l.vehicle.assemble(gear)?;
         let ring = self.sensor.ring()?;
-        let track = logs::TrackOptions { orders: self.orders.clone(), window_s: self.window, hop_s: self.hop };
+        let track = self.track.options();
         let fit = match self.targets {
             Targets::Resonances => {
                 let analysis = wheelspeed::analyse_run(&log, &ring, &track, &logs::ResonanceOptions::default())

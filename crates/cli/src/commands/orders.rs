@@ -1,7 +1,7 @@
 //! `wheelspeed orders <LOG> [--vehicle V] [--orders …] [--json] [--svg FILE]`: the order
 //! analysis of a recorded run, optionally beside the model's prediction of the same run.
 
-use crate::args::{self, SensorArgs};
+use crate::args::{SensorArgs, TrackArgs};
 use crate::render::{self, Align, Files, Report};
 use crate::{engines, vehicle};
 use anyhow::{Context, Result, bail};
@@ -16,22 +16,15 @@ pub struct Args {
     /// _km_h columns (front_left, front_right, rear_left, rear_right).
     log: PathBuf,
     /// A vehicle (preset or RON file): converts km/h columns with its rolling radius and
-    /// overlays the model's prediction of the run (steady state at each window's speed,
-    /// through the same sensor), with the differences per order.
+    /// overlays the model's prediction of the run (steady state at each window's speed, its
+    /// engine at the preset load, through the same sensor), with the differences per order.
     #[arg(long)]
     vehicle: Option<String>,
     /// Gear of the run for the model (default: the log's gear column, if it holds one gear).
     #[arg(long)]
     gear: Option<usize>,
-    /// Engine orders to track, comma separated.
-    #[arg(long, value_delimiter = ',', default_values_t = logs::TrackOptions::default().orders)]
-    orders: Vec<f64>,
-    /// Analysis window [s]: the bandwidth of every track is 1/window.
-    #[arg(long, default_value_t = logs::TrackOptions::default().window_s, value_parser = args::seconds)]
-    window: f64,
-    /// Step between windows [s].
-    #[arg(long, default_value_t = logs::TrackOptions::default().hop_s, value_parser = args::seconds)]
-    hop: f64,
+    #[command(flatten)]
+    track: TrackArgs,
     #[command(flatten)]
     sensor: SensorArgs,
     /// Print one JSON object instead of tables.
@@ -59,6 +52,22 @@ pub struct Track {
     /// The model's prediction through the same sensor, with `--vehicle`.
     #[serde(skip_serializing_if = "Option::is_none")]
     model_amplitudes_rad_s: Option<Vec<f64>>,
+}
+
+impl Track {
+    /// The JSON form of a tracker's `t`, with the model's amplitudes if any.
+    fn new(t: &logs::OrderTrack, model_amplitudes_rad_s: Option<Vec<f64>>) -> Self {
+        Self {
+            wheel: t.wheel.clone(),
+            order: t.order,
+            method: t.method,
+            bandwidth_hz: t.bandwidth_hz,
+            speeds_rpm: t.speeds_rpm.clone(),
+            amplitudes_rad_s: t.amplitudes_rad_s.clone(),
+            amplitude_std_rad_s: t.amplitude_std_rad_s.clone(),
+            model_amplitudes_rad_s,
+        }
+    }
 }
 
 /// A resonance found in the run.
@@ -129,7 +138,7 @@ impl Args {
                 ring.sample_rate_hz()
             );
         }
-        let track = logs::TrackOptions { orders: self.orders.clone(), window_s: self.window, hop_s: self.hop };
+        let track = self.track.options();
         let analysis = wheelspeed::analyse_run(&log, &ring, &track, &logs::ResonanceOptions::default())
             .with_context(|| log.source.clone())?;
         let gear = self.gear.map(|g| g as u32).or(log.single_gear());
@@ -155,7 +164,7 @@ impl Args {
                 };
                 let speeds = &analysis.tracks[0].speeds_rpm;
                 Some(
-                    c.predict_tracks(g, speeds, &engine::Load::Preset, &self.orders, &ring)
+                    c.predict_tracks(g, speeds, &engine::Load::Preset, &self.track.orders, &ring)
                         .with_context(|| v.origin.clone())?,
                 )
             }
@@ -205,38 +214,17 @@ impl Args {
             })
             .reduce(f64::max);
         let resampled_tracks =
-            resampled.iter().filter(|t| t.amplitudes_rad_s.iter().any(Option::is_some)).map(|t| Track {
-                wheel: t.wheel.clone(),
-                order: t.order,
-                method: t.method,
-                bandwidth_hz: t.bandwidth_hz,
-                speeds_rpm: t.speeds_rpm.clone(),
-                amplitudes_rad_s: t.amplitudes_rad_s.clone(),
-                amplitude_std_rad_s: t.amplitude_std_rad_s.clone(),
-                model_amplitudes_rad_s: None,
-            });
-        let tracks: Vec<Track> = analysis
-            .tracks
-            .iter()
-            .map(|t| Track {
-                wheel: t.wheel.clone(),
-                order: t.order,
-                method: t.method,
-                bandwidth_hz: t.bandwidth_hz,
-                speeds_rpm: t.speeds_rpm.clone(),
-                amplitudes_rad_s: t.amplitudes_rad_s.clone(),
-                amplitude_std_rad_s: t.amplitude_std_rad_s.clone(),
-                model_amplitudes_rad_s: model_of(t),
-            })
-            .chain(resampled_tracks)
-            .collect();
+            resampled.iter().filter(|t| t.amplitudes_rad_s.iter().any(Option::is_some)).map(|t| Track::new(t, None));
+        let tracks: Vec<Track> =
+            analysis.tracks.iter().map(|t| Track::new(t, model_of(t))).chain(resampled_tracks).collect();
         let mut files = Files::default();
         files.add(self.svg.as_deref(), || {
             let wheel = &tracks[0].wheel;
             let mut curves: Vec<figures::Curve> = Vec::new();
             for t in tracks.iter().filter(|t| &t.wheel == wheel) {
                 let points = t.speeds_rpm.iter().zip(&t.amplitudes_rad_s).filter_map(|(&r, a)| Some((r, (*a)?)));
-                curves.push((format!("order {}", t.order), points.collect()));
+                let how = if t.method.starts_with("least-squares") { "" } else { " (resampled)" };
+                curves.push((format!("order {}{how}", t.order), points.collect()));
                 if let Some(m) = &t.model_amplitudes_rad_s {
                     curves.push((
                         format!("order {} (model)", t.order),
@@ -259,7 +247,7 @@ impl Args {
         files.add(self.map.as_deref(), || {
             let (wheel, x) = &log.wheels[0];
             let fs = log.sample_rate_hz();
-            let segment = ((self.window * fs).round() as usize).max(8);
+            let segment = ((self.track.window * fs).round() as usize).max(8);
             let spec = spectral::spectrogram(
                 &spectral::detrend(x, spectral::Detrend::Linear),
                 fs,
@@ -304,9 +292,9 @@ impl Args {
                 "{} (window {} s, bandwidth {} Hz, hop {} s); resonances: single-mode magnitude fitted to the peaks of \
                  the tracks corrected for the sensor's averaging",
                 analysis.tracks[0].method,
-                self.window,
-                1.0 / self.window,
-                self.hop
+                self.track.window,
+                1.0 / self.track.window,
+                self.track.hop
             ),
             orders: tracks,
             methods_max_difference: agreement,
