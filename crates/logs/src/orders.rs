@@ -66,10 +66,23 @@ pub struct OrderTrack {
     pub overlap: f64,
 }
 
-/// Where `f` shows after sampling at `fs`: folded into `[0, fs/2]`.
-fn alias(f: f64, fs: f64) -> f64 {
-    let r = f.abs().rem_euclid(fs);
-    if r > fs / 2.0 { fs - r } else { r }
+use spectral::alias_frequency_hz as alias;
+
+/// The window and hop of `options` in samples of `log`, checked.
+fn window_samples(log: &Log, options: &TrackOptions) -> Result<(usize, usize), TrackError> {
+    let fs = log.sample_rate_hz();
+    let len = (options.window_s * fs).round() as usize;
+    let hop = (options.hop_s * fs).round() as usize;
+    if !(options.window_s.is_finite() && options.hop_s.is_finite()) || len < 8 || hop == 0 {
+        return Err(TrackError::Options("the window must hold at least 8 samples and the hop at least one"));
+    }
+    if len > log.times_s.len() {
+        return Err(TrackError::Options("the log is shorter than one window"));
+    }
+    if options.orders.is_empty() || options.orders.iter().any(|o| !(o.is_finite() && *o > 0.0)) {
+        return Err(TrackError::Options("give positive engine orders"));
+    }
+    Ok((len, hop))
 }
 
 /// The crank angle \[rad\] at every sample, from the logged engine speed (trapezoidal rule).
@@ -95,17 +108,7 @@ type Window = (f64, Vec<Vec<Option<(f64, f64)>>>);
 /// to the same frequency within the window's bandwidth.
 pub fn track_orders(log: &Log, options: &TrackOptions) -> Result<Vec<OrderTrack>, TrackError> {
     let fs = log.sample_rate_hz();
-    let len = (options.window_s * fs).round() as usize;
-    let hop = (options.hop_s * fs).round() as usize;
-    if !(options.window_s.is_finite() && options.hop_s.is_finite()) || len < 8 || hop == 0 {
-        return Err(TrackError::Options("the window must hold at least 8 samples and the hop at least one"));
-    }
-    if len > log.times_s.len() {
-        return Err(TrackError::Options("the log is shorter than one window"));
-    }
-    if options.orders.is_empty() || options.orders.iter().any(|o| !(o.is_finite() && *o > 0.0)) {
-        return Err(TrackError::Options("give positive engine orders"));
-    }
+    let (len, hop) = window_samples(log, options)?;
     let phi = crank_angle(log);
     let bandwidth = 1.0 / options.window_s;
     let gap = SEPARATION_BANDWIDTHS * bandwidth;
@@ -206,14 +209,7 @@ pub const COT_MAX_FREQUENCY_FRACTION: f64 = 0.15;
 /// rate): elsewhere the cell is `None`. A cross-check of [`track_orders`] where both apply.
 pub fn track_orders_resampled(log: &Log, options: &TrackOptions) -> Result<Vec<OrderTrack>, TrackError> {
     let fs = log.sample_rate_hz();
-    let len = (options.window_s * fs).round() as usize;
-    let hop = (options.hop_s * fs).round() as usize;
-    if !(options.window_s.is_finite() && options.hop_s.is_finite()) || len < 8 || hop == 0 {
-        return Err(TrackError::Options("the window must hold at least 8 samples and the hop at least one"));
-    }
-    if len > log.times_s.len() {
-        return Err(TrackError::Options("the log is shorter than one window"));
-    }
+    let (len, hop) = window_samples(log, options)?;
     let phi = crank_angle(log);
     let starts: Vec<usize> = (0..=(log.times_s.len() - len) / hop).map(|k| k * hop).collect();
     // Per window: mean rpm and per order and wheel the amplitude.

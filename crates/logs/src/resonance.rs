@@ -49,6 +49,19 @@ pub struct Resonance {
 /// half-power start).
 const FIT_ITERATIONS: usize = 40;
 
+/// The fit starts from the half-power width's damping, kept within these bounds, or from
+/// [`START_DAMPING_RATIO`] where the peak does not fall to half power on both sides
+/// (assumed: driveline modes are damped between 0.5 % and 50 %; the fit moves on from there).
+const START_DAMPING_BOUNDS: (f64, f64) = (0.005, 0.5);
+
+/// See [`START_DAMPING_BOUNDS`] (assumed: a typical driveline mode; the bundled presets' modes
+/// are damped 0.2 … 13 %, `wheelspeed modes`).
+const START_DAMPING_RATIO: f64 = 0.05;
+
+/// The smallest relative error a point of the fit is given (numerical choice: keeps the
+/// weights finite for a noise-free track; far below any measured error).
+const MIN_RELATIVE_ERROR: f64 = 1e-6;
+
 /// Relative step of the numerical Jacobian (numerical choice: ~ε^⅓ for central differences).
 const JACOBIAN_STEP: f64 = 1e-5;
 
@@ -164,17 +177,21 @@ pub fn find_resonances(tracks: &[OrderTrack], options: &ResonanceOptions) -> Vec
             covered = hi + 1;
             let f_of = |rpm: f64| t.order * rpm / 60.0;
             let f_peak = f_of(points[i].0);
-            // Start: half-power width where both sides cross a/√2, else 5 % damping.
+            // Start: the half-power width where both sides cross a/√2.
             let half = a / std::f64::consts::SQRT_2;
             let (k0, kn) = (i - lo, region.len());
             let below = (0..k0).rev().find(|&k| region[k].1 < half).map(|k| f_of(region[k].0));
             let above = (k0 + 1..kn).find(|&k| region[k].1 < half).map(|k| f_of(region[k].0));
             let zeta0 = match (below, above) {
-                (Some(f1), Some(f2)) => ((f2 - f1) / (2.0 * f_peak)).clamp(0.005, 0.5),
-                _ => 0.05,
+                (Some(f1), Some(f2)) => {
+                    ((f2 - f1) / (2.0 * f_peak)).clamp(START_DAMPING_BOUNDS.0, START_DAMPING_BOUNDS.1)
+                }
+                _ => START_DAMPING_RATIO,
             };
-            let data: Vec<(f64, f64, f64)> =
-                region.iter().map(|&(rpm, amp, std)| (f_of(rpm), amp.ln(), (std / amp).max(1e-6))).collect();
+            let data: Vec<(f64, f64, f64)> = region
+                .iter()
+                .map(|&(rpm, amp, std)| (f_of(rpm), amp.ln(), (std / amp).max(MIN_RELATIVE_ERROR)))
+                .collect();
             let start = [(a * 2.0 * zeta0).ln(), f_peak, zeta0];
             let Some((theta, cov)) = fit(&data, start) else { continue };
             // Overlapping windows share samples: the points are not independent.
