@@ -53,29 +53,12 @@ pub fn run(root: &Path) -> Result<()> {
     let car = wheelspeed::Car::new(line, engine::Engine::new(engine::samples::a4_2_0_tdi())?)?;
     let (from, to, seconds) = RUN;
     let profile = wheelspeed::SpeedProfile::ramp(from, to, seconds)?;
-    let options = wheelspeed::SimulationOptions {
-        step_s: wheelspeed::PREDICTION_STEP_S,
-        duration_s: seconds,
-        start: wheelspeed::Start::SteadyState,
-        ..Default::default()
-    };
-    let sim = car.simulate(Some(4), &profile, &engine::Load::Preset, &options, &mut |_| {})?;
     let mut noise = Noise(2012);
     let pitch = 2.0 * std::f64::consts::PI / 48.0;
     let errors: Vec<f64> = (0..48).map(|_| PITCH_ERROR_FRACTION * pitch * noise.next()).collect();
     let ring = spectral::ToneRing::new(48, 200.0)?.with_pitch_errors(errors)?;
-    let measured = sim.sensor(&ring)?;
-    let times: Vec<f64> = measured[0].1.iter().map(|s| s.time_s).collect();
-    let log = logs::Log {
-        source: "example".into(),
-        engine_rpm: times.iter().map(|&t| profile.rpm_at(t)).collect(),
-        gears: Some(vec![4; times.len()]),
-        wheels: measured
-            .into_iter()
-            .map(|(n, s)| (n, s.iter().map(|x| x.speed_rad_s + NOISE_RAD_S * noise.next()).collect()))
-            .collect(),
-        times_s: times,
-    };
+    let mut log = car.record(Some(4), &profile, seconds, &engine::Load::Preset, &ring)?;
+    log.wheels.iter_mut().flat_map(|(_, v)| v.iter_mut()).for_each(|v| *v += NOISE_RAD_S * noise.next());
     let mut bytes = Vec::new();
     log.write_csv(&mut bytes).context("writing the log")?;
     let path = root.join("data/logs/a4-tdi-quattro-runup-43hz.csv");

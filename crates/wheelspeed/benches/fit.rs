@@ -7,7 +7,7 @@ use engine::Load;
 use logs::{ResonanceOptions, TrackOptions};
 use spectral::ToneRing;
 use std::hint::black_box;
-use wheelspeed::{Car, MeasuredResonance, SimulationOptions, SpeedProfile, Start};
+use wheelspeed::{Car, MeasuredResonance, SpeedProfile};
 
 fn car(k6: f64) -> Car {
     let line = driveline::Driveline::new(driveline::samples::a4_tdi_quattro()).unwrap();
@@ -18,22 +18,7 @@ fn car(k6: f64) -> Car {
 fn bench(c: &mut Criterion) {
     let ring = ToneRing::new(48, 200.0).unwrap();
     let profile = SpeedProfile::ramp(1000.0, 2000.0, 20.0).unwrap();
-    let options = SimulationOptions {
-        step_s: wheelspeed::PREDICTION_STEP_S,
-        duration_s: 20.0,
-        start: Start::SteadyState,
-        ..Default::default()
-    };
-    let sim = car(0.9).simulate(Some(4), &profile, &Load::Preset, &options, &mut |_| {}).unwrap();
-    let measured = sim.sensor(&ring).unwrap();
-    let times: Vec<f64> = measured[0].1.iter().map(|s| s.time_s).collect();
-    let log = logs::Log {
-        source: "bench".into(),
-        engine_rpm: times.iter().map(|&t| profile.rpm_at(t)).collect(),
-        gears: Some(vec![4; times.len()]),
-        wheels: measured.into_iter().map(|(n, s)| (n, s.iter().map(|x| x.speed_rad_s).collect())).collect(),
-        times_s: times,
-    };
+    let log = car(0.9).record(Some(4), &profile, 20.0, &Load::Preset, &ring).unwrap();
     let track = TrackOptions { orders: vec![2.0], window_s: 1.0, hop_s: 0.5 };
     let names = vec!["k6".to_owned(), "J12".to_owned()];
     let base = car(1.0);

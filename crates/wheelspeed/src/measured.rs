@@ -105,31 +105,48 @@ impl Car {
 pub const PREDICTION_STEP_S: f64 = 1e-4;
 
 impl Car {
-    /// The model's version of the recorded run `log`: the time integration over the log's
-    /// engine-speed profile in `gear` at `load` (from the steady state at its first speed),
-    /// seen by the sensor `ring` — the same sensor model as the car's, so that the model is
-    /// compared with the run like with like (a run-up's transients and the analysis
-    /// window's smearing of a resonance are in both).
+    /// A run as the sensor `ring` reports it: the time integration over `profile` for
+    /// `duration_s` in `gear` at `load` (from the steady state at the profile's first speed,
+    /// steps of [`PREDICTION_STEP_S`]), each wheel's reports one column of a [`Log`] whose
+    /// engine speed is the profile's and whose gear column holds `gear`.
+    pub fn record(
+        &self,
+        gear: Option<usize>,
+        profile: &crate::SpeedProfile,
+        duration_s: f64,
+        load: &Load,
+        ring: &ToneRing,
+    ) -> Result<Log> {
+        let options = crate::SimulationOptions {
+            step_s: PREDICTION_STEP_S,
+            duration_s,
+            start: crate::Start::SteadyState,
+            ..Default::default()
+        };
+        let sim = self.simulate(gear, profile, load, &options, &mut |_| {})?;
+        let measured = sim.sensor(ring)?;
+        let times: Vec<f64> = measured[0].1.iter().map(|s| s.time_s).collect();
+        Ok(Log {
+            source: "model run".into(),
+            engine_rpm: times.iter().map(|&t| profile.rpm_at(t)).collect(),
+            gears: gear.map(|g| vec![g as u32; times.len()]),
+            wheels: measured.into_iter().map(|(n, s)| (n, s.iter().map(|x| x.speed_rad_s).collect())).collect(),
+            times_s: times,
+        })
+    }
+
+    /// The model's version of the recorded run `log`: [`Car::record`] over the log's
+    /// engine-speed profile in `gear` at `load`, seen by the sensor `ring` — the same sensor
+    /// model as the car's, so that the model is compared with the run like with like (a
+    /// run-up's transients and the analysis window's smearing of a resonance are in both).
     pub fn predict_log(&self, gear: Option<usize>, log: &Log, load: &Load, ring: &ToneRing) -> Result<Log> {
         let t0 = log.times_s[0];
         let times: Vec<f64> = log.times_s.iter().map(|t| t - t0).collect();
         let duration = times[times.len() - 1];
         let profile = crate::SpeedProfile::recorded(times, log.engine_rpm.clone())?;
-        let options = crate::SimulationOptions {
-            step_s: PREDICTION_STEP_S,
-            duration_s: duration,
-            start: crate::Start::SteadyState,
-            ..Default::default()
-        };
-        let sim = self.simulate(gear, &profile, load, &options, &mut |_| {})?;
-        let measured = sim.sensor(ring)?;
-        let times: Vec<f64> = measured[0].1.iter().map(|s| s.time_s + t0).collect();
-        Ok(Log {
-            source: format!("model prediction of {}", log.source),
-            engine_rpm: times.iter().map(|&t| profile.rpm_at(t - t0)).collect(),
-            gears: log.gears.as_ref().map(|g| vec![g[0]; times.len()]),
-            wheels: measured.into_iter().map(|(n, s)| (n, s.iter().map(|x| x.speed_rad_s).collect())).collect(),
-            times_s: times,
-        })
+        let mut run = self.record(gear, &profile, duration, load, ring)?;
+        run.times_s.iter_mut().for_each(|t| *t += t0);
+        run.source = format!("model prediction of {}", log.source);
+        Ok(run)
     }
 }

@@ -9,7 +9,7 @@ use driveline::Driveline;
 use engine::Load;
 use logs::{Log, ResonanceOptions, TrackOptions};
 use spectral::ToneRing;
-use wheelspeed::{Car, MeasuredResonance, SimulationOptions, SpeedProfile, Start};
+use wheelspeed::{Car, MeasuredResonance, SpeedProfile};
 
 /// The hidden change.
 const K6_SCALE: f64 = 0.9;
@@ -46,29 +46,13 @@ const PITCH_ERROR_FRACTION: f64 = 2e-3;
 fn recorded_with(truth: &[(&str, f64)], pitch_error: f64, from: f64, to: f64, seconds: f64) -> Log {
     let truth = truth.iter().fold(preset(), |line, (name, scale)| line.with_scaled_parameter(name, *scale).unwrap());
     let profile = SpeedProfile::ramp(from, to, seconds).unwrap();
-    let options = SimulationOptions {
-        step_s: wheelspeed::PREDICTION_STEP_S,
-        duration_s: seconds,
-        start: Start::SteadyState,
-        ..Default::default()
-    };
-    let sim = car(truth).simulate(Some(4), &profile, &Load::Preset, &options, &mut |_| {}).unwrap();
     let mut noise = Noise(42);
     let pitch = 2.0 * std::f64::consts::PI / 48.0;
     let errors: Vec<f64> = (0..48).map(|_| pitch_error * pitch * noise.next()).collect();
     let ring = ToneRing::new(48, 200.0).unwrap().with_pitch_errors(errors).unwrap();
-    let measured = sim.sensor(&ring).unwrap();
-    let times: Vec<f64> = measured[0].1.iter().map(|s| s.time_s).collect();
-    Log {
-        source: "hidden-truth run".into(),
-        engine_rpm: times.iter().map(|&t| profile.rpm_at(t)).collect(),
-        gears: Some(vec![4; times.len()]),
-        wheels: measured
-            .into_iter()
-            .map(|(n, s)| (n, s.iter().map(|x| x.speed_rad_s + 2e-4 * noise.next()).collect()))
-            .collect(),
-        times_s: times,
-    }
+    let mut log = car(truth).record(Some(4), &profile, seconds, &Load::Preset, &ring).unwrap();
+    log.wheels.iter_mut().flat_map(|(_, v)| v.iter_mut()).for_each(|v| *v += 2e-4 * noise.next());
+    log
 }
 
 fn names(list: &[&str]) -> Vec<String> {
