@@ -436,6 +436,17 @@ pub struct EngineArgs {
     pub cylinders: Option<CylinderSpec>,
 }
 
+/// A driveline source of `--sources` (`none`: no driveline source).
+pub fn driveline_source(text: &str) -> Result<Option<wheelspeed::SourceKind>, String> {
+    if text.trim() == "none" {
+        return Ok(None);
+    }
+    wheelspeed::SourceKind::from_name(text.trim()).map(Some).ok_or_else(|| {
+        let known: Vec<&str> = wheelspeed::SourceKind::ALL.iter().map(|k| k.name()).collect();
+        format!("`{text}` is not a driveline source (known: {}, or none)", known.join(", "))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -187,6 +187,12 @@ pub enum Error {
         /// What is wrong and the fix.
         reason: String,
     },
+    /// A disturbance source cannot be used.
+    #[error("sources: {reason}")]
+    InvalidSources {
+        /// What is wrong and the fix.
+        reason: String,
+    },
     /// Every body is massless.
     #[error("every body has inertia_kg_m2 = 0: at least one body needs an inertia")]
     NoInertia,

@@ -41,8 +41,9 @@ pub use error::Error;
 pub use linalg::Mat;
 pub use parameters::{DERIVED_VALUE_RELATIVE_TOLERANCE, ELEMENT_SET, Parameter, ParameterKind};
 pub use topology::{
-    Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, PortKind, Power, Scalar, Shaft,
-    Topology, TyreModel, VehicleData, WheelPosition, belt_body_name, sidewall_name,
+    Body, CardanJoint, Damper, Derived, DisturbanceSources, Element, FinalDrive, GearMesh, Gearbox, Ground,
+    ParameterSet, Port, PortKind, Power, Scalar, Shaft, Topology, TyreModel, TyreNonUniformity, VehicleData,
+    WheelPosition, belt_body_name, sidewall_name,
 };
 
 use std::collections::HashMap;
@@ -382,6 +383,45 @@ fn expand_tyres(mut t: Topology) -> Result<(Topology, Option<TyreModel>)> {
     Ok((t, Some(tyres)))
 }
 
+/// Checks the disturbance sources' values and that each names an element (`element`).
+fn check_sources(sources: &DisturbanceSources, element: impl Fn(String, &str) -> Result<()>) -> Result<()> {
+    let invalid = |reason: String| Error::InvalidSources { reason };
+    for (i, j) in sources.cardan_joints.iter().enumerate() {
+        element(format!("sources cardan_joints[{i}] field `element`"), &j.element)?;
+        if !(j.angle_deg.is_finite() && j.angle_deg > 0.0 && j.angle_deg <= 45.0) {
+            return Err(invalid(format!(
+                "cardan_joints[{i}] angle_deg = {} must lie in 0 … 45 degrees (a joint bent further does not run)",
+                j.angle_deg
+            )));
+        }
+    }
+    for (i, m) in sources.gear_meshes.iter().enumerate() {
+        element(format!("sources gear_meshes[{i}] field `element`"), &m.element)?;
+        if m.teeth == 0 {
+            return Err(invalid(format!("gear_meshes[{i}] teeth = 0: give the tooth count of the `from` gear")));
+        }
+        if !(m.transmission_error_rad.is_finite() && m.transmission_error_rad >= 0.0) {
+            return Err(invalid(format!(
+                "gear_meshes[{i}] transmission_error_rad = {} must be a non-negative angle",
+                m.transmission_error_rad
+            )));
+        }
+    }
+    if let Some(u) = &sources.tyre_nonuniformity {
+        for (field, value) in [("first_order_n", u.first_order_n), ("second_order_n", u.second_order_n)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(invalid(format!("tyre_nonuniformity {field} = {value} must be a non-negative force")));
+            }
+        }
+    }
+    if let Some(e) = sources.tooth_pitch_error_rms_rad
+        && !(e.is_finite() && e >= 0.0)
+    {
+        return Err(invalid(format!("tooth_pitch_error_rms_rad = {e} must be a non-negative angle")));
+    }
+    Ok(())
+}
+
 impl Driveline {
     /// Validates a topology. Shafts are expanded into their segments first, and a tyre
     /// model into rim, belt and sidewall per wheel: the validated [`Driveline::topology`]
@@ -528,6 +568,9 @@ impl Driveline {
             }
         }
 
+        if let Some(sources) = &t.sources {
+            check_sources(sources, |place, name| find_element(place, name).map(|_| ()))?;
+        }
         check_connected(t, &body_index)?;
         parameters::validate_sets(t)?;
         Ok(Self { topology, body_index, tyres })

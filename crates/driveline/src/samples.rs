@@ -11,8 +11,8 @@
 //! index shifts by `N − 4`.
 
 use crate::topology::{
-    Body, Damper, Derived, Element, FinalDrive, Gearbox, Ground, ParameterSet, Port, Power, Scalar, Shaft, Topology,
-    TyreModel, VehicleData, WheelPosition,
+    Body, CardanJoint, Damper, Derived, DisturbanceSources, Element, FinalDrive, GearMesh, Gearbox, Ground,
+    ParameterSet, Port, Power, Scalar, Shaft, Topology, TyreModel, TyreNonUniformity, VehicleData, WheelPosition,
 };
 
 /// Per-throw inertia of a crank throw [kg m²] (thesis Table 4.1, J2…J5).
@@ -197,7 +197,65 @@ pub fn with_tyres(mut t: Topology) -> Topology {
          driveline::samples::audi_tyre_model).",
     );
     t.tyres = Some(audi_tyre_model());
+    t.sources = Some(audi_sources());
     t
+}
+
+/// Bend angle of the `-tyres` variants' one Cardan joint, at the rear propeller shaft's centre
+/// (`k10`) \[degrees\] (assumed: an uncompensated residual angle; installation angles of
+/// passenger-car propeller shafts are a few degrees, Seherr-Thoss et al. 2006 §1.2).
+pub const CARDAN_ANGLE_DEG: f64 = 2.0;
+
+/// Teeth of the gearbox mesh's input gear on `k8`'s `from` body (assumed: one number for
+/// every gear, of the order of a passenger-car gearbox's constant-mesh gears).
+pub const GEARBOX_MESH_TEETH: u32 = 35;
+
+/// Transmission error of the gearbox mesh as an angle of its input gear \[rad\] (assumed:
+/// 1 µm at a 35 mm base radius; Smith 2003 ch. 2 gives 0.5–2 µm for good automotive gears).
+pub const GEARBOX_TRANSMISSION_ERROR_RAD: f64 = 1e-6 / 0.035;
+
+/// Teeth of the final drive's pinion on `k11`'s `from` body (assumed: 11, with a 3.5 axle
+/// ratio a 39-tooth crown wheel).
+pub const PINION_TEETH: u32 = 11;
+
+/// Transmission error of the final-drive mesh as a pinion angle \[rad\] (assumed: 2 µm at a
+/// 25 mm base radius: hypoid sets run rougher than gearbox gears, Smith 2003 ch. 2).
+pub const PINION_TRANSMISSION_ERROR_RAD: f64 = 2e-6 / 0.025;
+
+/// Tangential force variation of each tyre at the 1st and 2nd wheel order \[N\] (assumed: tens
+/// of newtons for a passenger-car tyre at road speed, Pacejka 2012 §9.2).
+pub const TYRE_FORCE_VARIATION_N: [f64; 2] = [40.0, 20.0];
+
+/// RMS tooth-position error of the tone rings \[rad\] (assumed: 1e-4 rad, 0.08 % of a
+/// 48-tooth ring's pitch, the ±0.1 % ring of issue 13's hidden-truth tests).
+pub const TOOTH_PITCH_ERROR_RMS_RAD: f64 = 1e-4;
+
+/// The disturbance sources of the Audi `-tyres` variants, every value assumed (see the
+/// constants and [`DisturbanceSources`] for each mechanism's literature).
+pub fn audi_sources() -> DisturbanceSources {
+    DisturbanceSources {
+        cardan_joints: vec![CardanJoint { element: "k10".into(), angle_deg: CARDAN_ANGLE_DEG }],
+        gear_meshes: vec![
+            GearMesh {
+                element: "k8".into(),
+                teeth: GEARBOX_MESH_TEETH,
+                transmission_error_rad: GEARBOX_TRANSMISSION_ERROR_RAD,
+            },
+            GearMesh {
+                element: "k11".into(),
+                teeth: PINION_TEETH,
+                transmission_error_rad: PINION_TRANSMISSION_ERROR_RAD,
+            },
+        ],
+        tyre_nonuniformity: Some(TyreNonUniformity {
+            first_order_n: TYRE_FORCE_VARIATION_N[0],
+            second_order_n: TYRE_FORCE_VARIATION_N[1],
+        }),
+        tooth_pitch_error_rms_rad: Some(TOOTH_PITCH_ERROR_RMS_RAD),
+        source: "assumed: typical magnitudes (see driveline::samples::CARDAN_ANGLE_DEG and the constants beside it)"
+            .into(),
+        assumed: true,
+    }
 }
 
 /// The Audi quattro presets: the 4WD driveline with Table 4.4's rule and x = 0.28, the gear
@@ -450,6 +508,7 @@ pub fn rabeih(opts: &RabeihOptions) -> Topology {
         parameter_sets,
         shafts: vec![],
         tyres: None,
+        sources: None,
     }
 }
 
@@ -753,6 +812,7 @@ pub fn steel_shaft_fixed_free(segments: usize) -> Topology {
             note: "steel, handbook values".into(),
         }],
         tyres: None,
+        sources: None,
     }
 }
 

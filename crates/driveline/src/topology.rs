@@ -59,6 +59,86 @@ pub struct Topology {
     /// one-body wheels, the thesis's presets).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tyres: Option<TyreModel>,
+    /// Disturbance sources in the driveline that are not engine orders (Cardan joints, gear
+    /// meshes, tyre non-uniformity, tone-ring pitch errors): where they act and how strong
+    /// they are; the simulation and the search pattern switch each on or off by name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sources: Option<DisturbanceSources>,
+}
+
+/// Driveline disturbances that are not engine orders (see [`Topology::sources`]). Each
+/// acts at an order of a shaft's mean speed and goes through the same linear model as the
+/// engine's orders:
+///
+/// * a **Cardan joint** at angle `β` in element `e` makes its output lag its input by
+///   `Δθ = (β²/4) sin 2θ` (`tan θ₂ = tan θ₁ / cos β` to second order in `β`; Seherr-Thoss,
+///   Schmelz & Aucktor 2006, *Universal Joints and Driveshafts*, 2nd ed., Springer, §1.2):
+///   the 2nd order of the shaft's speed, imposed on the element's strain;
+/// * a **gear mesh** in element `e` has a transmission error `TE cos(z θ)` at its tooth
+///   count `z` (Smith 2003, *Gear Noise and Vibration*, 2nd ed., Marcel Dekker, ch. 2),
+///   imposed on the element's strain likewise;
+/// * **tyre non-uniformity**: a tangential force variation at the 1st and 2nd wheel order,
+///   a torque `F r₀` at each tyre's contact, its phase independent per tyre (Pacejka 2012,
+///   *Tire and Vehicle Dynamics*, 3rd ed., §9.2 on tyre uniformity);
+/// * **tone-ring pitch errors**: each tooth off its nominal position by an independent
+///   error of RMS `σ`; the sensor then reports wheel orders `k = 1 … N/2` of amplitude
+///   `ω k A_k`, `A_k` the pattern's harmonic (expected RMS `2σ/√N`).
+///
+/// An imposed strain is the element's `from` body's angle in the model's coordinates (the
+/// real shaft angle on every body upstream of the final drive of the bundled presets).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceSources {
+    /// Cardan (universal) joints.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cardan_joints: Vec<CardanJoint>,
+    /// Gear meshes.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gear_meshes: Vec<GearMesh>,
+    /// Tyre non-uniformity at every wheel output.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tyre_nonuniformity: Option<TyreNonUniformity>,
+    /// RMS tooth-position error of the tone rings \[rad\] (`None`: perfect rings).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tooth_pitch_error_rms_rad: Option<f64>,
+    /// Where the values come from.
+    #[serde(default)]
+    pub source: String,
+    /// True where the values are assumed rather than taken from a source.
+    #[serde(default)]
+    pub assumed: bool,
+}
+
+/// A Cardan joint in an element (see [`DisturbanceSources`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CardanJoint {
+    /// The element (between two bodies) whose strain the joint disturbs.
+    pub element: String,
+    /// Joint (bend) angle \[degrees\], 0 … 45.
+    pub angle_deg: f64,
+}
+
+/// A gear mesh in an element (see [`DisturbanceSources`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GearMesh {
+    /// The element (between two bodies) whose strain the mesh disturbs.
+    pub element: String,
+    /// Teeth of the gear on the element's `from` body: the mesh order of its speed.
+    pub teeth: u32,
+    /// Amplitude of the transmission error as an angle of the `from` body \[rad\].
+    pub transmission_error_rad: f64,
+}
+
+/// Tangential force variation of every tyre at its contact (see [`DisturbanceSources`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TyreNonUniformity {
+    /// Amplitude at the 1st wheel order \[N\].
+    pub first_order_n: f64,
+    /// Amplitude at the 2nd wheel order \[N\].
+    pub second_order_n: f64,
 }
 
 /// The torsional tyre: each wheel output's body splits into the **rim** (hub, brake disc,

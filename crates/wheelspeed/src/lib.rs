@@ -42,6 +42,7 @@ mod fit;
 mod measured;
 mod search;
 mod simulate;
+mod sources;
 mod steady;
 
 pub use campbell::{Campbell, Crossing, GearModes, campbell};
@@ -53,8 +54,9 @@ pub use fit::{
 };
 pub use measured::{MIN_SENSOR_GAIN, PREDICTION_STEP_S, PredictedTrack, RunAnalysis, analyse_run};
 pub use search::{
-    DEFAULT_THRESHOLD_RAD_S, DEFAULT_TYRE_BAND_HZ, Disturbance, FreeBand, HeatMap, ModeMakeup,
+    DEFAULT_THRESHOLD_RAD_S, DEFAULT_TYRE_BAND_HZ, Disturbance, ENGINE_SOURCE, FreeBand, HeatMap, ModeMakeup,
     RESONANCE_RELATIVE_DISTANCE, SearchOptions, SearchPattern, mode_makeup,
 };
 pub use simulate::{Simulation, SimulationOptions, SpeedProfile, Start, WheelSeries};
+pub use sources::{SourceKind, SourceLine, tooth_pitch_amplitude};
 pub use steady::{DEFAULT_MAX_ORDER, HARMONIC_GRID_SAMPLES, SteadyOptions, SteadyState, SteadyStateSolver, WheelState};

@@ -3,11 +3,13 @@
 //! gear, what they come from, and which speed bands are free of them.
 
 use crate::car::Car;
+use crate::sources::{SourceKind, tooth_pitch_amplitude};
 use crate::steady::SteadyOptions;
 use crate::{Error, Result};
 use driveline::Driveline;
 use engine::Load;
 use spectral::ToneRing;
+use std::f64::consts::PI;
 
 /// The tyre band searched by default \[Hz\]: where the torsional tyre resonance an indirect
 /// TPMS tracks usually lies (assumed; pass your own band).
@@ -33,6 +35,9 @@ pub struct SearchOptions {
     pub max_order: f64,
     /// The wheel-speed sensor.
     pub sensor: ToneRing,
+    /// The driveline sources searched beside the engine's orders, where the vehicle's
+    /// `sources` section has them (default: every kind).
+    pub sources: Vec<SourceKind>,
 }
 
 impl Default for SearchOptions {
@@ -42,9 +47,13 @@ impl Default for SearchOptions {
             threshold_rad_s: DEFAULT_THRESHOLD_RAD_S,
             max_order: crate::DEFAULT_MAX_ORDER,
             sensor: ToneRing::default(),
+            sources: SourceKind::ALL.to_vec(),
         }
     }
 }
+
+/// The name [`Disturbance::source`] gives the engine's own orders.
+pub const ENGINE_SOURCE: &str = "engine";
 
 /// A driveline mode and what it is made of.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,7 +77,12 @@ pub struct Disturbance {
     pub gear: Option<usize>,
     /// Engine speed \[rpm\].
     pub speed_rpm: f64,
-    /// Engine order.
+    /// What causes it: [`ENGINE_SOURCE`] for the engine's orders, else a driveline source's
+    /// line (`cardan k10`, `gear_mesh k8`, `nonuniformity 1`, `tooth_pitch 3`, see
+    /// [`crate::SourceLine::label`]; tyre non-uniformity summed over the tyres, whose phases
+    /// are independent, as a root sum of squares; pitch errors at their expected RMS).
+    pub source: String,
+    /// Engine order (for a driveline source, its frequency as an order of the crank's speed).
     pub order: f64,
     /// Frequency at the wheel \[Hz\].
     pub frequency_hz: f64,
@@ -238,17 +252,42 @@ impl Car {
         let fs = options.sensor.sample_rate_hz();
         let mut disturbances = Vec::new();
         let mut free_bands = Vec::new();
+        let pitch_sigma = self.driveline().topology().sources.as_ref().and_then(|s| s.tooth_pitch_error_rms_rad);
         for (g, (gear, gear_modes)) in modes.iter().enumerate() {
+            let solver = crate::SteadyStateSolver::new(self, *gear, SteadyOptions::default())?;
             let mut free_start: Option<f64> = None;
             let mut last_free = f64::NAN;
             for (r, &rpm) in speeds_rpm.iter().enumerate() {
                 let ss = &states[g * speeds_rpm.len() + r];
                 let mut disturbed = false;
-                for (k, &order) in ss.orders.iter().enumerate() {
-                    let f = ss.frequencies_hz[k];
+                let mut lines: Vec<Line> = ss
+                    .orders
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &order)| {
+                        let amplitudes = ss.wheels.iter().map(|w| w.speed[k].norm()).collect();
+                        (ENGINE_SOURCE.to_owned(), order, ss.frequencies_hz[k], amplitudes)
+                    })
+                    .collect();
+                lines.extend(source_lines(&solver, rpm, &options.sources)?);
+                if let Some(sigma) = pitch_sigma.filter(|_| options.sources.contains(&SourceKind::ToothPitch)) {
+                    let teeth = options.sensor.teeth();
+                    let crank = units::rpm_to_rad_per_s(rpm);
+                    let wheel = ss.wheels[0].mean_speed_rad_s;
+                    for k in 1..=teeth / 2 {
+                        let amplitudes = ss
+                            .wheels
+                            .iter()
+                            .map(|w| tooth_pitch_amplitude(sigma, teeth, w.mean_speed_rad_s, k))
+                            .collect();
+                        let omega = k as f64 * wheel;
+                        lines.push((format!("tooth_pitch {k}"), omega / crank, omega / (2.0 * PI), amplitudes));
+                    }
+                }
+                for (source, order, f, wheel_amplitudes) in lines {
                     let gain = options.sensor.averaging_gain(f);
                     let amplitudes: Vec<(String, f64)> =
-                        ss.wheels.iter().map(|w| (w.name.clone(), w.speed[k].norm() * gain)).collect();
+                        ss.wheels.iter().zip(&wheel_amplitudes).map(|(w, a)| (w.name.clone(), a * gain)).collect();
                     let max = amplitudes.iter().map(|a| a.1).fold(0.0, f64::max);
                     if max < options.threshold_rad_s || max == 0.0 {
                         continue;
@@ -263,6 +302,7 @@ impl Car {
                     disturbances.push(Disturbance {
                         gear: *gear,
                         speed_rpm: rpm,
+                        source,
                         order,
                         frequency_hz: f,
                         sensor_frequency_hz: seen,
@@ -296,4 +336,30 @@ impl Car {
             free_bands,
         })
     }
+}
+
+/// One line of the pattern before the sensor: source, order, frequency \[Hz\] and the
+/// amplitude at each wheel \[rad/s\].
+type Line = (String, f64, f64, Vec<f64>);
+
+/// The driveline sources' lines at `rpm`, tyre non-uniformity summed over the exciting tyres
+/// as a root sum of squares (independent phases: the expected amplitude).
+fn source_lines(solver: &crate::SteadyStateSolver<'_>, rpm: f64, kinds: &[SourceKind]) -> Result<Vec<Line>> {
+    let mut out: Vec<Line> = Vec::new();
+    for line in solver.source_lines(rpm, kinds)? {
+        let label = match line.exciting_wheel {
+            // `nonuniformity 1 rear_left` → `nonuniformity 1`: one line per order.
+            Some(_) => line.label.rsplit_once(' ').map_or(line.label.clone(), |(head, _)| head.to_owned()),
+            None => line.label.clone(),
+        };
+        let squares: Vec<f64> = line.speed.iter().map(|v| v.norm_sqr()).collect();
+        match out.iter_mut().find(|(l, ..)| *l == label) {
+            Some((.., sum)) => sum.iter_mut().zip(&squares).for_each(|(s, q)| *s += q),
+            None => out.push((label, line.engine_order, line.frequency_hz, squares)),
+        }
+    }
+    for (.., sum) in &mut out {
+        sum.iter_mut().for_each(|s| *s = s.sqrt());
+    }
+    Ok(out)
 }

@@ -116,6 +116,10 @@ pub struct SteadyStateSolver<'a> {
     ground_springs: Vec<Vec<(f64, f64)>>,
     grounded: bool,
     options: SteadyOptions,
+    /// Every body's mean speed relative to the crank (for the driveline sources).
+    body_factors: Vec<Option<f64>>,
+    springs: Vec<driveline::Spring>,
+    dampers: Vec<driveline::Spring>,
 }
 
 impl<'a> SteadyStateSolver<'a> {
@@ -142,7 +146,18 @@ impl<'a> SteadyStateSolver<'a> {
                     .collect()
             })
             .collect();
-        Ok(Self { car, gear, system, wheel_factors, ground_springs, grounded: asm.is_grounded(), options })
+        Ok(Self {
+            car,
+            gear,
+            system,
+            wheel_factors,
+            ground_springs,
+            grounded: asm.is_grounded(),
+            options,
+            body_factors: car.speed_factors(&asm),
+            springs: asm.springs().to_vec(),
+            dampers: asm.dampers().to_vec(),
+        })
     }
 
     /// The linear system in this gear.
@@ -159,6 +174,35 @@ impl<'a> SteadyStateSolver<'a> {
     /// Number of half orders listed.
     pub fn half_orders(&self) -> usize {
         (2.0 * self.options.max_order).floor() as usize
+    }
+
+    /// The car.
+    pub(crate) fn car(&self) -> &Car {
+        self.car
+    }
+
+    /// Every body's mean speed relative to the crank (`None`: not driven).
+    pub(crate) fn body_factors(&self) -> &[Option<f64>] {
+        &self.body_factors
+    }
+
+    /// The assembly's springs.
+    pub(crate) fn springs(&self) -> &[driveline::Spring] {
+        &self.springs
+    }
+
+    /// The assembly's dampers.
+    pub(crate) fn dampers(&self) -> &[driveline::Spring] {
+        &self.dampers
+    }
+
+    /// The linear system at `speed_rpm`: with the tyre slip damping where enabled.
+    pub(crate) fn system_at(&self, speed_rpm: f64) -> std::borrow::Cow<'_, LinearSystem> {
+        if self.options.tyre_slip_damping {
+            std::borrow::Cow::Owned(self.system.with_added_damping(&self.slip_damping(speed_rpm)))
+        } else {
+            std::borrow::Cow::Borrowed(&self.system)
+        }
     }
 
     /// Tyre slip damping per body at `speed_rpm` (zero unless enabled), model coordinates.
@@ -183,14 +227,8 @@ impl<'a> SteadyStateSolver<'a> {
     pub fn solve(&self, speed_rpm: f64, harmonics: &TorqueHarmonics) -> Result<SteadyState> {
         check_rpm(speed_rpm)?;
         let omega = units::rpm_to_rad_per_s(speed_rpm);
-        let with_slip;
-        let system = if self.options.tyre_slip_damping {
-            with_slip = self.system.with_added_damping(&self.slip_damping(speed_rpm));
-            &with_slip
-        } else {
-            &self.system
-        };
-        let mut solver = HarmonicSolver::new(system);
+        let system = self.system_at(speed_rpm);
+        let mut solver = HarmonicSolver::new(&system);
         let n = system.len();
         let cylinders = harmonics.cylinder_count();
         let half_orders = self.half_orders().min(harmonics.max_half_order());

@@ -85,3 +85,29 @@ fn the_46_hz_mode_is_made_of_k6_and_j12() {
         assert!(b.from_rpm <= b.to_rpm && b.from_rpm >= 1000.0 && b.to_rpm <= 3000.0);
     }
 }
+
+/// The driveline sources of the A4 with tyres join the pattern under their names, at the
+/// orders their kinematics give and with the sensor-seen amplitude of their lines; with no
+/// source kinds asked for, only the engine's orders remain.
+#[test]
+fn driveline_sources_join_the_pattern_by_name() {
+    let line = driveline::Driveline::new(driveline::samples::with_tyres(driveline::samples::a4_tdi_quattro())).unwrap();
+    let car = Car::new(line, engine::Engine::new(engine::samples::a4_2_0_tdi()).unwrap()).unwrap();
+    let gear = Some(4);
+    let options = SearchOptions { threshold_rad_s: 0.0, ..Default::default() };
+    let p = car.search_pattern(&[gear], &[2000.0], &Load::Preset, &options).unwrap();
+    let find = |source: &str| p.disturbances.iter().find(|d| d.source == source).unwrap();
+    let cardan = find("cardan k10");
+    assert!((cardan.order - 2.0 / 0.971).abs() < 1e-9);
+    let solver = wheelspeed::SteadyStateSolver::new(&car, gear, wheelspeed::SteadyOptions::default()).unwrap();
+    let l = solver.source_lines(2000.0, &[wheelspeed::SourceKind::Cardan]).unwrap();
+    let seen = l[0].speed[0].norm() * options.sensor.averaging_gain(l[0].frequency_hz);
+    assert!((cardan.amplitudes_rad_s[0].1 - seen).abs() <= 1e-12 * seen);
+    // One line per tooth-pitch wheel order 1 … 24, one per non-uniformity order.
+    assert_eq!(p.disturbances.iter().filter(|d| d.source.starts_with("tooth_pitch ")).count(), 24);
+    assert!(find("nonuniformity 1").frequency_hz > 0.0 && find("nonuniformity 2").frequency_hz > 0.0);
+    let engine_only = SearchOptions { sources: vec![], ..options };
+    let q = car.search_pattern(&[gear], &[2000.0], &Load::Preset, &engine_only).unwrap();
+    assert!(q.disturbances.iter().all(|d| d.source == wheelspeed::ENGINE_SOURCE));
+    assert_eq!(q.disturbances.len(), p.disturbances.iter().filter(|d| d.source == wheelspeed::ENGINE_SOURCE).count());
+}

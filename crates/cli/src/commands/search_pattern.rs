@@ -30,6 +30,12 @@ pub struct Args {
     /// Highest engine order.
     #[arg(long, default_value_t = wheelspeed::DEFAULT_MAX_ORDER)]
     orders: f64,
+    /// Driveline sources searched beside the engine's orders, where the vehicle's RON has a
+    /// `sources` section: cardan, gear_mesh, nonuniformity, tooth_pitch (comma separated;
+    /// `none` for the engine's orders alone).
+    #[arg(long, value_delimiter = ',', default_value = "cardan,gear_mesh,nonuniformity,tooth_pitch",
+          value_parser = args::driveline_source)]
+    sources: Vec<Option<wheelspeed::SourceKind>>,
     #[command(flatten)]
     sensor: SensorArgs,
     /// Print one JSON object instead of a summary.
@@ -118,6 +124,7 @@ impl Makeup {
 pub struct Disturbance {
     gear: Option<usize>,
     speed_rpm: f64,
+    source: String,
     order: f64,
     frequency_hz: f64,
     sensor_frequency_hz: f64,
@@ -178,6 +185,7 @@ impl Args {
             threshold_rad_s: self.threshold,
             max_order: self.orders,
             sensor: self.sensor.ring()?,
+            sources: self.sources.iter().flatten().copied().collect(),
         };
         let p =
             l.car.search_pattern(&gears, &self.rpm.0, &l.load, &options).with_context(|| l.vehicle.origin.clone())?;
@@ -189,6 +197,7 @@ impl Args {
             .map(|d| Disturbance {
                 gear: d.gear,
                 speed_rpm: d.speed_rpm,
+                source: d.source.clone(),
                 order: d.order,
                 frequency_hz: d.frequency_hz,
                 sensor_frequency_hz: d.sensor_frequency_hz,
@@ -202,7 +211,7 @@ impl Args {
         let mut files = Files::default();
         files.add(self.csv.as_deref(), || {
             let header: Vec<String> =
-                ["gear", "speed_rpm", "order", "frequency_hz", "sensor_frequency_hz", "sensor_gain"]
+                ["gear", "speed_rpm", "source", "order", "frequency_hz", "sensor_frequency_hz", "sensor_gain"]
                     .map(String::from)
                     .into_iter()
                     .chain(wheels.iter().map(|w| format!("{w}_seen_rad_s")))
@@ -213,8 +222,9 @@ impl Args {
             render::csv(
                 &header,
                 disturbances.iter().map(|d| {
-                    let numbers = [d.speed_rpm, d.order, d.frequency_hz, d.sensor_frequency_hz, d.sensor_gain];
-                    std::iter::once(gear_key(d.gear))
+                    let numbers = [d.order, d.frequency_hz, d.sensor_frequency_hz, d.sensor_gain];
+                    [gear_key(d.gear), d.speed_rpm.to_string(), d.source.clone()]
+                        .into_iter()
                         .chain(numbers.map(|v| v.to_string()))
                         .chain(d.amplitude_rad_s.0.iter().map(|(_, a)| a.to_string()))
                         .chain([
@@ -297,9 +307,9 @@ impl Report for SearchPattern {
             strongest.sort_by(|a, b| max(b).total_cmp(&max(a)));
             for d in strongest.iter().take(TEXT_STRONGEST) {
                 out += &format!(
-                    "  {:>6.0} rpm  order {:>4}  {:>6.1} Hz → seen {:>5.1} Hz  {:.2e} rad/s{}  near mode {} ({})\n",
+                    "  {:>6.0} rpm  {:<18} {:>6.1} Hz → seen {:>5.1} Hz  {:.2e} rad/s{}  near mode {} ({})\n",
                     d.speed_rpm,
-                    d.order,
+                    if d.source == wheelspeed::ENGINE_SOURCE { format!("order {}", d.order) } else { d.source.clone() },
                     d.frequency_hz,
                     d.sensor_frequency_hz,
                     max(d),
