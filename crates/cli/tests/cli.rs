@@ -594,8 +594,29 @@ fn tpms_sim_json_and_errors() {
         let base = ["tpms-sim", vehicle, "--gear", "4", "--rpm", "2000", "--duration", "5"];
         failure(&[&base[..], extra].concat())
     };
-    let err = refused("a4-tdi-quattro-tyres", &["--sources", "cardan"]);
-    assert!(err.contains("cardan") && err.contains("engine, road"), "{err}");
+    let err = refused("a4-tdi-quattro-tyres", &["--sources", "cardans"]);
+    assert!(err.contains("cardans") && err.contains("engine, road, cardan, gear_mesh"), "{err}");
+    let err = refused("a4-tdi-quattro-tyres", &["--suppress", "filter"]);
+    assert!(err.contains("notch") && err.contains("model"), "{err}");
+    // Every driveline source and the model-based cancellation run from the command line.
+    let all = json(&[
+        "tpms-sim",
+        "a4-tdi-quattro-tyres",
+        "--gear",
+        "4",
+        "--rpm",
+        "1500",
+        "--duration",
+        "10",
+        "--sources",
+        "engine,road,cardan,gear_mesh,nonuniformity,tooth_pitch",
+        "--suppress",
+        "model",
+        "--json",
+    ]);
+    assert_eq!(all["suppress"], "model");
+    assert_eq!(all["sources"].as_array().unwrap().len(), 6);
+    assert!(all["wheels"]["rear_left"]["bias_hz"].is_number());
     let err = refused("a4-tdi-quattro", &[]);
     assert!(err.contains("-tyres"), "{err}");
     let err = refused("a4-tdi-quattro-tyres", &["--pressure-loss", "rear_left"]);

@@ -170,6 +170,14 @@ impl ToneRing {
 
     /// Speed reports at `start_s + j/f_s`, `j = 1, 2, …` up to `end_s`, from `edges`.
     pub fn report(&self, edges: &[Edge], start_s: f64, end_s: f64) -> Vec<SensorSample> {
+        self.report_with_windows(edges, start_s, end_s).into_iter().map(|(sample, _)| sample).collect()
+    }
+
+    /// As [`Self::report`], each report with the times `(t_a, t_b)` of the two edges it
+    /// averages between (a held report keeps its window): the report is the wheel's mean
+    /// speed over that window, `(θ(t_b) − θ(t_a)) / (t_b − t_a)`, so a signal that is known
+    /// as an angle can be predicted report by report exactly.
+    pub fn report_with_windows(&self, edges: &[Edge], start_s: f64, end_s: f64) -> Vec<(SensorSample, (f64, f64))> {
         let dt = 1.0 / self.sample_rate_hz;
         let mut out = Vec::new();
         let mut next = 0usize;
@@ -179,7 +187,7 @@ impl ToneRing {
             last = Some(edges[next]);
             next += 1;
         }
-        let mut held = f64::NAN;
+        let mut held = (f64::NAN, (f64::NAN, f64::NAN));
         let mut j = 1usize;
         loop {
             let t = start_s + j as f64 * dt;
@@ -194,10 +202,10 @@ impl ToneRing {
             if let (Some(a), Some(b)) = (last, current)
                 && b.count > a.count
             {
-                held = (b.count - a.count) as f64 * self.pitch_rad() / (b.time_s - a.time_s);
+                held = ((b.count - a.count) as f64 * self.pitch_rad() / (b.time_s - a.time_s), (a.time_s, b.time_s));
             }
-            if held.is_finite() {
-                out.push(SensorSample { time_s: t, speed_rad_s: held });
+            if held.0.is_finite() {
+                out.push((SensorSample { time_s: t, speed_rad_s: held.0 }, held.1));
             }
             last = current;
             j += 1;

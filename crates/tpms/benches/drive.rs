@@ -1,6 +1,7 @@
 //! Issue 14's benchmark: a 10-minute drive of the A4 with tyres (engine and a class-B road,
 //! 4th gear at 2000 rpm) simulated through the sensor and monitored on all four wheels.
-//! Target: faster than real time by at least 100× on one core (≤ 6 s).
+//! Target: faster than real time by at least 100× on one core (≤ 6 s). `…_all_sources_model`
+//! adds every driveline source of the preset and the model-based cancellation.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -17,7 +18,7 @@ fn bench(c: &mut Criterion) {
         losses: vec![("rear_left".into(), 0.2)],
         road: RoadClass::B,
         seed: 1,
-        sources: Sources { engine: true, road: true },
+        sources: Sources::default(),
         suppression: Suppression::None,
         estimator: EstimatorOptions { band_hz: tpms::tyre_band_hz(&car, Some(4)).unwrap(), ..Default::default() },
         ring: spectral::ToneRing::new(48, 200.0).unwrap(),
@@ -25,6 +26,14 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("tpms");
     group.sample_size(10);
     group.bench_function("drive_10_min_4_wheels", |b| b.iter(|| simulate_drive(black_box(&car), &drive).unwrap()));
+    let everything = Drive {
+        sources: Sources { driveline: wheelspeed::SourceKind::ALL.to_vec(), ..Sources::default() },
+        suppression: Suppression::Model,
+        ..drive.clone()
+    };
+    group.bench_function("drive_10_min_4_wheels_all_sources_model", |b| {
+        b.iter(|| simulate_drive(black_box(&car), &everything).unwrap())
+    });
     group.finish();
 }
 

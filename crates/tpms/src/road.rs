@@ -100,9 +100,14 @@ fn mix(mut x: u64) -> u64 {
 
 /// A standard normal deviate for `(seed, stream, index)` (Box–Muller on two uniforms).
 pub fn normal(seed: u64, stream: u64, index: u64) -> f64 {
-    let base = mix(seed ^ mix(stream.wrapping_add(0x5851_f42d_4c95_7f2d)));
-    let u = |k: u64| ((mix(base ^ mix(2 * index + k)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+    let u = |k: u64| uniform(seed, stream, 2 * index + k);
     (-2.0 * u(0).ln()).sqrt() * (2.0 * PI * u(1)).cos()
+}
+
+/// A uniform deviate in (0, 1) for `(seed, stream, index)`, counter-based like [`normal`].
+pub fn uniform(seed: u64, stream: u64, index: u64) -> f64 {
+    let base = mix(seed ^ mix(stream.wrapping_add(0x5851_f42d_4c95_7f2d)));
+    ((mix(base ^ mix(index)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
 }
 
 impl RoadExcitation {

@@ -19,7 +19,7 @@ use linalg::c64;
 use rustfft::FftPlanner;
 use spectral::{Biquad, ToneRing};
 use std::f64::consts::PI;
-use wheelspeed::{Car, SteadyOptions, SteadyStateSolver};
+use wheelspeed::{Car, SourceKind, SourceLine, SteadyOptions, SteadyStateSolver};
 
 /// Rate at which the wheel speeds are synthesised before the sensor \[Hz\] (numerical choice:
 /// ten times the sensor rate, so that the sensor's interpolation between samples is exact to
@@ -74,13 +74,29 @@ pub const NOTCH_Q: f64 = 10.0;
 pub const NOTCH_MIN_RELATIVE_AMPLITUDE: f64 = 0.1;
 
 /// Which disturbance sources run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Sources {
     /// The engine's orders (the steady state at the operating point).
     pub engine: bool,
     /// The random road.
     pub road: bool,
+    /// The driveline sources of the vehicle's `sources` section (Cardan joints, gear meshes,
+    /// tyre non-uniformity, tone-ring pitch errors).
+    pub driveline: Vec<SourceKind>,
 }
+
+impl Default for Sources {
+    /// Engine and road, no driveline source.
+    fn default() -> Self {
+        Self { engine: true, road: true, driveline: Vec::new() }
+    }
+}
+
+/// The random streams of a drive beside the road's (which uses one per wheel from 0): each
+/// tyre's non-uniformity phases, and each wheel's tone-ring pitch errors.
+pub const NONUNIFORMITY_STREAM: u64 = 1_000;
+/// See [`NONUNIFORMITY_STREAM`].
+pub const TOOTH_PITCH_STREAM: u64 = 2_000;
 
 /// How the monitor suppresses engine disturbances before its estimator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,6 +108,12 @@ pub enum Suppression {
     /// Skip the windows where a strong engine order lies inside the band (the search
     /// pattern's verdict), estimating only where the band is free.
     Mask,
+    /// Model-based cancellation: the calibrated model (the car at its placard pressures: the
+    /// monitor does not know a loss) predicts every engine order's amplitude and phase at the
+    /// drive's rpm, gear and load; the prediction, tracked on the crank angle, is subtracted
+    /// from each report as the sensor would have reported it (its angle across the report's
+    /// own edge window, [`ToneRing::report_with_windows`]).
+    Model,
 }
 
 /// One simulated drive.
@@ -145,6 +167,9 @@ pub struct WheelOutcome {
     /// Every window skipped (with `Suppression::Mask`, where an engine order disturbs the
     /// band): no estimate counts, nothing is detected.
     pub masked: bool,
+    /// The signal the estimator saw \[rad/s\]: the sensor's reports at its rate from
+    /// `t = 1/f_s`, after the notches or the model's cancellation.
+    pub signal_rad_s: Vec<f64>,
 }
 
 /// Errors of the simulation.
@@ -276,43 +301,103 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
         }
     }
     let crank = 2.0 * PI * drive.rpm / 60.0;
+    // The driveline sources' lines (pitch errors are the sensor's, below), each tyre's
+    // non-uniformity at its own seeded phase.
+    let kinds: Vec<SourceKind> =
+        drive.sources.driveline.iter().copied().filter(|&k| k != SourceKind::ToothPitch).collect();
+    let driveline_lines: Vec<SourceLine> = solver
+        .source_lines(drive.rpm, &kinds)?
+        .into_iter()
+        .map(|mut line| {
+            if let Some(w) = line.exciting_wheel {
+                let order = (line.frequency_hz * 2.0 * PI / (crank * solver.wheel_factors()[w] / data.referred_ratio))
+                    .round() as u64;
+                let phase =
+                    c64::from_polar(1.0, 2.0 * PI * crate::uniform(drive.seed, NONUNIFORMITY_STREAM + w as u64, order));
+                line.speed.iter_mut().for_each(|v| *v *= phase);
+            }
+            line
+        })
+        .collect();
+    if !kinds.is_empty() && line.topology().sources.is_none() {
+        return Err(settings(format!(
+            "the vehicle has no `sources` section for the driveline sources ({}): pick a `-tyres` preset or add \
+             `sources: DisturbanceSources(…)` to its RON",
+            kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
+        )));
+    }
+    let rings: Vec<ToneRing> = (0..wheels.len())
+        .map(|i| {
+            if !drive.sources.driveline.contains(&SourceKind::ToothPitch) {
+                return Ok(drive.ring.clone());
+            }
+            let sigma =
+                line.topology().sources.as_ref().and_then(|s| s.tooth_pitch_error_rms_rad).ok_or_else(|| {
+                    settings(
+                        "tooth_pitch: the vehicle's `sources` section gives no `tooth_pitch_error_rms_rad`".to_owned(),
+                    )
+                })?;
+            let errors = (0..drive.ring.teeth())
+                .map(|j| sigma * crate::normal(drive.seed, TOOTH_PITCH_STREAM + i as u64, j as u64))
+                .collect();
+            Ok(drive.ring.clone().with_pitch_errors(errors)?)
+        })
+        .collect::<Result<_, SimError>>()?;
+    // The calibrated model's prediction of the engine orders (placard pressures).
+    let predicted = if drive.suppression == Suppression::Model && drive.sources.engine {
+        let placard = car_line_placard(&car)?.map(|l| car.with_driveline(l)).transpose()?;
+        Some(placard.as_ref().unwrap_or(&car).steady_state(
+            drive.gear,
+            drive.rpm,
+            &drive.load,
+            SteadyOptions::default(),
+        )?)
+    } else {
+        None
+    };
     let times: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
     let sensor_fs = drive.ring.sample_rate_hz();
     let mut out = Vec::with_capacity(wheels.len());
     for (i, (name, _)) in wheels.iter().enumerate() {
         let state = &ss.wheels[i];
         let mean = state.mean_speed_rad_s;
-        let speed: Vec<f64> = times
-            .iter()
-            .enumerate()
-            .map(|(k, &t)| {
-                let engine: f64 = if drive.sources.engine {
-                    ss.orders.iter().zip(&state.speed).map(|(o, v)| (*v * c64::from_polar(1.0, o * crank * t)).re).sum()
-                } else {
-                    0.0
-                };
-                mean + engine + road_speed[i][k]
-            })
-            .collect();
-        let mut angle = Vec::with_capacity(n);
-        angle.push(0.0);
-        for k in 1..n {
-            angle.push(angle[k - 1] + 0.5 * (speed[k] + speed[k - 1]) / fs);
-        }
-        let reports = drive.ring.measure(&times, &angle, &speed)?;
-        let mut signal: Vec<f64> = reports.iter().map(|r| r.speed_rad_s).collect();
-        // The engine orders that disturb the band: inside it at the sensor, and strong
-        // against the road's response there (what the search pattern flags).
-        let mut disturbing: Vec<f64> = Vec::new();
+        // Every deterministic line as (ω, complex speed amplitude).
+        let mut tones: Vec<(f64, c64)> = Vec::new();
         if drive.sources.engine {
-            for (o, v) in ss.orders.iter().zip(&state.speed) {
-                let f = spectral::alias_frequency_hz(o * crank / (2.0 * PI), sensor_fs);
-                let inside = f > drive.estimator.band_hz[0] && f < drive.estimator.band_hz[1];
-                let strong = v.norm() * drive.ring.averaging_gain(o * crank / (2.0 * PI))
-                    >= NOTCH_MIN_RELATIVE_AMPLITUDE * band_rms[i].max(f64::MIN_POSITIVE);
-                if inside && strong && !disturbing.iter().any(|g| (g - f).abs() < 0.1) {
-                    disturbing.push(f);
-                }
+            tones.extend(ss.orders.iter().zip(&state.speed).map(|(o, v)| (o * crank, *v)));
+        }
+        tones.extend(driveline_lines.iter().map(|l| (2.0 * PI * l.frequency_hz, l.speed[i])));
+        // Speed, and angle: the tones integrated exactly, the road by the trapezoidal rule.
+        let (speed, angle) = synthesize(mean, &tones, &road_speed[i], fs);
+        let ring = &rings[i];
+        let edges = ring.edges(&times, &angle, &speed)?;
+        let reports = ring.report_with_windows(&edges, times[0], times[n - 1]);
+        let mut signal: Vec<f64> = reports.iter().map(|(r, _)| r.speed_rad_s).collect();
+        if let Some(model) = &predicted {
+            // The predicted engine part of the angle, and of each report across its window.
+            let v = &model.wheels[i].speed;
+            let theta = |t: f64| -> f64 {
+                model
+                    .orders
+                    .iter()
+                    .zip(v)
+                    .map(|(o, v)| (*v / c64::new(0.0, o * crank) * c64::from_polar(1.0, o * crank * t)).re)
+                    .sum()
+            };
+            for (s, (_, (ta, tb))) in signal.iter_mut().zip(&reports) {
+                *s -= (theta(*tb) - theta(*ta)) / (tb - ta);
+            }
+        }
+        // The lines that disturb the band: inside it at the sensor, and strong against the
+        // road's response there (what the search pattern flags).
+        let mut disturbing: Vec<f64> = Vec::new();
+        for (w, v) in &tones {
+            let f = spectral::alias_frequency_hz(w / (2.0 * PI), sensor_fs);
+            let inside = f > drive.estimator.band_hz[0] && f < drive.estimator.band_hz[1];
+            let strong = v.norm() * ring.averaging_gain(w / (2.0 * PI))
+                >= NOTCH_MIN_RELATIVE_AMPLITUDE * band_rms[i].max(f64::MIN_POSITIVE);
+            if inside && strong && !disturbing.iter().any(|g| (g - f).abs() < 0.1) {
+                disturbing.push(f);
             }
         }
         let mut notches_hz = Vec::new();
@@ -348,6 +433,7 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
             estimates,
             notches_hz,
             masked,
+            signal_rad_s: signal,
         });
     }
     // Detection: each wheel against the mean of the others, window by window.
@@ -380,6 +466,42 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
         }
     }
     Ok(out)
+}
+
+/// Exact phasors are recomputed every this many samples of [`synthesize`]'s recursion
+/// (numerical choice: the rotation's rounding grows by ~ε per step, 1e-13 after this many).
+const PHASOR_REFRESH: usize = 1024;
+
+/// Wheel speed and angle at `fs` from the mean speed, the tones `(ω, complex speed
+/// amplitude)` and the road's speed: the tones' angle integrated exactly (`Re(V/(iω) e^{iωt})`
+/// from 0), the road's by the trapezoidal rule. The phasors `e^{iωt}` advance by one rotation
+/// per sample, refreshed exactly every [`PHASOR_REFRESH`] samples.
+fn synthesize(mean: f64, tones: &[(f64, c64)], road: &[f64], fs: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = road.len();
+    let step: Vec<c64> = tones.iter().map(|(w, _)| c64::from_polar(1.0, w / fs)).collect();
+    let integral: Vec<c64> = tones.iter().map(|(w, v)| v / c64::new(0.0, *w)).collect();
+    let start: f64 = integral.iter().map(|a| a.re).sum();
+    let mut phasor = vec![c64::new(1.0, 0.0); tones.len()];
+    let (mut speed, mut angle) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut road_angle = 0.0;
+    for k in 0..n {
+        let t = k as f64 / fs;
+        if k % PHASOR_REFRESH == 0 {
+            phasor.iter_mut().zip(tones).for_each(|(z, (w, _))| *z = c64::from_polar(1.0, w * t));
+        }
+        if k > 0 {
+            road_angle += 0.5 * (road[k] + road[k - 1]) / fs;
+        }
+        let (mut v, mut a) = (0.0, 0.0);
+        for ((z, (_, amplitude)), integral) in phasor.iter().zip(tones).zip(&integral) {
+            v += (amplitude * z).re;
+            a += (integral * z).re;
+        }
+        speed.push(mean + v + road[k]);
+        angle.push(mean * t + a - start + road_angle);
+        phasor.iter_mut().zip(&step).for_each(|(z, r)| *z *= r);
+    }
+    (speed, angle)
 }
 
 /// The car's driveline with every tyre at its placard pressure, if any tyre is not.

@@ -31,7 +31,7 @@ fn monitored(
     suppression: Suppression,
 ) -> Vec<tpms::WheelOutcome> {
     let car = car();
-    let mut d = drive(rpm, seconds, losses, Sources { engine, road: true }, suppression);
+    let mut d = drive(rpm, seconds, losses, Sources { engine, road: true, driveline: vec![] }, suppression);
     d.estimator.band_hz = tpms::tyre_band_hz(&car, Some(4)).unwrap();
     simulate_drive(&car, &d).unwrap()
 }
@@ -101,11 +101,15 @@ fn masking_skips_the_disturbed_band() {
 /// The engine can hide a loss: at 2000 rpm with the engine on, the 20 % loss at the rear
 /// left goes undetected over 60 s (an engine order pulls the lost wheel's estimate up:
 /// measured bias +0.64 Hz against −0.53 Hz road-only) — what the search pattern's free bands
-/// are for.
+/// are for. The model-based cancellation gives the loss back: flagged as on the road-only
+/// drive (measured 10.5 s, the same window), nowhere else.
 #[test]
 fn the_engine_can_hide_a_loss() {
     let out = monitored(2000.0, 60.0, &[("rear_left", 0.2)], true, Suppression::None);
     assert!(out[0].detected_at_s.is_none(), "{:?}", out[0]);
+    let cancelled = monitored(2000.0, 60.0, &[("rear_left", 0.2)], true, Suppression::Model);
+    assert!(cancelled[0].detected_at_s.is_some_and(|t| t <= 20.0), "{:?}", cancelled[0]);
+    assert!(cancelled[1..].iter().all(|w| w.detected_at_s.is_none()));
 }
 
 #[test]
@@ -115,10 +119,83 @@ fn drives_that_cannot_be_simulated_are_refused() {
         engine::Engine::new(engine::samples::a4_2_0_tdi()).unwrap(),
     )
     .unwrap();
-    let d = drive(2000.0, 10.0, &[], Sources { engine: true, road: true }, Suppression::None);
+    let d = drive(2000.0, 10.0, &[], Sources::default(), Suppression::None);
     assert!(simulate_drive(&plain, &d).unwrap_err().to_string().contains("no tyre model"));
-    let bad = drive(2000.0, 10.0, &[("rear_left", 1.5)], Sources { engine: true, road: true }, Suppression::None);
+    let bad = drive(2000.0, 10.0, &[("rear_left", 1.5)], Sources::default(), Suppression::None);
     assert!(simulate_drive(&car(), &bad).unwrap_err().to_string().contains("0 … 1"));
-    let none = drive(2000.0, -1.0, &[], Sources { engine: true, road: true }, Suppression::None);
+    let none = drive(2000.0, -1.0, &[], Sources::default(), Suppression::None);
     assert!(simulate_drive(&car(), &none).unwrap_err().to_string().contains("duration"));
+}
+
+/// The wheel-speed deviation's RMS of a monitored signal \[rad/s\].
+fn rms(signal: &[f64]) -> f64 {
+    let mean = signal.iter().sum::<f64>() / signal.len() as f64;
+    (signal.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / signal.len() as f64).sqrt()
+}
+
+/// Model-based cancellation with the true model: with the firing order in the band (1500 rpm)
+/// the estimate is the road-only one (bias within 0.01 Hz, scatter within 10 %: measured
+/// equal to 1e-3 Hz), where the uncancelled one is captured by the order (+5.65 Hz). On an
+/// engine-only drive (no road, a perfect ring: the sensor itself adds nothing) the engine
+/// orders are removed to 1e-5 of their RMS (measured 1.1e-6: what is left is the
+/// simulation's own sensor model, whose edges come from a cubic Hermite interpolation of the
+/// angle between 2 kHz samples, off by `(ωh)⁴/384` = 1.6e-6 of the 50 Hz order's angle).
+#[test]
+fn model_based_cancellation_removes_the_engine_orders() {
+    let road = monitored(1500.0, 60.0, &[], false, Suppression::None);
+    let cancelled = monitored(1500.0, 60.0, &[], true, Suppression::Model);
+    for (r, c) in road.iter().zip(&cancelled) {
+        assert!((r.bias_hz.unwrap() - c.bias_hz.unwrap()).abs() < 0.01, "{}: {r:?} vs {c:?}", r.wheel);
+        assert!((r.std_hz.unwrap() - c.std_hz.unwrap()).abs() < 0.1 * r.std_hz.unwrap());
+    }
+    let car = car();
+    let engine_only = Sources { engine: true, road: false, driveline: vec![] };
+    let plain = simulate_drive(&car, &drive(1500.0, 10.0, &[], engine_only.clone(), Suppression::None)).unwrap();
+    let model = simulate_drive(&car, &drive(1500.0, 10.0, &[], engine_only, Suppression::Model)).unwrap();
+    for (p, m) in plain.iter().zip(&model) {
+        let (before, after) = (rms(&p.signal_rad_s), rms(&m.signal_rad_s));
+        assert!(after <= 1e-5 * before, "{}: {after:e} left of {before:e}", p.wheel);
+    }
+}
+
+/// A driveline source reaches the monitored signal as the model predicts it: the Cardan
+/// joint alone (engine and road off) shows at its sensor frequency with the sensor-seen
+/// amplitude of its line (projection over the whole record, within 3 %: the ideal averaging
+/// gain is for windows of exactly `1/f_s`, the sensor's span whole tooth intervals, 2.2 ms
+/// here, so that they vary by ±44 % around 5 ms; measured 1.7 %), and a drive asking for a
+/// source the vehicle's RON does not describe is refused.
+#[test]
+fn a_cardan_joint_reaches_the_signal_as_its_line_predicts() {
+    let car = car();
+    let cardan = Sources { engine: false, road: false, driveline: vec![wheelspeed::SourceKind::Cardan] };
+    let d = drive(2000.0, 10.0, &[], cardan.clone(), Suppression::None);
+    let out = simulate_drive(&car, &d).unwrap();
+    let solver = wheelspeed::SteadyStateSolver::new(&car, Some(4), wheelspeed::SteadyOptions::default()).unwrap();
+    let line = &solver.source_lines(2000.0, &[wheelspeed::SourceKind::Cardan]).unwrap()[0];
+    let fs = d.ring.sample_rate_hz();
+    let seen = spectral::alias_frequency_hz(line.frequency_hz, fs);
+    for (i, w) in out.iter().enumerate() {
+        let s = &w.signal_rad_s;
+        let mean = s.iter().sum::<f64>() / s.len() as f64;
+        let projection: linalg::c64 = s
+            .iter()
+            .enumerate()
+            .map(|(k, v)| {
+                (v - mean) * linalg::c64::from_polar(1.0, -2.0 * std::f64::consts::PI * seen * (k + 1) as f64 / fs)
+            })
+            .sum::<linalg::c64>()
+            * (2.0 / s.len() as f64);
+        let expected = line.speed[i].norm() * d.ring.averaging_gain(line.frequency_hz);
+        assert!(
+            (projection.norm() - expected).abs() <= 0.03 * expected,
+            "{}: {} vs {expected}",
+            w.wheel,
+            projection.norm()
+        );
+    }
+    let mut topology = driveline::samples::with_tyres(driveline::samples::a4_tdi_quattro());
+    topology.sources = None;
+    let bare = car.with_driveline(driveline::Driveline::new(topology).unwrap()).unwrap();
+    let err = simulate_drive(&bare, &d).unwrap_err().to_string();
+    assert!(err.contains("no `sources` section") && err.contains("cardan"), "{err}");
 }

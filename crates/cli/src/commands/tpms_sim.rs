@@ -1,17 +1,30 @@
 //! `wheelspeed tpms-sim <VEHICLE> --rpm R --gear G --duration S [--pressure-loss
-//! rear_left:20%] [--road B] [--seed N] [--sources engine,road] [--suppress none|notch|mask]
-//! [--json]`: a drive at a steady operating point, its sensor signal and the indirect TPMS's
-//! estimate and detection on it.
+//! rear_left:20%] [--road B] [--seed N] [--sources engine,road,cardan,gear_mesh,nonuniformity,
+//! tooth_pitch] [--suppress none|notch|model|mask] [--json]`: a drive at a steady operating
+//! point, its sensor signal and the indirect TPMS's estimate and detection on it.
 
 use crate::args::{CarArgs, SensorArgs, rpm, seconds};
 use crate::car::{self, Gears};
 use crate::render::{self, Align, NamedValues, Report};
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use serde::Serialize;
 
-/// The disturbance sources `--sources` knows; the issue's others (Cardan joints, wheel
-/// non-uniformity, tooth-pitch errors, gear mesh) are not simulated yet.
-const SOURCES: [&str; 2] = ["engine", "road"];
+/// The sources `--sources` knows beside the driveline's ([`wheelspeed::SourceKind`]).
+const OWN_SOURCES: [&str; 2] = ["engine", "road"];
+
+/// `--sources`' default: the engine and the road.
+const DEFAULT_SOURCES: &str = "engine,road";
+
+/// One `--sources` entry: `engine`, `road` or a driveline source.
+fn source(text: &str) -> Result<String, String> {
+    let text = text.trim();
+    if OWN_SOURCES.contains(&text) || wheelspeed::SourceKind::from_name(text).is_some() {
+        return Ok(text.to_owned());
+    }
+    let known: Vec<&str> =
+        OWN_SOURCES.iter().copied().chain(wheelspeed::SourceKind::ALL.iter().map(|k| k.name())).collect();
+    Err(format!("`{text}` is not a source (known: {})", known.join(", ")))
+}
 
 /// Suppression of engine disturbances before the estimator.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -22,6 +35,9 @@ pub enum Suppress {
     Notch,
     /// Skip the windows where a strong engine order lies inside the band.
     Mask,
+    /// Subtract the calibrated model's prediction of the engine orders, tracked on the crank
+    /// angle.
+    Model,
 }
 
 /// Simulate a drive and run the tyre-pressure monitor on it.
@@ -44,8 +60,9 @@ pub struct Args {
     /// Seed of the random road.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Disturbance sources, comma separated: engine, road.
-    #[arg(long, value_delimiter = ',', default_values_t = SOURCES.map(String::from))]
+    /// Disturbance sources, comma separated: engine, road, and the vehicle's driveline sources
+    /// cardan, gear_mesh, nonuniformity, tooth_pitch.
+    #[arg(long, value_delimiter = ',', default_value = DEFAULT_SOURCES, value_parser = source)]
     sources: Vec<String>,
     /// Suppression of engine disturbances before the estimator.
     #[arg(long, value_enum, default_value_t = Suppress::None)]
@@ -117,15 +134,6 @@ pub struct TpmsSim {
 impl Args {
     pub fn run(&self) -> Result<TpmsSim> {
         let l = car::load(&self.car, Gears::One)?;
-        for s in &self.sources {
-            if !SOURCES.contains(&s.as_str()) {
-                bail!(
-                    "--sources: `{s}` is not a simulated source (known: {}; Cardan joints, wheel non-uniformity, \
-                     tooth-pitch errors and gear mesh are not simulated yet)",
-                    SOURCES.join(", ")
-                );
-            }
-        }
         let band = tpms::tyre_band_hz(&l.car, self.car.gear).with_context(|| l.vehicle.origin.clone())?;
         let estimator = tpms::EstimatorOptions { band_hz: band, ..Default::default() };
         let drive = tpms::Drive {
@@ -139,11 +147,13 @@ impl Args {
             sources: tpms::Sources {
                 engine: self.sources.iter().any(|s| s == "engine"),
                 road: self.sources.iter().any(|s| s == "road"),
+                driveline: self.sources.iter().filter_map(|s| wheelspeed::SourceKind::from_name(s)).collect(),
             },
             suppression: match self.suppress {
                 Suppress::None => tpms::Suppression::None,
                 Suppress::Notch => tpms::Suppression::Notch,
                 Suppress::Mask => tpms::Suppression::Mask,
+                Suppress::Model => tpms::Suppression::Model,
             },
             estimator: estimator.clone(),
             ring: self.sensor.ring()?,
