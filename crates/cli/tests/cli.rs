@@ -615,6 +615,29 @@ fn tpms_sim_json_and_errors() {
         "--json",
     ]);
     assert_eq!(all["suppress"], "model");
+    // The figure: estimates per wheel, the flagged loss, the monitored signal's PSD.
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("tpms.svg");
+    let out = run(&[
+        "tpms-sim",
+        "a4-tdi-quattro-tyres",
+        "--gear",
+        "4",
+        "--rpm",
+        "2000",
+        "--duration",
+        "30",
+        "--pressure-loss",
+        "rear_left:20%",
+        "--sources",
+        "road",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let figure = std::fs::read_to_string(&svg).unwrap();
+    assert!(figure.starts_with("<svg") && figure.contains("rear_left flagged") && figure.contains("front_right"));
+    assert!(figure.contains("PSD"));
     assert_eq!(all["sources"].as_array().unwrap().len(), 6);
     assert!(all["wheels"]["rear_left"]["bias_hz"].is_number());
     let err = refused("a4-tdi-quattro", &[]);

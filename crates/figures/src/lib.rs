@@ -322,6 +322,42 @@ pub fn time_series_svg(
     spectra: Option<&[Curve]>,
     spectrum_caption: Option<&str>,
 ) -> Result<String> {
+    series_svg(&SeriesFigure {
+        title,
+        y_desc: "wheel speed, linear trend removed [rad/s]",
+        lines,
+        markers: &[],
+        levels: &[],
+        spectra,
+        spectrum_caption,
+        band_hz: None,
+    })
+}
+
+/// Curves over time above, optionally their spectra below (see [`series_svg`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeriesFigure<'a> {
+    /// Title.
+    pub title: &'a str,
+    /// The upper panel's y axis description with unit.
+    pub y_desc: &'a str,
+    /// Curves over time \[s\].
+    pub lines: &'a [Curve],
+    /// Points to mark on the upper panel.
+    pub markers: &'a [Marker],
+    /// Horizontal reference lines on the upper panel: `(k, y)` in curve `k`'s colour, thin.
+    pub levels: &'a [(usize, f64)],
+    /// PSDs \[(rad/s)²/Hz\] over frequency \[Hz\], drawn on a log scale below.
+    pub spectra: Option<&'a [Curve]>,
+    /// The lower panel's caption.
+    pub spectrum_caption: Option<&'a str>,
+    /// A frequency band \[Hz\] to mark on the lower panel (two vertical lines).
+    pub band_hz: Option<(f64, f64)>,
+}
+
+/// Curves over time with markers, and (optionally) spectra on a log scale below with a band.
+pub fn series_svg(fig: &SeriesFigure) -> Result<String> {
+    let (lines, spectra) = (fig.lines, fig.spectra);
     let mut svg = String::new();
     {
         let height = if spectra.is_some() { SIZE.1 + 360 } else { SIZE.1 };
@@ -331,9 +367,16 @@ pub fn time_series_svg(
             if spectra.is_some() { root.split_vertically(SIZE.1 - 40) } else { (root.clone(), root.clone()) };
         let t_max = lines.iter().flat_map(|l| l.1.last().map(|p| p.0)).fold(0.0, f64::max).max(1e-9);
         let t_min = lines.iter().flat_map(|l| l.1.first().map(|p| p.0)).fold(f64::INFINITY, f64::min).min(t_max);
-        let (y_lo, y_hi) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)), 0.05);
+        let (y_lo, y_hi) = range(
+            lines
+                .iter()
+                .flat_map(|l| l.1.iter().map(|p| p.1))
+                .chain(fig.markers.iter().map(|m| m.y))
+                .chain(fig.levels.iter().map(|l| l.1)),
+            0.05,
+        );
         let mut chart = ChartBuilder::on(&upper)
-            .caption(title, (FONT, 18))
+            .caption(fig.title, (FONT, 18))
             .margin(16)
             .x_label_area_size(48)
             .y_label_area_size(72)
@@ -342,7 +385,7 @@ pub fn time_series_svg(
         chart
             .configure_mesh()
             .x_desc("time [s]")
-            .y_desc("wheel speed, linear trend removed [rad/s]")
+            .y_desc(fig.y_desc)
             .label_style((FONT, 14))
             .axis_desc_style((FONT, 16))
             .draw()
@@ -355,12 +398,28 @@ pub fn time_series_svg(
                 .label(name.clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2)));
         }
+        for &(k, y) in fig.levels {
+            let color = SERIES[k % SERIES.len()].mix(0.6);
+            chart
+                .draw_series(std::iter::once(PathElement::new(vec![(t_min, y), (t_max, y)], color.stroke_width(1))))
+                .map_err(err)?;
+        }
+        for m in fig.markers {
+            chart.draw_series(std::iter::once(Cross::new((m.x, m.y), 6, BLACK.stroke_width(2)))).map_err(err)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    m.label.clone(),
+                    (m.x, m.y),
+                    (FONT, 13).into_font().color(&BLACK),
+                )))
+                .map_err(err)?;
+        }
         draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
         if let Some(spectra) = spectra {
             let f_max = spectra.iter().flat_map(|s| s.1.last().map(|p| p.0)).fold(1.0, f64::max);
             let (lo, hi) = log_range(spectra.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
             let mut psd = ChartBuilder::on(&lower)
-                .caption(spectrum_caption.unwrap_or(""), (FONT, 12))
+                .caption(fig.spectrum_caption.unwrap_or(""), (FONT, 12))
                 .margin(16)
                 .x_label_area_size(48)
                 .y_label_area_size(80)
@@ -378,6 +437,12 @@ pub fn time_series_svg(
                 let color = SERIES[k % SERIES.len()];
                 psd.draw_series(LineSeries::new(points.iter().copied().filter(|p| p.1 > lo), color.stroke_width(1)))
                     .map_err(err)?;
+            }
+            if let Some((a, b)) = fig.band_hz {
+                for f in [a, b] {
+                    psd.draw_series(std::iter::once(PathElement::new(vec![(f, lo), (f, hi)], BLACK.stroke_width(1))))
+                        .map_err(err)?;
+                }
             }
         }
         root.present().map_err(err)?;

@@ -5,9 +5,10 @@
 
 use crate::args::{CarArgs, SensorArgs, rpm, seconds};
 use crate::car::{self, Gears};
-use crate::render::{self, Align, NamedValues, Report};
+use crate::render::{self, Align, Files, NamedValues, Report};
 use anyhow::{Context, Result};
 use serde::Serialize;
+use std::path::PathBuf;
 
 /// The sources `--sources` knows beside the driveline's ([`wheelspeed::SourceKind`]).
 const OWN_SOURCES: [&str; 2] = ["engine", "road"];
@@ -72,7 +73,15 @@ pub struct Args {
     /// Print one JSON object instead of tables.
     #[arg(long)]
     pub json: bool,
+    /// Write a figure (SVG) to this file: each wheel's estimate over time beside its true
+    /// resonance, where a loss is flagged, and the monitored signal's PSD with the band.
+    #[arg(long)]
+    svg: Option<PathBuf>,
 }
+
+/// Samples per segment of the figure's PSD (numerical choice: 2.56 s at 200 Hz, a 0.4 Hz
+/// resolution, finer than the estimator's band is wide by a factor 40).
+const SVG_SEGMENT: usize = 512;
 
 fn pressure_loss(text: &str) -> Result<(String, f64), String> {
     let (wheel, loss) = text.split_once(':').ok_or("use WHEEL:PERCENT, e.g. rear_left:20%")?;
@@ -159,6 +168,61 @@ impl Args {
             ring: self.sensor.ring()?,
         };
         let out = tpms::simulate_drive(&l.car, &drive).with_context(|| l.origins())?;
+        let mut files = Files::default();
+        files.add(self.svg.as_deref(), || {
+            let fs = drive.ring.sample_rate_hz();
+            let mut lines: Vec<figures::Curve> = Vec::new();
+            let mut markers = Vec::new();
+            // Each wheel's model resonance as a thin line in its colour.
+            let levels: Vec<(usize, f64)> = out.iter().enumerate().map(|(k, w)| (k, w.true_resonance_hz)).collect();
+            for w in &out {
+                let points: Vec<(f64, f64)> =
+                    w.estimates.iter().filter_map(|e| e.frequency_hz.map(|f| (e.time_s, f))).collect();
+                if let Some(t) = w.detected_at_s
+                    && let Some(f) = w.estimates.iter().find(|e| e.time_s == t).and_then(|e| e.frequency_hz)
+                {
+                    markers.push(figures::Marker { label: format!("{} flagged", w.wheel), x: t, y: f });
+                }
+                lines.push((format!("{} (thin: the model's {:.2} Hz)", w.wheel, w.true_resonance_hz), points));
+            }
+            let opts = spectral::WelchOptions {
+                sample_rate_hz: fs,
+                segment_len: SVG_SEGMENT,
+                overlap: SVG_SEGMENT / 2,
+                detrend: spectral::Detrend::Linear,
+                ..spectral::WelchOptions::default()
+            };
+            let spectra = out
+                .iter()
+                .map(|w| {
+                    let psd = spectral::welch(&w.signal_rad_s, &opts).with_context(|| format!("PSD of {}", w.wheel))?;
+                    Ok((w.wheel.clone(), psd.frequencies_hz.into_iter().zip(psd.values).collect()))
+                })
+                .collect::<Result<Vec<figures::Curve>>>()?;
+            let title = format!(
+                "{} gear {} at {} rpm: the monitor's resonance estimate (suppression {})",
+                l.vehicle.line.topology().name,
+                self.car.gear.map_or("—".to_owned(), |g| g.to_string()),
+                self.rpm,
+                format!("{:?}", self.suppress).to_lowercase()
+            );
+            let caption = format!(
+                "the monitored signal's PSD (Welch, {SVG_SEGMENT} samples); the estimator's band {:.1}–{:.1} Hz",
+                band[0], band[1]
+            );
+            Ok(figures::series_svg(&figures::SeriesFigure {
+                title: &title,
+                y_desc: "estimated tyre resonance [Hz]",
+                lines: &lines,
+                markers: &markers,
+                levels: &levels,
+                spectra: Some(&spectra),
+                spectrum_caption: Some(&caption),
+                band_hz: Some((band[0], band[1])),
+            })?
+            .into_bytes())
+        })?;
+        files.persist()?;
         Ok(TpmsSim {
             vehicle: l.vehicle.line.topology().name.clone(),
             gear: self.car.gear,
