@@ -685,4 +685,26 @@ fn calibration_header_compiles_and_agrees_with_the_json() {
     let err = failure(&[&base[..6], &["--orders", "0.3", "--format", "json", "--out", &at("bad.json")]].concat());
     assert!(err.contains("0.3") && err.contains("0.5"), "{err}");
     assert!(!dir.path().join("bad.json").exists());
+    // The driveline sources as further lines: the header still compiles, the JSON names them.
+    let tyres = ["calibration", "a4-tdi-quattro-tyres", "--rpm", "1000:2000:500", "--gears", "4", "--orders", "2"];
+    for (format, file) in [("c-header", "src.h"), ("json", "src.json")] {
+        let path = at(file);
+        let out = run(&[&tyres[..], &["--sources", "cardan,gear_mesh", "--format", format, "--out", &path]].concat());
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let header = std::fs::read_to_string(at("src.h")).unwrap();
+    assert!(header.contains("#define WS_SOURCES 3") && header.contains("1 = cardan k10"), "{header}");
+    std::fs::write(at("src.c"), "#include \"src.h\"\nint main(void) { return WS_LINES == 4 ? 0 : 1; }\n").unwrap();
+    let cc = std::process::Command::new("gcc")
+        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"])
+        .args(["-o", &at("src"), &at("src.c")])
+        .output()
+        .expect("gcc runs");
+    assert!(cc.status.success(), "{}", String::from_utf8_lossy(&cc.stderr));
+    assert!(std::process::Command::new(at("src")).status().unwrap().success());
+    let t: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(at("src.json")).unwrap()).unwrap();
+    assert_eq!(t["sources"], serde_json::json!(["cardan k10", "gear_mesh k8", "gear_mesh k11"]));
+    let no = at("no.json");
+    let err = failure(&[&tyres[..], &["--sources", "tooth_pitch", "--format", "json", "--out", &no]].concat());
+    assert!(err.contains("no phase tied to the crank"), "{err}");
 }

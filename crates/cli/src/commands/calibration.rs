@@ -2,8 +2,8 @@
 //! csv|json|c-header --out FILE`: per gear × engine speed × engine order the order's
 //! frequency, its alias at the sensor rate, the sensor's gain, the amplitude and phase per
 //! wheel as the sensor reports them, and the notch biquad at the alias — a table an ECU can
-//! load. Engine orders are the only source tabulated: the other driveline sources
-//! are not modelled yet.
+//! load. `--sources cardan,gear_mesh` appends the vehicle's Cardan joints and gear meshes as
+//! further lines (the driveline sources whose phase is tied to the crank).
 
 use crate::args::{self, CarArgs, GearRange, SensorArgs, SpeedGrid};
 use crate::car::{self, Gears};
@@ -37,6 +37,10 @@ pub struct Args {
     /// Engine orders, comma separated (multiples of 0.5).
     #[arg(long, value_delimiter = ',', default_values_t = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0])]
     orders: Vec<f64>,
+    /// Driveline sources appended as lines after the orders: cardan, gear_mesh (comma
+    /// separated; default none).
+    #[arg(long, value_delimiter = ',', default_value = "none", value_parser = args::driveline_source)]
+    sources: Vec<Option<wheelspeed::SourceKind>>,
     /// The file's format.
     #[arg(long, value_enum)]
     format: Format,
@@ -69,6 +73,8 @@ struct Table<'a> {
     gears: &'a [usize],
     rpm: &'a [f64],
     orders: &'a [f64],
+    /// The driveline sources' lines, after the orders on the third axis.
+    sources: &'a [String],
     wheels: &'a [String],
     wheel_frequency_hz: &'a [Vec<Vec<f64>>],
     sensor_frequency_hz: &'a [Vec<Vec<f64>>],
@@ -82,10 +88,10 @@ struct Table<'a> {
 fn csv_bytes(t: &tpms::Calibration) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header: Vec<String> =
-        ["gear", "rpm", "order", "wheel_frequency_hz", "sensor_frequency_hz", "sensor_gain", "notch_b0", "notch_b1"]
+        ["gear", "rpm", "source", "order", "wheel_frequency_hz", "sensor_frequency_hz", "sensor_gain", "notch_b0"]
             .map(String::from)
             .to_vec();
-    header.extend(["notch_b2", "notch_a1", "notch_a2"].map(String::from));
+    header.extend(["notch_b1", "notch_b2", "notch_a1", "notch_a2"].map(String::from));
     for wheel in &t.wheels {
         header.push(format!("{wheel}_amplitude_rad_s"));
         header.push(format!("{wheel}_phase_rad"));
@@ -93,8 +99,13 @@ fn csv_bytes(t: &tpms::Calibration) -> Result<Vec<u8>> {
     w.write_record(&header)?;
     for (g, &gear) in t.gears.iter().enumerate() {
         for (r, &rpm) in t.rpm.iter().enumerate() {
-            for (o, &order) in t.orders.iter().enumerate() {
-                let mut row = vec![gear.to_string(), rpm.to_string(), order.to_string()];
+            let labels = t
+                .orders
+                .iter()
+                .map(|o| ("engine".to_owned(), o.to_string()))
+                .chain(t.sources.iter().map(|s| (s.clone(), String::new())));
+            for (o, (source, order)) in labels.enumerate() {
+                let mut row = vec![gear.to_string(), rpm.to_string(), source, order];
                 for v in [t.wheel_frequency_hz[g][r][o], t.sensor_frequency_hz[g][r][o], t.sensor_gain[g][r][o]] {
                     row.push(v.to_string());
                 }
@@ -120,7 +131,8 @@ impl Args {
             anyhow::bail!("{}: a calibration table is per gear: this driveline has no gearbox", l.vehicle.origin);
         }
         let ring = self.sensor.ring()?;
-        let table = tpms::calibration(&l.car, &gears, &self.rpm.0, &self.orders, &l.load, &ring)
+        let sources: Vec<wheelspeed::SourceKind> = self.sources.iter().flatten().copied().collect();
+        let table = tpms::calibration(&l.car, &gears, &self.rpm.0, &self.orders, &sources, &l.load, &ring)
             .with_context(|| l.origins())?;
         if !self.prefix.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
             || self.prefix.starts_with(|c: char| c.is_ascii_digit())
@@ -139,6 +151,7 @@ impl Args {
                     gears: &table.gears,
                     rpm: &table.rpm,
                     orders: &table.orders,
+                    sources: &table.sources,
                     wheels: &table.wheels,
                     wheel_frequency_hz: &table.wheel_frequency_hz,
                     sensor_frequency_hz: &table.sensor_frequency_hz,
@@ -154,7 +167,7 @@ impl Args {
         Ok(Written {
             out: self.out.clone(),
             vehicle: table.vehicle.clone(),
-            cells: table.gears.len() * table.rpm.len() * table.orders.len(),
+            cells: table.gears.len() * table.rpm.len() * (table.orders.len() + table.sources.len()),
             format: format!("{:?}", self.format),
         })
     }
@@ -163,7 +176,7 @@ impl Args {
 impl Report for Written {
     fn text(&self) -> Result<String> {
         Ok(format!(
-            "wrote {} ({}: {} gear × speed × order cells of {})\n",
+            "wrote {} ({}: {} gear × speed × line cells of {})\n",
             self.out.display(),
             self.format,
             self.cells,
