@@ -407,6 +407,38 @@ fn search_pattern_names_sources_and_free_bands() {
     assert!(err.contains("band"), "{err}");
 }
 
+/// Issue 14: a vehicle with a tyre model gets the monitor's section: the tyre mode over its
+/// pressure, and the estimator's bias per gear × rpm for the road-only reference and each
+/// suppression. The model-based cancellation's map is the reference's to 0.05 Hz in every
+/// cell (measured ≤ 0.02: the true model removes the engine orders), where the unsuppressed
+/// one is not; a vehicle without tyres has no such section.
+#[test]
+fn report_of_a_tyre_preset_has_the_monitor_section() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(&["report", "a4-tdi-quattro-tyres", "--out", dir.path().to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let html = std::fs::read_to_string(dir.path().join("a4-tdi-quattro-tyres-report.html")).unwrap();
+    assert!(html.contains("The tyre-pressure monitor") && html.contains("tyre pressure [bar]"));
+    // The maps, in order: reference, none, notch, model, mask; cells by `<td class="num">`.
+    let maps: Vec<Vec<f64>> = html
+        .split("<table class=\"bias\">")
+        .skip(1)
+        .map(|t| {
+            let t = &t[..t.find("</table>").unwrap()];
+            t.split("<td class=\"num\">")
+                .skip(1)
+                .map(|c| c[..c.find("</td>").unwrap()].parse::<f64>().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    assert_eq!(maps.len(), 5);
+    assert!(maps.iter().all(|m| m.len() == 6 * 5), "6 gears × 5 speeds");
+    let (reference, none, model, mask) = (&maps[0], &maps[1], &maps[3], &maps[4]);
+    assert!(reference.iter().zip(model).all(|(r, m)| (r - m).abs() <= 0.05), "{reference:?}\n{model:?}");
+    assert!(reference.iter().zip(none).any(|(r, n)| (r - n).abs() > 1.0), "the engine biases somewhere");
+    assert!(mask.iter().any(|c| c.is_nan()), "masking leaves cells without an estimate");
+}
+
 #[test]
 fn report_is_one_self_contained_html_file() {
     let dir = std::env::temp_dir().join(format!("wheelspeed-report-{}", std::process::id()));
@@ -423,6 +455,7 @@ fn report_is_one_self_contained_html_file() {
         "no network resources"
     );
     assert!(html.contains("Assumed parameters") && html.contains("assumed"));
+    assert!(!html.contains("The tyre-pressure monitor"), "no tyre model, no monitor section");
     std::fs::remove_dir_all(&dir).ok();
 }
 

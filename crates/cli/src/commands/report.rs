@@ -2,7 +2,9 @@
 //! SVG and script, no network) that a tyre-pressure engineer keeps open: per gear (a selector
 //! shows one at a time; print shows all) the search-pattern map, the Campbell diagram and
 //! the modes by the roles of their bodies and springs; the order spectra at three speeds;
-//! and every assumed parameter.
+//! for a vehicle with a tyre model, the tyre-pressure monitor's section (the tyre mode per
+//! pressure, the estimator's bias over gear × engine speed with each suppression); and every
+//! assumed parameter.
 
 use crate::args::{CarArgs, GearRange, SensorArgs};
 use crate::car::{self, Gears};
@@ -10,6 +12,7 @@ use crate::commands::campbell::figure_gears;
 use crate::render::Files;
 use crate::vehicle::Vehicle;
 use anyhow::{Context, Result};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::path::PathBuf;
 use wheelspeed::{Car, SearchOptions, SearchPattern, SteadyOptions};
@@ -50,6 +53,44 @@ pub const LABELLED_ORDERS: usize = 6;
 
 /// Strongest in-band disturbances listed per gear.
 pub const LISTED_DISTURBANCES: usize = 8;
+
+/// Tyre pressures of the report's tyre-mode figure, as fractions of the placard pressure
+/// (assumed: a 40 % loss to a 10 % overfill spans what a monitor must tell apart).
+pub const TPMS_PRESSURE_FRACTIONS: [f64; 6] = [0.6, 0.7, 0.8, 0.9, 1.0, 1.1];
+
+/// Engine speeds of the bias map \[rpm\] (assumed: the cruise range in steps wide enough to
+/// keep the map's 150 drives to seconds).
+pub const TPMS_MAP_RPM: [f64; 5] = [1000.0, 1750.0, 2500.0, 3250.0, 4000.0];
+
+/// Simulated time of each bias-map drive \[s\] (numerical choice: the settling time and five
+/// of the default estimator's 2 s windows).
+pub const TPMS_MAP_DURATION_S: f64 = 12.0;
+
+/// The suppressions the bias map compares, with their names.
+const TPMS_SUPPRESSIONS: [(tpms::Suppression, &str); 4] = [
+    (tpms::Suppression::None, "none"),
+    (tpms::Suppression::Notch, "notch"),
+    (tpms::Suppression::Model, "model"),
+    (tpms::Suppression::Mask, "mask"),
+];
+
+/// One suppression's bias map: per gear a row of cells over [`TPMS_MAP_RPM`].
+#[derive(Serialize)]
+struct BiasMap {
+    suppression: &'static str,
+    /// Per gear: its key and the cells over [`TPMS_MAP_RPM`].
+    rows: Vec<(String, Vec<String>)>,
+}
+
+/// The tyre-pressure monitor's section.
+#[derive(Serialize)]
+struct TpmsPage {
+    modes_svg: String,
+    band_hz: [f64; 2],
+    rpm: Vec<f64>,
+    maps: Vec<BiasMap>,
+    road: String,
+}
 
 /// A body or spring by symbol and role, with its share of the mode's energy.
 #[derive(Serialize)]
@@ -122,6 +163,7 @@ struct Page {
     gears: Vec<GearPage>,
     spectra_label: String,
     spectra: Vec<String>,
+    tpms: Option<TpmsPage>,
     provenance: Vec<Provenance>,
 }
 
@@ -346,6 +388,7 @@ impl Args {
             gears: pages,
             spectra_label: v.short_gear_label(mid),
             spectra,
+            tpms: tpms_page(car, &l.load, mid, &gears, &ring).with_context(|| v.origin.clone())?,
             provenance: provenance(v, car),
         };
         let mut env = minijinja::Environment::new();
@@ -359,4 +402,97 @@ impl Args {
         files.persist()?;
         Ok(Written { path, bytes })
     }
+}
+
+/// The tyre-pressure monitor's section of a car with a tyre model (`None` without): the tyre
+/// mode of each wheel over [`TPMS_PRESSURE_FRACTIONS`] of the placard pressure (all four at
+/// once) in gear `mid`, and per suppression the estimator's bias — the mean over the wheels
+/// of the mean usable estimate less the model's resonance — over `gears` × [`TPMS_MAP_RPM`],
+/// each a [`TPMS_MAP_DURATION_S`] drive with the engine on a class-B road (seed 1). A cell
+/// without a usable estimate (masked) shows a dash.
+fn tpms_page(
+    car: &Car,
+    load: &engine::Load,
+    mid: Option<usize>,
+    gears: &[Option<usize>],
+    ring: &spectral::ToneRing,
+) -> Result<Option<TpmsPage>> {
+    let line = car.driveline();
+    let Some(tyres) = line.tyres() else { return Ok(None) };
+    let mut curves: Vec<figures::Curve> = Vec::new();
+    for fraction in TPMS_PRESSURE_FRACTIONS {
+        let p = fraction * tyres.placard_pressure_bar;
+        let mut at = line.clone();
+        for wheel in car.wheels().iter().map(|(n, _)| n) {
+            at = at.with_tyre_pressure(wheel, p)?;
+        }
+        for m in modal::tyre_modes(&at, mid)? {
+            match curves.iter_mut().find(|c| c.0 == m.wheel) {
+                Some(c) => c.1.push((p, m.frequency_hz)),
+                None => curves.push((m.wheel.clone(), vec![(p, m.frequency_hz)])),
+            }
+        }
+    }
+    let modes_svg = figures::line_chart_svg(&figures::LineChart {
+        title: "the tyre's torsional resonance over its pressure (all four tyres at once)",
+        x_desc: "tyre pressure [bar]",
+        y_desc: "tyre mode [Hz]",
+        curves: &curves,
+        log_y: false,
+        markers: &[],
+        points: true,
+    })?;
+    let band = tpms::tyre_band_hz(car, mid)?;
+    // Every (map, gear, rpm) drive at once, in parallel; the first map is the reference
+    // without the engine.
+    let maps_spec: Vec<(tpms::Suppression, bool, &'static str)> =
+        std::iter::once((tpms::Suppression::None, false, "none, road only (the engine off: the reference)"))
+            .chain(TPMS_SUPPRESSIONS.iter().map(|&(s, name)| (s, true, name)))
+            .collect();
+    let bands = gears.iter().map(|&g| tpms::tyre_band_hz(car, g)).collect::<Result<Vec<_>, _>>()?;
+    let jobs: Vec<(usize, usize, f64)> = (0..maps_spec.len())
+        .flat_map(|m| (0..gears.len()).flat_map(move |g| TPMS_MAP_RPM.iter().map(move |&r| (m, g, r))))
+        .collect();
+    let cells = jobs
+        .par_iter()
+        .map(|&(m, g, rpm)| {
+            let (suppression, engine, _) = maps_spec[m];
+            let drive = tpms::Drive {
+                gear: gears[g],
+                rpm,
+                load: *load,
+                duration_s: TPMS_MAP_DURATION_S,
+                losses: Vec::new(),
+                road: tpms::RoadClass::B,
+                seed: 1,
+                sources: tpms::Sources { engine, ..tpms::Sources::default() },
+                suppression,
+                estimator: tpms::EstimatorOptions { band_hz: bands[g], ..Default::default() },
+                ring: ring.clone(),
+            };
+            let biases: Vec<f64> = tpms::simulate_drive(car, &drive)?.iter().filter_map(|w| w.bias_hz).collect();
+            Ok(if biases.is_empty() {
+                "—".to_owned()
+            } else {
+                format!("{:+.2}", biases.iter().sum::<f64>() / biases.len() as f64)
+            })
+        })
+        .collect::<Result<Vec<String>>>()?;
+    let per_map = gears.len() * TPMS_MAP_RPM.len();
+    let maps = maps_spec
+        .iter()
+        .enumerate()
+        .map(|(m, &(_, _, name))| BiasMap {
+            suppression: name,
+            rows: gears
+                .iter()
+                .enumerate()
+                .map(|(g, gear)| {
+                    let from = m * per_map + g * TPMS_MAP_RPM.len();
+                    (gear.map_or("—".to_owned(), |g| g.to_string()), cells[from..from + TPMS_MAP_RPM.len()].to_vec())
+                })
+                .collect(),
+        })
+        .collect();
+    Ok(Some(TpmsPage { modes_svg, band_hz: band, rpm: TPMS_MAP_RPM.to_vec(), maps, road: "B".into() }))
 }
