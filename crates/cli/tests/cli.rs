@@ -741,3 +741,37 @@ fn calibration_header_compiles_and_agrees_with_the_json() {
     let err = failure(&[&tyres[..], &["--sources", "tooth_pitch", "--format", "json", "--out", &no]].concat());
     assert!(err.contains("no phase tied to the crank"), "{err}");
 }
+
+/// Issue 14: `tpms-sim --drive PROFILE.csv` runs a profile (JSON: `drive`, `rpm` null, each
+/// estimate's `masked`), and bad profiles are refused with the file, line and column named;
+/// `--drive` and `--rpm` exclude each other and one of them is needed.
+#[test]
+fn tpms_sim_runs_a_drive_profile() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        path.to_str().unwrap().to_owned()
+    };
+    let good = write("run.csv", "time_s,rpm,gear\n0,1200,4\n20,2400,4\n");
+    let base = ["tpms-sim", "a4-tdi-quattro-tyres", "--duration", "20"];
+    let v = json(&[&base[..], &["--drive", &good, "--suppress", "mask", "--json"]].concat());
+    assert_eq!(v["drive"], good.as_str());
+    assert!(v["rpm"].is_null());
+    assert_eq!(v["gear"], 4);
+    let estimates = v["wheels"]["rear_left"]["estimates"].as_array().unwrap();
+    assert!(estimates.iter().any(|e| e["masked"] == true) && estimates.iter().any(|e| e["masked"] == false));
+    let bad = write("bad.csv", "time_s,rpm,gear\n0,1200,4\n5,fast,4\n");
+    let err = failure(&[&base[..], &["--drive", &bad]].concat());
+    assert!(err.contains("bad.csv line 3") && err.contains("rpm") && err.contains("fast"), "{err}");
+    let unknown = write("unknown.csv", "time_s,rpm,gear,speed\n0,1200,4,1\n");
+    let err = failure(&[&base[..], &["--drive", &unknown]].concat());
+    assert!(err.contains("unknown column `speed`"), "{err}");
+    let backwards = write("back.csv", "time_s,rpm,gear\n0,1200,4\n0,1300,4\n");
+    let err = failure(&[&base[..], &["--drive", &backwards]].concat());
+    assert!(err.contains("sample 2"), "{err}");
+    let err = failure(&[&base[..], &["--drive", &good, "--rpm", "2000"]].concat());
+    assert!(err.contains("--rpm") && err.contains("--drive"), "{err}");
+    let err = failure(&base);
+    assert!(err.contains("--rpm"), "{err}");
+}

@@ -121,6 +121,15 @@ impl Cascade {
         &self.sections
     }
 
+    /// Replaces section `index`'s coefficients, keeping its state (a filter scheduled on an
+    /// operating point: the notch that follows an engine order).
+    ///
+    /// # Panics
+    /// If `index` is not a section.
+    pub fn set_section(&mut self, index: usize, section: Biquad) {
+        self.sections[index] = section;
+    }
+
     /// One sample through every section.
     pub fn step(&mut self, x: f64) -> f64 {
         let mut v = x;

@@ -22,6 +22,7 @@ fn bench(c: &mut Criterion) {
         suppression: Suppression::None,
         estimator: EstimatorOptions { band_hz: tpms::tyre_band_hz(&car, Some(4)).unwrap(), ..Default::default() },
         ring: spectral::ToneRing::new(48, 200.0).unwrap(),
+        profile: None,
     };
     let mut group = c.benchmark_group("tpms");
     group.sample_size(10);

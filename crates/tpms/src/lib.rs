@@ -50,8 +50,9 @@ pub use calibration::{Calibration, calibration};
 
 pub use road::{DEFAULT_CONTACT_LENGTH_M, REFERENCE_SPATIAL_FREQUENCY, RoadClass, RoadExcitation, normal, uniform};
 pub use sim::{
-    DETECTION_MIN_WINDOWS, DETECTION_SHARE_OF_LOSS_DROP, Drive, MIN_QUALITY, NOTCH_MIN_RELATIVE_AMPLITUDE, NOTCH_Q,
-    RESPONSE_GRID_HZ, SYNTHESIS_RATE_HZ, SimError, Sources, Suppression, TYRE_BAND, WheelOutcome, simulate_drive,
+    DETECTION_MIN_WINDOWS, DETECTION_SHARE_OF_LOSS_DROP, Drive, DriveProfile, MIN_QUALITY, NONUNIFORMITY_STREAM,
+    NOTCH_LIST_RESOLUTION_HZ, NOTCH_MIN_RELATIVE_AMPLITUDE, NOTCH_Q, PROFILE_RPM_STEP, RESPONSE_GRID_HZ,
+    SYNTHESIS_RATE_HZ, SimError, Sources, Suppression, TOOTH_PITCH_STREAM, TYRE_BAND, WheelOutcome, simulate_drive,
     tyre_band_hz,
 };
 

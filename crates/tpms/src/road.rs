@@ -132,17 +132,41 @@ impl RoadExcitation {
     /// If speed, load, radius, contact length or the rate is not positive and finite (a
     /// caller's check, see [`RoadExcitation::check`]).
     pub fn torque(&self, sample_rate_hz: f64, samples: usize, seed: u64, stream: u64) -> Vec<f64> {
+        self.torque_along(sample_rate_hz, &vec![self.speed_m_s; samples], seed, stream)
+    }
+
+    /// As [`Self::torque`] at a speed that changes sample by sample (`speeds_m_s`, each
+    /// positive; `self.speed_m_s` is not used): each sample's slope variance and contact-patch
+    /// width are those of its own speed (quasi-stationary), from the same deviates, so that a
+    /// constant speed gives [`Self::torque`]'s record.
+    ///
+    /// # Panics
+    /// As [`Self::torque`], or if a speed is not positive and finite.
+    pub fn torque_along(&self, sample_rate_hz: f64, speeds_m_s: &[f64], seed: u64, stream: u64) -> Vec<f64> {
         self.check().expect("checked road excitation");
-        let sd = (self.class.slope_psd() / self.speed_m_s * sample_rate_hz / 2.0).sqrt();
-        let width = ((self.contact_length_m * sample_rate_hz / self.speed_m_s).round() as usize).max(1);
-        let scale = self.rolling_radius_m * self.wheel_load_n * sd / width as f64;
-        let mut sum: f64 = (0..width).map(|i| normal(seed, stream, i as u64)).sum();
-        let mut out = Vec::with_capacity(samples);
-        for k in 0..samples {
-            out.push(scale * sum);
-            sum += normal(seed, stream, (k + width) as u64) - normal(seed, stream, k as u64);
+        assert!(speeds_m_s.iter().all(|v| v.is_finite() && *v > 0.0), "positive speeds");
+        let samples = speeds_m_s.len();
+        let widest = speeds_m_s
+            .iter()
+            .map(|v| ((self.contact_length_m * sample_rate_hz / v).round() as usize).max(1))
+            .max()
+            .unwrap_or(1);
+        // Running sums of the deviates: the patch average of any width in O(1).
+        let mut prefix = Vec::with_capacity(samples + widest + 1);
+        prefix.push(0.0);
+        for k in 0..samples + widest {
+            let last = *prefix.last().expect("starts with 0");
+            prefix.push(last + normal(seed, stream, k as u64));
         }
-        out
+        speeds_m_s
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| {
+                let sd = (self.class.slope_psd() / v * sample_rate_hz / 2.0).sqrt();
+                let width = ((self.contact_length_m * sample_rate_hz / v).round() as usize).max(1);
+                self.rolling_radius_m * self.wheel_load_n * sd / width as f64 * (prefix[k + width] - prefix[k])
+            })
+            .collect()
     }
 
     /// An error message if a value cannot be used.

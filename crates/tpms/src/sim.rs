@@ -1,7 +1,8 @@
-//! A drive at a steady operating point simulated and monitored: the sensor signal of each
-//! wheel (engine orders from the model's steady state, the road's random excitation through
-//! the model's frequency response, both through the tone-ring sensor) and the monitor's
-//! output on it.
+//! A drive simulated and monitored — at a steady operating point or over a [`DriveProfile`]
+//! of engine speed and gear: the sensor signal of each wheel (engine orders and the
+//! driveline sources' lines from the model's steady state, the road's random excitation
+//! through the model's frequency response, all through the tone-ring sensor) and the
+//! monitor's output on it.
 //!
 //! The model is linear, so the two sources superpose. The engine orders are the steady
 //! state's (`wheelspeed::SteadyState`). The road torques at the four contacts are
@@ -19,7 +20,7 @@ use linalg::c64;
 use rustfft::FftPlanner;
 use spectral::{Biquad, ToneRing};
 use std::f64::consts::PI;
-use wheelspeed::{Car, SourceKind, SourceLine, SteadyOptions, SteadyStateSolver};
+use wheelspeed::{Car, SourceKind, SteadyOptions, SteadyStateSolver};
 
 /// Rate at which the wheel speeds are synthesised before the sensor \[Hz\] (numerical choice:
 /// ten times the sensor rate, so that the sensor's interpolation between samples is exact to
@@ -141,6 +142,86 @@ pub struct Drive {
     pub estimator: EstimatorOptions,
     /// The sensor.
     pub ring: ToneRing,
+    /// A drive over changing engine speed and gear; `None`: the steady drive at `rpm` in
+    /// `gear` (which a profile replaces: with one set, those two are not used).
+    pub profile: Option<DriveProfile>,
+}
+
+/// A drive's operating points over time: the engine speed linear between samples, the gear
+/// held from each sample to the next, both held after the last. The simulation treats it as
+/// quasi-static: each order's amplitude and phase is the steady state's at the current
+/// engine speed in the current gear (on a grid of [`PROFILE_RPM_STEP`], interpolated), its
+/// phase follows the integrated crank angle, and at a gear change the road's response
+/// switches to the new gear's (no clutch or shift transient).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveProfile {
+    times_s: Vec<f64>,
+    rpm: Vec<f64>,
+    /// Index of each sample's gear in `gears`.
+    gear_index: Vec<usize>,
+    /// The distinct gears, in order of appearance.
+    gears: Vec<Option<usize>>,
+}
+
+impl DriveProfile {
+    /// A profile from samples: times increasing from 0 or later \[s\], engine speeds \[rpm\]
+    /// (positive) and gears, one each per sample; an error names the first bad sample.
+    pub fn new(times_s: Vec<f64>, rpm: Vec<f64>, gears: Vec<Option<usize>>) -> Result<Self, SimError> {
+        let bad = |m: String| SimError::Settings(format!("drive profile: {m}"));
+        if times_s.is_empty() || times_s.len() != rpm.len() || times_s.len() != gears.len() {
+            return Err(bad(format!(
+                "give one time, engine speed and gear per sample (got {}, {} and {})",
+                times_s.len(),
+                rpm.len(),
+                gears.len()
+            )));
+        }
+        for (k, (&t, &r)) in times_s.iter().zip(&rpm).enumerate() {
+            if !(t.is_finite() && t >= 0.0) || (k > 0 && t <= times_s[k - 1]) {
+                return Err(bad(format!("sample {}: time {t} s must be finite, ≥ 0 and after the one before", k + 1)));
+            }
+            if !(r.is_finite() && r > 0.0) {
+                return Err(bad(format!("sample {}: engine speed {r} rpm must be positive", k + 1)));
+            }
+        }
+        let mut distinct: Vec<Option<usize>> = Vec::new();
+        let gear_index = gears
+            .iter()
+            .map(|g| match distinct.iter().position(|d| d == g) {
+                Some(i) => i,
+                None => {
+                    distinct.push(*g);
+                    distinct.len() - 1
+                }
+            })
+            .collect();
+        Ok(Self { times_s, rpm, gear_index, gears: distinct })
+    }
+
+    /// The steady drive: `rpm` in `gear` throughout.
+    pub fn constant(rpm: f64, gear: Option<usize>) -> Result<Self, SimError> {
+        Self::new(vec![0.0], vec![rpm], vec![gear])
+    }
+
+    /// The distinct gears, in order of appearance.
+    pub fn gears(&self) -> &[Option<usize>] {
+        &self.gears
+    }
+
+    /// The engine speed \[rpm\] and the index (into [`Self::gears`]) of the gear at `t` \[s\].
+    pub fn at(&self, t: f64) -> (f64, usize) {
+        let k = self.times_s.partition_point(|&s| s <= t);
+        if k == 0 {
+            return (self.rpm[0], self.gear_index[0]);
+        }
+        let k = k - 1;
+        let gear = self.gear_index[k];
+        if k + 1 == self.times_s.len() {
+            return (self.rpm[k], gear);
+        }
+        let u = (t - self.times_s[k]) / (self.times_s[k + 1] - self.times_s[k]);
+        (self.rpm[k] + u * (self.rpm[k + 1] - self.rpm[k]), gear)
+    }
 }
 
 /// What one wheel's monitor did.
@@ -150,7 +231,8 @@ pub struct WheelOutcome {
     pub wheel: String,
     /// The tyre's pressure in the drive \[bar\].
     pub pressure_bar: f64,
-    /// The model's tyre resonance at that pressure (`modal::tyre_modes`) \[Hz\].
+    /// The model's tyre resonance at that pressure (`modal::tyre_modes`) \[Hz\]; over a
+    /// profile with several gears, the mean over the usable windows of their gear's.
     pub true_resonance_hz: f64,
     /// Mean usable estimate minus the true resonance \[Hz\].
     pub bias_hz: Option<f64>,
@@ -162,11 +244,15 @@ pub struct WheelOutcome {
     pub usable_share: f64,
     /// Every window's estimate.
     pub estimates: Vec<Estimate>,
-    /// The notches applied \[Hz\] (with `Suppression::Notch`).
+    /// The notches applied \[Hz\] (with `Suppression::Notch`), distinct to
+    /// [`NOTCH_LIST_RESOLUTION_HZ`], ascending.
     pub notches_hz: Vec<f64>,
     /// Every window skipped (with `Suppression::Mask`, where an engine order disturbs the
     /// band): no estimate counts, nothing is detected.
     pub masked: bool,
+    /// Per estimate, whether masking skipped its window (a disturbing line inside the band
+    /// at any of its reports).
+    pub window_masked: Vec<bool>,
     /// The signal the estimator saw \[rad/s\]: the sensor's reports at its rate from
     /// `t = 1/f_s`, after the notches or the model's cancellation.
     pub signal_rad_s: Vec<f64>,
@@ -211,6 +297,10 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
     if !(drive.duration_s.is_finite() && drive.duration_s > 0.0) {
         return Err(settings(format!("duration {} s must be positive", drive.duration_s)));
     }
+    let profile = match &drive.profile {
+        Some(p) => p.clone(),
+        None => DriveProfile::constant(drive.rpm, drive.gear)?,
+    };
     // The car with its tyres at the drive's pressures.
     let mut line = car.driveline().clone();
     for (wheel, loss) in &drive.losses {
@@ -221,23 +311,48 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
         line = line.with_tyre_pressure(wheel, p * (1.0 - loss))?;
     }
     let car = car.with_driveline(line.clone())?;
-    let placard_modes = modal::tyre_modes(car_line_placard(&car)?.as_ref().unwrap_or(&line), drive.gear)?;
-    let truth = modal::tyre_modes(&line, drive.gear)?;
+    let placard_car = car_line_placard(&car)?.map(|l| car.with_driveline(l)).transpose()?;
+    let placard_car = placard_car.as_ref().unwrap_or(&car);
     let fs = SYNTHESIS_RATE_HZ;
     let n = (drive.duration_s * fs).round() as usize;
-    let solver = SteadyStateSolver::new(&car, drive.gear, SteadyOptions::default())?;
-    let ss = car.steady_state(drive.gear, drive.rpm, &drive.load, SteadyOptions::default())?;
     let wheels: Vec<(String, usize)> = car.wheels().to_vec();
     let data = car.data().clone();
     let i2 = data.referred_ratio * data.referred_ratio;
-    let speed_m_s = ss.wheels[0].mean_speed_rad_s * data.rolling_radius_m;
-    // The road part: torque records at the contacts, their spectra, and the responses.
+    // The operating point of every synthesis sample, and each gear's model.
+    let ops: Vec<(f64, usize)> = (0..n).map(|k| profile.at(k as f64 / fs)).collect();
+    let kinds: Vec<SourceKind> =
+        drive.sources.driveline.iter().copied().filter(|&k| k != SourceKind::ToothPitch).collect();
+    if !kinds.is_empty() && line.topology().sources.is_none() {
+        return Err(settings(format!(
+            "the vehicle has no `sources` section for the driveline sources ({}): pick a `-tyres` preset or add \
+             `sources: DisturbanceSources(…)` to its RON",
+            kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
+        )));
+    }
+    let gears = profile
+        .gears()
+        .iter()
+        .enumerate()
+        .map(|(g, &gear)| {
+            let used: Vec<f64> = ops.iter().filter(|o| o.1 == g).map(|o| o.0).collect();
+            GearModel::new(&car, placard_car, gear, &used, drive, &kinds)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    // Mean speed of each wheel, the crank angle.
+    let crank: Vec<f64> = ops.iter().map(|&(rpm, _)| 2.0 * PI * rpm / 60.0).collect();
+    let mut theta = vec![0.0; n];
+    for k in 1..n {
+        theta[k] = theta[k - 1] + 0.5 * (crank[k] + crank[k - 1]) / fs;
+    }
+    let mean_speed = |i: usize, k: usize| crank[k] * gears[ops[k].1].solver_factors[i] / data.referred_ratio;
+    // The road part: torque records at the contacts, their spectra, and per gear the responses.
     let mut road_speed = vec![vec![0.0; n]; wheels.len()];
     let mut band_rms = vec![0.0; wheels.len()];
-    if drive.sources.road {
+    if drive.sources.road && n > 0 {
+        let vehicle_speed: Vec<f64> = (0..n).map(|k| mean_speed(0, k) * data.rolling_radius_m).collect();
         let road = RoadExcitation {
             class: drive.road,
-            speed_m_s,
+            speed_m_s: vehicle_speed.iter().copied().fold(f64::INFINITY, f64::min),
             wheel_load_n: data.mass_kg * engine::STANDARD_GRAVITY / wheels.len() as f64,
             rolling_radius_m: data.rolling_radius_m,
             contact_length_m: crate::DEFAULT_CONTACT_LENGTH_M,
@@ -251,46 +366,42 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
             .collect();
         let spectra: Vec<Vec<c64>> = (0..wheels.len())
             .map(|j| {
-                let mut x: Vec<c64> =
-                    road.torque(fs, n, drive.seed, j as u64).into_iter().map(|v| c64::new(v, 0.0)).collect();
+                let mut x: Vec<c64> = road
+                    .torque_along(fs, &vehicle_speed, drive.seed, j as u64)
+                    .into_iter()
+                    .map(|v| c64::new(v, 0.0))
+                    .collect();
                 forward.process(&mut x);
                 x
             })
             .collect();
-        // H[i][j] on the grid: rim speed (real wheel) per contact torque (real wheel).
-        let mut harmonic = HarmonicSolver::new(solver.system());
-        let grid_len = (0.5 * fs / RESPONSE_GRID_HZ).ceil() as usize + 2;
-        let mut h = vec![vec![vec![c64::new(0.0, 0.0); grid_len]; wheels.len()]; wheels.len()];
-        for g in 1..grid_len {
-            let omega = 2.0 * PI * g as f64 * RESPONSE_GRID_HZ;
-            for (j, &contact) in contacts.iter().enumerate() {
-                let mut rhs = vec![c64::new(0.0, 0.0); solver.system().len()];
-                rhs[contact] = c64::new(1.0, 0.0);
-                harmonic.solve(omega, &mut rhs)?;
-                for (i, &(_, body)) in wheels.iter().enumerate() {
-                    h[i][j][g] = rhs[body] * c64::new(0.0, omega) / i2;
+        for (g, model) in gears.iter().enumerate() {
+            if !ops.iter().any(|o| o.1 == g) {
+                continue;
+            }
+            let h = model.road_response(&contacts, wheels.len(), i2)?;
+            for (i, speed) in road_speed.iter_mut().enumerate() {
+                let mut y = vec![c64::new(0.0, 0.0); n];
+                for (k, yk) in y.iter_mut().enumerate() {
+                    // Bin k is +f for k ≤ n/2, −f above (conjugate symmetry of a real record).
+                    let (f, conj) = if k <= n / 2 {
+                        (k as f64 * fs / n as f64, false)
+                    } else {
+                        ((n - k) as f64 * fs / n as f64, true)
+                    };
+                    for (j, spectrum) in spectra.iter().enumerate() {
+                        let hij = interpolate(&h[i][j], f);
+                        *yk += if conj { hij.conj() } else { hij } * spectrum[k];
+                    }
+                }
+                inverse.process(&mut y);
+                // Each sample takes the response of its own gear (quasi-static gear changes).
+                for (k, v) in y.iter().enumerate() {
+                    if ops[k].1 == g {
+                        speed[k] = v.re / n as f64;
+                    }
                 }
             }
-        }
-        let at = |i: usize, j: usize, f: f64| {
-            let x = f / RESPONSE_GRID_HZ;
-            let g = (x.floor() as usize).min(grid_len - 2);
-            let t = x - g as f64;
-            h[i][j][g] * (1.0 - t) + h[i][j][g + 1] * t
-        };
-        for i in 0..wheels.len() {
-            let mut y = vec![c64::new(0.0, 0.0); n];
-            for (k, yk) in y.iter_mut().enumerate() {
-                // Bin k is +f for k ≤ n/2, −f above (conjugate symmetry of a real record).
-                let (f, conj) =
-                    if k <= n / 2 { (k as f64 * fs / n as f64, false) } else { ((n - k) as f64 * fs / n as f64, true) };
-                for (j, spectrum) in spectra.iter().enumerate() {
-                    let hij = at(i, j, f);
-                    *yk += if conj { hij.conj() } else { hij } * spectrum[k];
-                }
-            }
-            inverse.process(&mut y);
-            road_speed[i] = y.iter().map(|v| v.re / n as f64).collect();
         }
         // The road response's RMS in the estimator's band, for the notch decision.
         for i in 0..wheels.len() {
@@ -299,32 +410,6 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
             let y = band.filter(&road_speed[i]);
             band_rms[i] = (y.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
         }
-    }
-    let crank = 2.0 * PI * drive.rpm / 60.0;
-    // The driveline sources' lines (pitch errors are the sensor's, below), each tyre's
-    // non-uniformity at its own seeded phase.
-    let kinds: Vec<SourceKind> =
-        drive.sources.driveline.iter().copied().filter(|&k| k != SourceKind::ToothPitch).collect();
-    let driveline_lines: Vec<SourceLine> = solver
-        .source_lines(drive.rpm, &kinds)?
-        .into_iter()
-        .map(|mut line| {
-            if let Some(w) = line.exciting_wheel {
-                let order = (line.frequency_hz * 2.0 * PI / (crank * solver.wheel_factors()[w] / data.referred_ratio))
-                    .round() as u64;
-                let phase =
-                    c64::from_polar(1.0, 2.0 * PI * crate::uniform(drive.seed, NONUNIFORMITY_STREAM + w as u64, order));
-                line.speed.iter_mut().for_each(|v| *v *= phase);
-            }
-            line
-        })
-        .collect();
-    if !kinds.is_empty() && line.topology().sources.is_none() {
-        return Err(settings(format!(
-            "the vehicle has no `sources` section for the driveline sources ({}): pick a `-tyres` preset or add \
-             `sources: DisturbanceSources(…)` to its RON",
-            kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
-        )));
     }
     let rings: Vec<ToneRing> = (0..wheels.len())
         .map(|i| {
@@ -343,114 +428,143 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
             Ok(drive.ring.clone().with_pitch_errors(errors)?)
         })
         .collect::<Result<_, SimError>>()?;
-    // The calibrated model's prediction of the engine orders (placard pressures).
-    let predicted = if drive.suppression == Suppression::Model && drive.sources.engine {
-        let placard = car_line_placard(&car)?.map(|l| car.with_driveline(l)).transpose()?;
-        Some(placard.as_ref().unwrap_or(&car).steady_state(
-            drive.gear,
-            drive.rpm,
-            &drive.load,
-            SteadyOptions::default(),
-        )?)
-    } else {
-        None
-    };
     let times: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
     let sensor_fs = drive.ring.sample_rate_hz();
+    let band = drive.estimator.band_hz;
     let mut out = Vec::with_capacity(wheels.len());
     for (i, (name, _)) in wheels.iter().enumerate() {
-        let state = &ss.wheels[i];
-        let mean = state.mean_speed_rad_s;
-        // Every deterministic line as (ω, complex speed amplitude).
-        let mut tones: Vec<(f64, c64)> = Vec::new();
-        if drive.sources.engine {
-            tones.extend(ss.orders.iter().zip(&state.speed).map(|(o, v)| (o * crank, *v)));
-        }
-        tones.extend(driveline_lines.iter().map(|l| (2.0 * PI * l.frequency_hz, l.speed[i])));
-        // Speed, and angle: the tones integrated exactly, the road by the trapezoidal rule.
-        let (speed, angle) = synthesize(mean, &tones, &road_speed[i], fs);
+        // The deterministic lines of every sample: (order of the crank, complex speed).
+        let tones = |k: usize| gears[ops[k].1].tones(ops[k].0, i, drive.sources.engine);
+        let (speed, angle) = synthesize(|k| mean_speed(i, k), &theta, tones, &road_speed[i], fs);
         let ring = &rings[i];
         let edges = ring.edges(&times, &angle, &speed)?;
         let reports = ring.report_with_windows(&edges, times[0], times[n - 1]);
         let mut signal: Vec<f64> = reports.iter().map(|(r, _)| r.speed_rad_s).collect();
-        if let Some(model) = &predicted {
-            // The predicted engine part of the angle, and of each report across its window.
-            let v = &model.wheels[i].speed;
-            let theta = |t: f64| -> f64 {
-                model
-                    .orders
-                    .iter()
-                    .zip(v)
-                    .map(|(o, v)| (*v / c64::new(0.0, o * crank) * c64::from_polar(1.0, o * crank * t)).re)
+        // The operating point at a time (held at the ends).
+        let op_at = |t: f64| ops[((t * fs).round() as usize).min(n - 1)];
+        let theta_at = |t: f64| {
+            let x = (t * fs).clamp(0.0, (n - 1) as f64);
+            let k = (x.floor() as usize).min(n.saturating_sub(2));
+            let u = x - k as f64;
+            // The crank angle is quadratic within a step of linearly changing speed.
+            theta[k] + (crank[k] * u + 0.5 * (crank[k + 1] - crank[k]) * u * u) / fs
+        };
+        if drive.suppression == Suppression::Model && drive.sources.engine {
+            // The calibrated model's engine orders (placard pressures), their angle across
+            // each report's own edge window, tracked on the crank angle.
+            let predicted_angle = |t: f64| -> f64 {
+                let (rpm, g) = op_at(t);
+                let w = 2.0 * PI * rpm / 60.0;
+                gears[g]
+                    .predicted(rpm, i)
+                    .map(|(o, v)| (v / c64::new(0.0, o * w) * c64::from_polar(1.0, o * theta_at(t))).re)
                     .sum()
             };
             for (s, (_, (ta, tb))) in signal.iter_mut().zip(&reports) {
-                *s -= (theta(*tb) - theta(*ta)) / (tb - ta);
+                *s -= (predicted_angle(*tb) - predicted_angle(*ta)) / (tb - ta);
             }
         }
-        // The lines that disturb the band: inside it at the sensor, and strong against the
-        // road's response there (what the search pattern flags).
-        let mut disturbing: Vec<f64> = Vec::new();
-        for (w, v) in &tones {
-            let f = spectral::alias_frequency_hz(w / (2.0 * PI), sensor_fs);
-            let inside = f > drive.estimator.band_hz[0] && f < drive.estimator.band_hz[1];
-            let strong = v.norm() * ring.averaging_gain(w / (2.0 * PI))
-                >= NOTCH_MIN_RELATIVE_AMPLITUDE * band_rms[i].max(f64::MIN_POSITIVE);
-            if inside && strong && !disturbing.iter().any(|g| (g - f).abs() < 0.1) {
-                disturbing.push(f);
+        // Per report, the lines that disturb the band: inside it at the sensor, and strong
+        // against the road's response there (what the search pattern flags).
+        let disturbing_at = |t: f64| -> Vec<f64> {
+            let (rpm, g) = op_at(t);
+            let w = 2.0 * PI * rpm / 60.0;
+            let mut found: Vec<f64> = Vec::new();
+            for (o, v) in gears[g].tones(rpm, i, drive.sources.engine) {
+                let f_wheel = o * w / (2.0 * PI);
+                let f = spectral::alias_frequency_hz(f_wheel, sensor_fs);
+                let inside = f > band[0] && f < band[1];
+                let strong = v.norm() * ring.averaging_gain(f_wheel)
+                    >= NOTCH_MIN_RELATIVE_AMPLITUDE * band_rms[i].max(f64::MIN_POSITIVE);
+                if inside && strong && !found.iter().any(|g| (g - f).abs() < 0.1) {
+                    found.push(f);
+                }
             }
-        }
-        let mut notches_hz = Vec::new();
+            found
+        };
+        let disturbed: Vec<Vec<f64>> = reports.iter().map(|(r, _)| disturbing_at(r.time_s)).collect();
+        let mut notches_hz: Vec<f64> = Vec::new();
         if drive.suppression == Suppression::Notch {
-            for &f in &disturbing {
-                let mut notch = spectral::Cascade::new(vec![Biquad::notch(f, NOTCH_Q, sensor_fs)?]);
-                signal = notch.filter(&signal);
-                notches_hz.push(f);
+            // Notches scheduled on engine speed and gear: one section per disturbing line, its
+            // coefficients following the line's alias report by report (a section without a
+            // line is the identity, whose state drains in two samples).
+            let slots = disturbed.iter().map(Vec::len).max().unwrap_or(0);
+            let identity = Biquad { b: [1.0, 0.0, 0.0], a: [0.0, 0.0] };
+            let mut bank = spectral::Cascade::new(vec![identity; slots]);
+            for (s, lines) in signal.iter_mut().zip(&disturbed) {
+                for slot in 0..slots {
+                    let section = match lines.get(slot) {
+                        Some(&f) => Biquad::notch(f, NOTCH_Q, sensor_fs)?,
+                        None => identity,
+                    };
+                    bank.set_section(slot, section);
+                }
+                for &f in lines {
+                    if !notches_hz.iter().any(|g| (g - f).abs() < NOTCH_LIST_RESOLUTION_HZ) {
+                        notches_hz.push(f);
+                    }
+                }
+                *s = bank.step(*s);
             }
         }
-        // Masking: at a steady operating point a disturbance in the band is there in every
-        // window, so every window is skipped.
-        let masked = drive.suppression == Suppression::Mask && !disturbing.is_empty();
+        notches_hz.sort_by(f64::total_cmp);
         let estimates = estimate_resonance(&signal, sensor_fs, &drive.estimator)?;
-        let t = truth.iter().find(|t| &t.wheel == name).ok_or_else(|| settings(format!("no tyre mode at {name}")))?;
-        let usable: Vec<f64> =
-            estimates.iter().filter(|e| !masked && e.quality >= MIN_QUALITY).filter_map(|e| e.frequency_hz).collect();
+        // Masking skips a window where a disturbing line was in the band at any report of it.
+        let mut disturbed_before = vec![0usize; reports.len() + 1];
+        for (j, d) in disturbed.iter().enumerate() {
+            disturbed_before[j + 1] = disturbed_before[j] + usize::from(!d.is_empty());
+        }
+        let window_masked: Vec<bool> = estimates
+            .iter()
+            .map(|e| {
+                let from = reports.partition_point(|(r, _)| r.time_s <= e.time_s - drive.estimator.window_s);
+                let to = reports.partition_point(|(r, _)| r.time_s <= e.time_s + 1e-9);
+                drive.suppression == Suppression::Mask && disturbed_before[to] > disturbed_before[from]
+            })
+            .collect();
+        let truth_at = |t: f64| gears[op_at(t).1].truth(name);
+        let truth = truth_at(0.0).ok_or_else(|| settings(format!("no tyre mode at {name}")))?;
+        let usable: Vec<(f64, f64)> = estimates
+            .iter()
+            .zip(&window_masked)
+            .filter(|(e, m)| !**m && e.quality >= MIN_QUALITY)
+            .filter_map(|(e, _)| Some((e.frequency_hz?, truth_at(e.time_s)?.frequency_hz)))
+            .collect();
         let (bias, std) = if usable.is_empty() {
             (None, None)
         } else {
-            let m = usable.iter().sum::<f64>() / usable.len() as f64;
-            let var = usable.iter().map(|f| (f - m).powi(2)).sum::<f64>() / (usable.len().max(2) - 1) as f64;
-            (Some(m - t.frequency_hz), Some(var.sqrt()))
+            let m = usable.iter().map(|u| u.0).sum::<f64>() / usable.len() as f64;
+            let b = usable.iter().map(|u| u.0 - u.1).sum::<f64>() / usable.len() as f64;
+            let var = usable.iter().map(|u| (u.0 - m).powi(2)).sum::<f64>() / (usable.len().max(2) - 1) as f64;
+            (Some(b), Some(var.sqrt()))
+        };
+        let true_resonance_hz = if usable.is_empty() {
+            truth.frequency_hz
+        } else {
+            usable.iter().map(|u| u.1).sum::<f64>() / usable.len() as f64
         };
         out.push(WheelOutcome {
             wheel: name.clone(),
-            pressure_bar: t.pressure_bar,
-            true_resonance_hz: t.frequency_hz,
+            pressure_bar: truth.pressure_bar,
+            true_resonance_hz,
             bias_hz: bias,
             std_hz: std,
             detected_at_s: None,
             usable_share: usable.len() as f64 / estimates.len().max(1) as f64,
+            masked: !window_masked.is_empty() && window_masked.iter().all(|&m| m),
+            window_masked,
             estimates,
             notches_hz,
-            masked,
             signal_rad_s: signal,
         });
     }
-    // Detection: each wheel against the mean of the others, window by window.
-    let threshold: Vec<f64> = out
-        .iter()
-        .map(|w| {
-            placard_modes
-                .iter()
-                .find(|t| t.wheel == w.wheel)
-                .map_or(f64::INFINITY, |t| DETECTION_SHARE_OF_LOSS_DROP * t.loss_drop_hz)
-        })
-        .collect();
+    // Detection: each wheel against the mean of the others, window by window, the threshold
+    // that of the window's gear.
     let windows = out.iter().map(|w| w.estimates.len()).min().unwrap_or(0);
     for k in DETECTION_MIN_WINDOWS.saturating_sub(1)..windows {
         let value = |w: &WheelOutcome| {
             let e = &w.estimates[k];
-            e.frequency_hz.filter(|_| !w.masked && e.quality >= MIN_QUALITY)
+            e.frequency_hz.filter(|_| !w.window_masked[k] && e.quality >= MIN_QUALITY)
         };
         let values: Vec<Option<f64>> = out.iter().map(value).collect();
         for i in 0..out.len() {
@@ -459,50 +573,238 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
             if others.is_empty() || out[i].detected_at_s.is_some() {
                 continue;
             }
+            let t = out[i].estimates[k].time_s;
+            let g = ops[((t * fs).round() as usize).min(n - 1)].1;
+            let threshold = gears[g]
+                .placard(&out[i].wheel)
+                .map_or(f64::INFINITY, |m| DETECTION_SHARE_OF_LOSS_DROP * m.loss_drop_hz);
             let reference = others.iter().sum::<f64>() / others.len() as f64;
-            if own < reference - threshold[i] {
-                out[i].detected_at_s = Some(out[i].estimates[k].time_s);
+            if own < reference - threshold {
+                out[i].detected_at_s = Some(t);
             }
         }
     }
     Ok(out)
 }
 
-/// Exact phasors are recomputed every this many samples of [`synthesize`]'s recursion
-/// (numerical choice: the rotation's rounding grows by ~ε per step, 1e-13 after this many).
-const PHASOR_REFRESH: usize = 1024;
+/// [`WheelOutcome::notches_hz`] lists the notch frequencies a drive used to this resolution
+/// \[Hz\] (a scheduled notch that follows an order over a profile sweeps a range; at a steady
+/// operating point each notch is one value).
+pub const NOTCH_LIST_RESOLUTION_HZ: f64 = 1.0;
 
-/// Wheel speed and angle at `fs` from the mean speed, the tones `(ω, complex speed
-/// amplitude)` and the road's speed: the tones' angle integrated exactly (`Re(V/(iω) e^{iωt})`
-/// from 0), the road's by the trapezoidal rule. The phasors `e^{iωt}` advance by one rotation
-/// per sample, refreshed exactly every [`PHASOR_REFRESH`] samples.
-fn synthesize(mean: f64, tones: &[(f64, c64)], road: &[f64], fs: f64) -> (Vec<f64>, Vec<f64>) {
+/// Engine speed step of the steady states a drive interpolates between \[rpm\] (numerical
+/// choice: the orders' amplitudes change by well under 1 % between grid points away from a
+/// resonance; on a resonance crossing the linear interpolation is what a profile of this
+/// resolution can give).
+pub const PROFILE_RPM_STEP: f64 = 25.0;
+
+/// One gear's part of a drive: its solver, the steady states (engine orders and driveline
+/// lines) on an rpm grid over the speeds the drive runs in this gear, the calibrated
+/// model's (placard pressures) for the model-based cancellation, and the tyre modes.
+struct GearModel<'a> {
+    solver: SteadyStateSolver<'a>,
+    solver_factors: Vec<f64>,
+    grid: Vec<f64>,
+    /// Per grid point, per wheel, the lines `(order, speed)`: engine orders first.
+    engine: Vec<Vec<Vec<(f64, c64)>>>,
+    driveline: Vec<Vec<Vec<(f64, c64)>>>,
+    predicted: Vec<Vec<Vec<(f64, c64)>>>,
+    truth: Vec<modal::TyreMode>,
+    placard: Vec<modal::TyreMode>,
+    /// The wheels' bodies.
+    bodies: Vec<usize>,
+}
+
+impl<'a> GearModel<'a> {
+    fn new(
+        car: &'a Car,
+        placard: &Car,
+        gear: Option<usize>,
+        speeds: &[f64],
+        drive: &Drive,
+        kinds: &[SourceKind],
+    ) -> Result<Self, SimError> {
+        let solver = SteadyStateSolver::new(car, gear, SteadyOptions::default())?;
+        let solver_factors = solver.wheel_factors().to_vec();
+        let (lo, hi) = speeds.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &r| (a.min(r), b.max(r)));
+        let grid: Vec<f64> = if speeds.is_empty() {
+            Vec::new()
+        } else if hi - lo < 1e-9 {
+            vec![lo]
+        } else {
+            let steps = ((hi - lo) / PROFILE_RPM_STEP).ceil() as usize;
+            (0..=steps).map(|s| lo + (hi - lo) * s as f64 / steps as f64).collect()
+        };
+        let wheels = car.wheels().len();
+        let orders_of = |c: &Car, rpm: f64| -> Result<Vec<Vec<(f64, c64)>>, SimError> {
+            let ss = c.steady_state(gear, rpm, &drive.load, SteadyOptions::default())?;
+            Ok(ss.wheels.iter().map(|w| ss.orders.iter().copied().zip(w.speed.iter().copied()).collect()).collect())
+        };
+        let crank_order = |rpm: f64| 2.0 * PI * rpm / 60.0;
+        let mut engine = Vec::new();
+        let mut driveline = Vec::new();
+        let mut predicted = Vec::new();
+        for &rpm in &grid {
+            engine.push(orders_of(car, rpm)?);
+            predicted.push(if drive.suppression == Suppression::Model { orders_of(placard, rpm)? } else { Vec::new() });
+            let mut lines = vec![Vec::new(); wheels];
+            for l in solver.source_lines(rpm, kinds)? {
+                // Each tyre's non-uniformity at its own seeded phase.
+                let phase = match l.exciting_wheel {
+                    Some(w) => {
+                        let order = (l.frequency_hz * 2.0 * PI
+                            / (crank_order(rpm) * solver_factors[w] / car.data().referred_ratio))
+                            .round() as u64;
+                        c64::from_polar(
+                            1.0,
+                            2.0 * PI * crate::uniform(drive.seed, NONUNIFORMITY_STREAM + w as u64, order),
+                        )
+                    }
+                    None => c64::new(1.0, 0.0),
+                };
+                for (i, v) in l.speed.iter().enumerate() {
+                    lines[i].push((l.engine_order, v * phase));
+                }
+            }
+            driveline.push(lines);
+        }
+        let line_of =
+            |c: &Car| -> Result<Vec<modal::TyreMode>, SimError> { Ok(modal::tyre_modes(c.driveline(), gear)?) };
+        Ok(Self {
+            solver,
+            solver_factors,
+            grid,
+            engine,
+            driveline,
+            predicted,
+            truth: line_of(car)?,
+            placard: line_of(placard)?,
+            bodies: car.wheels().iter().map(|w| w.1).collect(),
+        })
+    }
+
+    /// The lines at `rpm` of wheel `i` (engine orders if `engine`, and the driveline's),
+    /// interpolated linearly between the grid's steady states.
+    fn tones(&self, rpm: f64, i: usize, engine: bool) -> Vec<(f64, c64)> {
+        let mut out = Vec::new();
+        if engine {
+            out.extend(self.lerp(&self.engine, rpm, i));
+        }
+        out.extend(self.lerp(&self.driveline, rpm, i));
+        out
+    }
+
+    /// The calibrated model's engine orders at `rpm` for wheel `i`.
+    fn predicted(&self, rpm: f64, i: usize) -> impl Iterator<Item = (f64, c64)> + '_ {
+        self.lerp(&self.predicted, rpm, i).into_iter()
+    }
+
+    fn lerp(&self, table: &[Vec<Vec<(f64, c64)>>], rpm: f64, i: usize) -> Vec<(f64, c64)> {
+        if table.is_empty() || table[0].is_empty() {
+            return Vec::new();
+        }
+        let g = self.grid.partition_point(|&r| r <= rpm).saturating_sub(1).min(self.grid.len().saturating_sub(2));
+        if self.grid.len() == 1 {
+            return table[0][i].clone();
+        }
+        let t = ((rpm - self.grid[g]) / (self.grid[g + 1] - self.grid[g])).clamp(0.0, 1.0);
+        table[g][i].iter().zip(&table[g + 1][i]).map(|(&(o, a), &(_, b))| (o, a * (1.0 - t) + b * t)).collect()
+    }
+
+    fn truth(&self, wheel: &str) -> Option<&modal::TyreMode> {
+        self.truth.iter().find(|t| t.wheel == wheel)
+    }
+
+    fn placard(&self, wheel: &str) -> Option<&modal::TyreMode> {
+        self.placard.iter().find(|t| t.wheel == wheel)
+    }
+
+    /// `H[i][j]` on the grid of [`RESPONSE_GRID_HZ`] up to half [`SYNTHESIS_RATE_HZ`]: rim
+    /// speed (real wheel) per contact torque (real wheel) in this gear.
+    fn road_response(&self, contacts: &[usize], wheels: usize, i2: f64) -> Result<Vec<Vec<Vec<c64>>>, SimError> {
+        let system = self.solver.system();
+        let mut harmonic = HarmonicSolver::new(system);
+        let grid_len = (0.5 * SYNTHESIS_RATE_HZ / RESPONSE_GRID_HZ).ceil() as usize + 2;
+        let bodies = &self.bodies;
+        let mut h = vec![vec![vec![c64::new(0.0, 0.0); grid_len]; wheels]; wheels];
+        for g in 1..grid_len {
+            let omega = 2.0 * PI * g as f64 * RESPONSE_GRID_HZ;
+            for (j, &contact) in contacts.iter().enumerate() {
+                let mut rhs = vec![c64::new(0.0, 0.0); system.len()];
+                rhs[contact] = c64::new(1.0, 0.0);
+                harmonic.solve(omega, &mut rhs)?;
+                for (i, &body) in bodies.iter().enumerate() {
+                    h[i][j][g] = rhs[body] * c64::new(0.0, omega) / i2;
+                }
+            }
+        }
+        Ok(h)
+    }
+}
+
+/// `h` (on the grid of [`RESPONSE_GRID_HZ`]) at `f`, linearly.
+fn interpolate(h: &[c64], f: f64) -> c64 {
+    let x = f / RESPONSE_GRID_HZ;
+    let g = (x.floor() as usize).min(h.len() - 2);
+    let t = x - g as f64;
+    h[g] * (1.0 - t) + h[g + 1] * t
+}
+
+/// Wheel speed and angle at `fs` from the mean speed per sample, the crank angle, the tones
+/// `(order of the crank, complex speed)` per sample and the road's speed. A tone's angle
+/// advances over each step by `Re(V̄ (e^{ioθ₁} − e^{ioθ₀}) / (i o ω̄))`, `ω̄` the step's mean
+/// crank speed and `V̄` its mean amplitude — the exact integral for a constant amplitude and
+/// speed; the mean speed and the road by the trapezoidal rule. The phasors of half orders
+/// are powers of `e^{iθ/2}` (one sine and cosine per sample), others computed directly.
+fn synthesize(
+    mean: impl Fn(usize) -> f64,
+    theta: &[f64],
+    tones: impl Fn(usize) -> Vec<(f64, c64)>,
+    road: &[f64],
+    fs: f64,
+) -> (Vec<f64>, Vec<f64>) {
     let n = road.len();
-    let step: Vec<c64> = tones.iter().map(|(w, _)| c64::from_polar(1.0, w / fs)).collect();
-    let integral: Vec<c64> = tones.iter().map(|(w, v)| v / c64::new(0.0, *w)).collect();
-    let start: f64 = integral.iter().map(|a| a.re).sum();
-    let mut phasor = vec![c64::new(1.0, 0.0); tones.len()];
     let (mut speed, mut angle) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    let mut road_angle = 0.0;
+    let mut previous: Vec<(f64, c64, c64)> = Vec::new();
+    let mut powers: Vec<c64> = Vec::new();
+    let mut a = 0.0;
     for k in 0..n {
-        let t = k as f64 / fs;
-        if k % PHASOR_REFRESH == 0 {
-            phasor.iter_mut().zip(tones).for_each(|(z, (w, _))| *z = c64::from_polar(1.0, w * t));
-        }
+        let now = tones(k);
+        let half = c64::from_polar(1.0, 0.5 * theta[k]);
+        powers.clear();
+        powers.push(c64::new(1.0, 0.0));
+        let phasor = |o: f64, powers: &mut Vec<c64>| -> c64 {
+            let h = 2.0 * o;
+            if h.fract() == 0.0 && (0.0..=MAX_POWER_HALF_ORDER).contains(&h) {
+                while powers.len() <= h as usize {
+                    let last = *powers.last().expect("starts with 1");
+                    powers.push(last * half);
+                }
+                powers[h as usize]
+            } else {
+                c64::from_polar(1.0, o * theta[k])
+            }
+        };
+        let current: Vec<(f64, c64, c64)> = now.iter().map(|&(o, v)| (o, v, phasor(o, &mut powers))).collect();
+        let v: f64 = current.iter().map(|(_, v, z)| (v * z).re).sum();
         if k > 0 {
-            road_angle += 0.5 * (road[k] + road[k - 1]) / fs;
+            a += 0.5 * (mean(k) + mean(k - 1) + road[k] + road[k - 1]) / fs;
+            let w = (theta[k] - theta[k - 1]) * fs;
+            for ((o, v1, z1), (_, v0, z0)) in current.iter().zip(&previous) {
+                a += (0.5 * (v0 + v1) * (z1 - z0) / c64::new(0.0, o * w)).re;
+            }
         }
-        let (mut v, mut a) = (0.0, 0.0);
-        for ((z, (_, amplitude)), integral) in phasor.iter().zip(tones).zip(&integral) {
-            v += (amplitude * z).re;
-            a += (integral * z).re;
-        }
-        speed.push(mean + v + road[k]);
-        angle.push(mean * t + a - start + road_angle);
-        phasor.iter_mut().zip(&step).for_each(|(z, r)| *z *= r);
+        speed.push(mean(k) + v + road[k]);
+        angle.push(a);
+        previous = current;
     }
     (speed, angle)
 }
+
+/// Half orders up to this are phasors by powers in [`synthesize`] (numerical choice: the
+/// power's rounding grows by ~ε per factor, 1e-14 here; order 24 is twice the default
+/// highest order).
+const MAX_POWER_HALF_ORDER: f64 = 48.0;
 
 /// The car's driveline with every tyre at its placard pressure, if any tyre is not.
 fn car_line_placard(car: &Car) -> Result<Option<driveline::Driveline>, SimError> {

@@ -20,6 +20,7 @@ fn drive(rpm: f64, seconds: f64, losses: &[(&str, f64)], sources: Sources, suppr
         suppression,
         estimator: EstimatorOptions::default(),
         ring: spectral::ToneRing::new(48, 200.0).unwrap(),
+        profile: None,
     }
 }
 
@@ -198,4 +199,96 @@ fn a_cardan_joint_reaches_the_signal_as_its_line_predicts() {
     let bare = car.with_driveline(driveline::Driveline::new(topology).unwrap()).unwrap();
     let err = simulate_drive(&bare, &d).unwrap_err().to_string();
     assert!(err.contains("no `sources` section") && err.contains("cardan"), "{err}");
+}
+
+/// A run-up in 4th from 1200 to 2400 rpm over 20 s.
+fn run_up(sources: Sources, suppression: Suppression) -> (Drive, Vec<tpms::WheelOutcome>) {
+    let car = car();
+    let mut d = drive(0.0, 20.0, &[], sources, suppression);
+    d.profile = Some(tpms::DriveProfile::new(vec![0.0, 20.0], vec![1200.0, 2400.0], vec![Some(4), Some(4)]).unwrap());
+    d.estimator.band_hz = tpms::tyre_band_hz(&car, Some(4)).unwrap();
+    let out = simulate_drive(&car, &d).unwrap();
+    (d, out)
+}
+
+/// The firing order follows the profile: on an engine-only run-up the strongest line of each
+/// 1 s stretch of the signal between 30 and 90 Hz sits at order 2 of the stretch's mean
+/// engine speed (within 1.5 Hz: the periodogram's 1 Hz bins and the order's 2 Hz/s sweep).
+#[test]
+fn a_profile_sweeps_the_orders_with_the_engine_speed() {
+    let (d, out) = run_up(Sources { engine: true, road: false, driveline: vec![] }, Suppression::None);
+    let fs = d.ring.sample_rate_hz();
+    let s = &out[0].signal_rad_s;
+    let second = fs as usize;
+    for start in (2..18).map(|k| k * second) {
+        // The stretch with its linear trend (the run-up's rising mean speed) removed, under a
+        // Hann window.
+        let piece = spectral::detrend(&s[start..start + second], spectral::Detrend::Linear);
+        let len = piece.len() as f64;
+        let power = |f: f64| {
+            piece
+                .iter()
+                .enumerate()
+                .map(|(k, v)| {
+                    let hann = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / len).cos();
+                    v * hann * linalg::c64::from_polar(1.0, -2.0 * std::f64::consts::PI * f * k as f64 / fs)
+                })
+                .sum::<linalg::c64>()
+                .norm()
+        };
+        let peak = (30..=90).map(f64::from).max_by(|a, b| power(*a).total_cmp(&power(*b))).unwrap();
+        let t_mid = (start + second / 2 + 1) as f64 / fs;
+        let rpm = 1200.0 + 60.0 * t_mid;
+        assert!((peak - 2.0 * rpm / 60.0).abs() <= 1.5, "t = {t_mid}: peak {peak} Hz, order 2 at {}", 2.0 * rpm / 60.0);
+    }
+}
+
+/// Over a profile masking acts window by window: on the run-up every window in which the
+/// firing order crosses the band (38–55 Hz: 1140–1650 rpm, the first 7.5 s) is masked, and
+/// some later ones are not (other strong orders cross the band later: 1.5 up to 2200 rpm,
+/// order 1 from 2290 rpm); the model-based cancellation reads the road-only estimate (bias
+/// within 0.05 Hz, measured 0.02) over the whole run-up.
+#[test]
+fn over_a_profile_masking_acts_window_by_window() {
+    let (d, masked) = run_up(Sources::default(), Suppression::Mask);
+    let w = &masked[0];
+    let band = d.estimator.band_hz;
+    for (e, &m) in w.estimates.iter().zip(&w.window_masked) {
+        // The firing order's frequency over the window (t − 2 s, t].
+        let f = |t: f64| 2.0 * (1200.0 + 60.0 * t) / 60.0;
+        let (lo, hi) = (f(e.time_s - d.estimator.window_s), f(e.time_s));
+        if hi > band[0] && lo < band[1] {
+            assert!(m, "window ending {}: order 2 at {lo:.1}–{hi:.1} Hz in the band {band:?}", e.time_s);
+        }
+    }
+    assert!(w.window_masked.iter().any(|&m| m) && w.window_masked.iter().any(|&m| !m));
+    let (_, road) = run_up(Sources { engine: false, road: true, driveline: vec![] }, Suppression::None);
+    let (_, model) = run_up(Sources::default(), Suppression::Model);
+    for (r, m) in road.iter().zip(&model) {
+        assert!(
+            (r.bias_hz.unwrap() - m.bias_hz.unwrap()).abs() < 0.05,
+            "{}: {:?} vs {:?}",
+            r.wheel,
+            r.bias_hz,
+            m.bias_hz
+        );
+    }
+}
+
+/// Profiles that cannot be driven are refused with the sample named.
+#[test]
+fn bad_profiles_are_refused() {
+    let err = |times: Vec<f64>, rpm: Vec<f64>| {
+        let gears = vec![Some(4); times.len()];
+        tpms::DriveProfile::new(times, rpm, gears).unwrap_err().to_string()
+    };
+    assert!(err(vec![0.0, 1.0, 1.0], vec![1000.0; 3]).contains("sample 3"));
+    assert!(err(vec![0.0, 1.0], vec![1000.0, -5.0]).contains("sample 2"));
+    assert!(err(vec![], vec![]).contains("one time"));
+    let p = tpms::DriveProfile::new(vec![1.0, 3.0], vec![1000.0, 2000.0], vec![Some(3), Some(4)]).unwrap();
+    assert_eq!(p.at(0.0), (1000.0, 0));
+    assert_eq!(p.at(2.0), (1500.0, 0));
+    assert_eq!(p.at(3.0), (2000.0, 1));
+    assert_eq!(p.at(9.0), (2000.0, 1));
+    assert_eq!(p.gears(), [Some(3), Some(4)]);
 }

@@ -469,6 +469,7 @@ fn tpms_page(
                 suppression,
                 estimator: tpms::EstimatorOptions { band_hz: bands[g], ..Default::default() },
                 ring: ring.clone(),
+                profile: None,
             };
             let biases: Vec<f64> = tpms::simulate_drive(car, &drive)?.iter().filter_map(|w| w.bias_hz).collect();
             Ok(if biases.is_empty() {

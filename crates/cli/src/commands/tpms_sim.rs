@@ -1,7 +1,8 @@
-//! `wheelspeed tpms-sim <VEHICLE> --rpm R --gear G --duration S [--pressure-loss
-//! rear_left:20%] [--road B] [--seed N] [--sources engine,road,cardan,gear_mesh,nonuniformity,
-//! tooth_pitch] [--suppress none|notch|model|mask] [--json]`: a drive at a steady operating
-//! point, its sensor signal and the indirect TPMS's estimate and detection on it.
+//! `wheelspeed tpms-sim <VEHICLE> (--rpm R --gear G | --drive PROFILE.csv) --duration S
+//! [--pressure-loss rear_left:20%] [--road B] [--seed N] [--sources engine,road,cardan,
+//! gear_mesh,nonuniformity,tooth_pitch] [--suppress none|notch|model|mask] [--json] [--svg
+//! FILE]`: a drive at a steady operating point or over a profile, its sensor signal and the
+//! indirect TPMS's estimate and detection on it.
 
 use crate::args::{CarArgs, SensorArgs, rpm, seconds};
 use crate::car::{self, Gears};
@@ -46,9 +47,14 @@ pub enum Suppress {
 pub struct Args {
     #[command(flatten)]
     car: CarArgs,
-    /// Engine speed [rpm] of the drive.
-    #[arg(long, value_parser = rpm)]
-    rpm: f64,
+    /// Engine speed [rpm] of a steady drive (in `--gear`).
+    #[arg(long, value_parser = rpm, required_unless_present = "drive", conflicts_with = "drive")]
+    rpm: Option<f64>,
+    /// A drive profile instead of a steady drive: a CSV with the columns `time_s`, `rpm` and
+    /// `gear` (empty for a driveline without a gearbox); engine speed linear between rows,
+    /// the gear held from each row.
+    #[arg(long, conflicts_with = "gear")]
+    drive: Option<PathBuf>,
     /// Simulated time [s].
     #[arg(long, value_parser = seconds)]
     duration: f64,
@@ -79,6 +85,9 @@ pub struct Args {
     svg: Option<PathBuf>,
 }
 
+/// Notch frequencies listed one by one in the text; more are shown as their range.
+const TEXT_NOTCHES: usize = 4;
+
 /// Samples per segment of the figure's PSD (numerical choice: 2.56 s at 200 Hz, a 0.4 Hz
 /// resolution, finer than the estimator's band is wide by a factor 40).
 const SVG_SEGMENT: usize = 512;
@@ -101,6 +110,8 @@ fn road_class(text: &str) -> Result<tpms::RoadClass, String> {
 #[derive(Serialize)]
 pub struct Estimate {
     time_s: f64,
+    /// Skipped by masking (a disturbing line in the band during the window).
+    masked: bool,
     frequency_hz: Option<f64>,
     frequency_std_hz: Option<f64>,
     damping_ratio: Option<f64>,
@@ -125,8 +136,12 @@ pub struct Wheel {
 #[derive(Serialize)]
 pub struct TpmsSim {
     vehicle: String,
+    /// The steady drive's gear, or the profile's first.
     gear: Option<usize>,
-    rpm: f64,
+    /// The steady drive's engine speed (`null` for a profile).
+    rpm: Option<f64>,
+    /// The drive profile's file, if any.
+    drive: Option<String>,
     duration_s: f64,
     road: String,
     seed: u64,
@@ -142,12 +157,16 @@ pub struct TpmsSim {
 
 impl Args {
     pub fn run(&self) -> Result<TpmsSim> {
-        let l = car::load(&self.car, Gears::One)?;
-        let band = tpms::tyre_band_hz(&l.car, self.car.gear).with_context(|| l.vehicle.origin.clone())?;
+        let profile = self.drive.as_deref().map(read_profile).transpose()?;
+        let first_gear = profile.as_ref().map_or(self.car.gear, |p| p.gears()[0]);
+        let l = car::load(&CarArgs { gear: first_gear, ..self.car.clone() }, Gears::One)?;
+        // The estimator's band is the first gear's (the tyre mode moves by well under its width
+        // from gear to gear).
+        let band = tpms::tyre_band_hz(&l.car, first_gear).with_context(|| l.vehicle.origin.clone())?;
         let estimator = tpms::EstimatorOptions { band_hz: band, ..Default::default() };
         let drive = tpms::Drive {
-            gear: self.car.gear,
-            rpm: self.rpm,
+            gear: first_gear,
+            rpm: self.rpm.unwrap_or(f64::NAN),
             load: l.load,
             duration_s: self.duration,
             losses: self.pressure_loss.clone(),
@@ -166,6 +185,7 @@ impl Args {
             },
             estimator: estimator.clone(),
             ring: self.sensor.ring()?,
+            profile,
         };
         let out = tpms::simulate_drive(&l.car, &drive).with_context(|| l.origins())?;
         let mut files = Files::default();
@@ -200,10 +220,9 @@ impl Args {
                 })
                 .collect::<Result<Vec<figures::Curve>>>()?;
             let title = format!(
-                "{} gear {} at {} rpm: the monitor's resonance estimate (suppression {})",
+                "{} {}: the monitor's resonance estimate (suppression {})",
                 l.vehicle.line.topology().name,
-                self.car.gear.map_or("—".to_owned(), |g| g.to_string()),
-                self.rpm,
+                operating_point(first_gear, self.rpm, self.drive.as_deref()),
                 format!("{:?}", self.suppress).to_lowercase()
             );
             let caption = format!(
@@ -225,8 +244,9 @@ impl Args {
         files.persist()?;
         Ok(TpmsSim {
             vehicle: l.vehicle.line.topology().name.clone(),
-            gear: self.car.gear,
+            gear: first_gear,
             rpm: self.rpm,
+            drive: self.drive.as_ref().map(|p| p.display().to_string()),
             duration_s: self.duration,
             road: format!("{:?}", self.road),
             seed: self.seed,
@@ -254,8 +274,10 @@ impl Args {
                                 estimates: w
                                     .estimates
                                     .into_iter()
-                                    .map(|e| Estimate {
+                                    .zip(w.window_masked)
+                                    .map(|(e, masked)| Estimate {
                                         time_s: e.time_s,
+                                        masked,
                                         frequency_hz: e.frequency_hz,
                                         frequency_std_hz: e.frequency_std_hz,
                                         damping_ratio: e.damping_ratio,
@@ -276,11 +298,10 @@ impl Report for TpmsSim {
         let losses: Vec<String> =
             self.pressure_loss.0.iter().map(|(w, l)| format!("{w} −{:.0} %", 100.0 * l)).collect();
         let mut out = format!(
-            "{} gear {} at {} rpm for {} s, road class {} (seed {}), sources {}, suppression {}; pressure loss: {}\n\
+            "{} {} for {} s, road class {} (seed {}), sources {}, suppression {}; pressure loss: {}\n\
              estimator: AR(2) on {:.1}–{:.1} Hz, {} s windows, forgetting {}\n\n",
             self.vehicle,
-            self.gear.map_or("—".to_owned(), |g| g.to_string()),
-            self.rpm,
+            operating_point(self.gear, self.rpm, self.drive.as_ref().map(std::path::Path::new)),
             self.duration_s,
             self.road,
             self.seed,
@@ -305,10 +326,68 @@ impl Report for TpmsSim {
                     opt(w.std_hz, 3),
                     format!("{:.0} %", 100.0 * w.usable_share),
                     opt(w.detected_at_s, 1),
-                    w.notches_hz.iter().map(|f| format!("{f:.1}")).collect::<Vec<_>>().join(", "),
+                    match w.notches_hz.as_slice() {
+                        // A scheduled notch over a profile: the range it swept.
+                        [first, .., last] if w.notches_hz.len() > TEXT_NOTCHES => format!("{first:.0}–{last:.0}"),
+                        list => list.iter().map(|f| format!("{f:.1}")).collect::<Vec<_>>().join(", "),
+                    },
                 ]
             }),
         );
         Ok(out)
+    }
+}
+
+/// The drive profile in `path`: a CSV with a header naming `time_s`, `rpm` and `gear` (in any
+/// order; other columns are an error), one row per sample.
+fn read_profile(path: &std::path::Path) -> Result<tpms::DriveProfile> {
+    let place = |line: u64| format!("{} line {line}", path.display());
+    let mut reader =
+        csv::Reader::from_path(path).with_context(|| format!("{}: cannot read the drive profile", path.display()))?;
+    let header = reader.headers().with_context(|| place(1))?.clone();
+    let column = |name: &str| header.iter().position(|h| h.trim() == name);
+    let (Some(t), Some(r), Some(g)) = (column("time_s"), column("rpm"), column("gear")) else {
+        anyhow::bail!("{}: the header must name the columns time_s, rpm and gear", place(1));
+    };
+    if let Some(other) = header.iter().find(|h| !["time_s", "rpm", "gear"].contains(&h.trim())) {
+        anyhow::bail!("{}: unknown column `{other}` (known: time_s, rpm, gear)", place(1));
+    }
+    let (mut times, mut rpm, mut gears) = (Vec::new(), Vec::new(), Vec::new());
+    for (k, record) in reader.records().enumerate() {
+        let line = k as u64 + 2;
+        let record = record.with_context(|| place(line))?;
+        let number = |i: usize, name: &str| -> Result<f64> {
+            let cell = record.get(i).unwrap_or("").trim();
+            cell.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| anyhow::anyhow!("{} column {name}: `{cell}` is not a number", place(line)))
+        };
+        times.push(number(t, "time_s")?);
+        rpm.push(number(r, "rpm")?);
+        let cell = record.get(g).unwrap_or("").trim();
+        gears.push(if cell.is_empty() {
+            None
+        } else {
+            Some(cell.parse::<usize>().ok().filter(|&v| v >= 1).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{} column gear: `{cell}` is not a gear (1, 2, …; empty without a gearbox)",
+                    place(line)
+                )
+            })?)
+        });
+    }
+    tpms::DriveProfile::new(times, rpm, gears).with_context(|| path.display().to_string())
+}
+
+/// `gear 4 at 2000 rpm`, or `over the drive profile FILE`.
+fn operating_point(gear: Option<usize>, rpm: Option<f64>, drive: Option<&std::path::Path>) -> String {
+    match (drive, rpm) {
+        (Some(path), _) => format!("over the drive profile {}", path.display()),
+        (None, rpm) => format!(
+            "gear {} at {} rpm",
+            gear.map_or("—".to_owned(), |g| g.to_string()),
+            rpm.map_or("—".to_owned(), |r| r.to_string())
+        ),
     }
 }
