@@ -434,7 +434,16 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
     let mut out = Vec::with_capacity(wheels.len());
     for (i, (name, _)) in wheels.iter().enumerate() {
         // The deterministic lines of every sample: (order of the crank, complex speed).
-        let tones = |k: usize| gears[ops[k].1].tones(ops[k].0, i, drive.sources.engine);
+        // The lines at each sample, recomputed only where the operating point changes.
+        let mut last: Option<(f64, usize)> = None;
+        let tones = |k: usize, out: &mut Vec<(f64, c64)>| {
+            let changed = last != Some(ops[k]);
+            if changed {
+                *out = gears[ops[k].1].tones(ops[k].0, i, drive.sources.engine);
+                last = Some(ops[k]);
+            }
+            changed
+        };
         let (speed, angle) = synthesize(|k| mean_speed(i, k), &theta, tones, &road_speed[i], fs);
         let ring = &rings[i];
         let edges = ring.edges(&times, &angle, &speed)?;
@@ -759,44 +768,57 @@ fn interpolate(h: &[c64], f: f64) -> c64 {
 fn synthesize(
     mean: impl Fn(usize) -> f64,
     theta: &[f64],
-    tones: impl Fn(usize) -> Vec<(f64, c64)>,
+    mut tones: impl FnMut(usize, &mut Vec<(f64, c64)>) -> bool,
     road: &[f64],
     fs: f64,
 ) -> (Vec<f64>, Vec<f64>) {
     let n = road.len();
     let (mut speed, mut angle) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    // `now` keeps the last sample's lines until `tones` changes them (and with them `power`,
+    // each line's power of `e^{iθ/2}` if it is a half order); `current` and `previous` hold
+    // `(order, speed, phasor)` of this sample and the one before.
+    let mut now: Vec<(f64, c64)> = Vec::new();
+    let mut power: Vec<Option<usize>> = Vec::new();
+    let mut current: Vec<(f64, c64, c64)> = Vec::new();
     let mut previous: Vec<(f64, c64, c64)> = Vec::new();
     let mut powers: Vec<c64> = Vec::new();
     let mut a = 0.0;
     for k in 0..n {
-        let now = tones(k);
+        if tones(k, &mut now) {
+            power = now
+                .iter()
+                .map(|&(o, _)| {
+                    let h = 2.0 * o;
+                    (h.fract() == 0.0 && (0.0..=MAX_POWER_HALF_ORDER).contains(&h)).then_some(h as usize)
+                })
+                .collect();
+        }
+        let highest = power.iter().flatten().copied().max().unwrap_or(0);
         let half = c64::from_polar(1.0, 0.5 * theta[k]);
         powers.clear();
         powers.push(c64::new(1.0, 0.0));
-        let phasor = |o: f64, powers: &mut Vec<c64>| -> c64 {
-            let h = 2.0 * o;
-            if h.fract() == 0.0 && (0.0..=MAX_POWER_HALF_ORDER).contains(&h) {
-                while powers.len() <= h as usize {
-                    let last = *powers.last().expect("starts with 1");
-                    powers.push(last * half);
-                }
-                powers[h as usize]
-            } else {
-                c64::from_polar(1.0, o * theta[k])
-            }
-        };
-        let current: Vec<(f64, c64, c64)> = now.iter().map(|&(o, v)| (o, v, phasor(o, &mut powers))).collect();
+        for _ in 0..highest {
+            let last = *powers.last().expect("starts with 1");
+            powers.push(last * half);
+        }
+        current.clear();
+        current.extend(
+            now.iter()
+                .zip(&power)
+                .map(|(&(o, v), p)| (o, v, p.map_or_else(|| c64::from_polar(1.0, o * theta[k]), |h| powers[h]))),
+        );
         let v: f64 = current.iter().map(|(_, v, z)| (v * z).re).sum();
         if k > 0 {
             a += 0.5 * (mean(k) + mean(k - 1) + road[k] + road[k - 1]) / fs;
-            let w = (theta[k] - theta[k - 1]) * fs;
+            let inverse_w = 1.0 / ((theta[k] - theta[k - 1]) * fs);
             for ((o, v1, z1), (_, v0, z0)) in current.iter().zip(&previous) {
-                a += (0.5 * (v0 + v1) * (z1 - z0) / c64::new(0.0, o * w)).re;
+                // Re(q / (i o ω̄)) = Im q / (o ω̄).
+                a += (0.5 * (v0 + v1) * (z1 - z0)).im * inverse_w / o;
             }
         }
         speed.push(mean(k) + v + road[k]);
         angle.push(a);
-        previous = current;
+        std::mem::swap(&mut current, &mut previous);
     }
     (speed, angle)
 }
