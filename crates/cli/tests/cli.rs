@@ -585,27 +585,29 @@ fn a_parquet_log_is_analysed_like_its_csv() {
     assert_eq!(from_parquet, from_csv);
 }
 
+/// A 30 s road-only drive of the A4 with tyres in 4th at 2000 rpm, the rear left 20 % low.
+const LOSS_ON_THE_ROAD: [&str; 12] = [
+    "tpms-sim",
+    "a4-tdi-quattro-tyres",
+    "--gear",
+    "4",
+    "--rpm",
+    "2000",
+    "--duration",
+    "30",
+    "--pressure-loss",
+    "rear_left:20%",
+    "--sources",
+    "road",
+];
+
 /// Issue 14: `tpms-sim --json` has `wheels.<wheel>` with the specified keys and the settings
 /// echoed; a 20 % loss at the rear left is detected there and only there (the library's
 /// tests check the figures); unknown sources and vehicles without tyres are refused with the
 /// fix named.
 #[test]
 fn tpms_sim_json_and_errors() {
-    let v = json(&[
-        "tpms-sim",
-        "a4-tdi-quattro-tyres",
-        "--gear",
-        "4",
-        "--rpm",
-        "2000",
-        "--duration",
-        "30",
-        "--pressure-loss",
-        "rear_left:20%",
-        "--sources",
-        "road",
-        "--json",
-    ]);
+    let v = json(&[&LOSS_ON_THE_ROAD[..], &["--json"]].concat());
     for key in
         ["vehicle", "gear", "rpm", "duration_s", "road", "seed", "sources", "suppress", "pressure_loss", "band_hz"]
     {
@@ -651,22 +653,7 @@ fn tpms_sim_json_and_errors() {
     // The figure: estimates per wheel, the flagged loss, the monitored signal's PSD.
     let dir = tempfile::tempdir().unwrap();
     let svg = dir.path().join("tpms.svg");
-    let out = run(&[
-        "tpms-sim",
-        "a4-tdi-quattro-tyres",
-        "--gear",
-        "4",
-        "--rpm",
-        "2000",
-        "--duration",
-        "30",
-        "--pressure-loss",
-        "rear_left:20%",
-        "--sources",
-        "road",
-        "--svg",
-        svg.to_str().unwrap(),
-    ]);
+    let out = run(&[&LOSS_ON_THE_ROAD[..], &["--svg", svg.to_str().unwrap()]].concat());
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let figure = std::fs::read_to_string(&svg).unwrap();
     assert!(figure.starts_with("<svg") && figure.contains("rear_left flagged") && figure.contains("front_right"));

@@ -51,6 +51,23 @@ fn err<E: std::fmt::Debug>(e: E) -> Error {
     Error(format!("{e:?}"))
 }
 
+/// Draws each [`Marker`] as a black cross with its label (a macro: the charts' coordinate
+/// types differ, linear and logarithmic).
+macro_rules! draw_markers {
+    ($chart:expr, $markers:expr) => {
+        for m in $markers {
+            $chart.draw_series(std::iter::once(Cross::new((m.x, m.y), 6, BLACK.stroke_width(2)))).map_err(err)?;
+            $chart
+                .draw_series(std::iter::once(Text::new(
+                    m.label.clone(),
+                    (m.x, m.y),
+                    (FONT, 13).into_font().color(&BLACK),
+                )))
+                .map_err(err)?;
+        }
+    };
+}
+
 /// The legend every chart uses: boxed, on a translucent white ground, at `position`.
 fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
@@ -404,16 +421,7 @@ pub fn series_svg(fig: &SeriesFigure) -> Result<String> {
                 .draw_series(std::iter::once(PathElement::new(vec![(t_min, y), (t_max, y)], color.stroke_width(1))))
                 .map_err(err)?;
         }
-        for m in fig.markers {
-            chart.draw_series(std::iter::once(Cross::new((m.x, m.y), 6, BLACK.stroke_width(2)))).map_err(err)?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    m.label.clone(),
-                    (m.x, m.y),
-                    (FONT, 13).into_font().color(&BLACK),
-                )))
-                .map_err(err)?;
-        }
+        draw_markers!(chart, fig.markers);
         draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
         if let Some(spectra) = spectra {
             let f_max = spectra.iter().flat_map(|s| s.1.last().map(|p| p.0)).fold(1.0, f64::max);
@@ -667,18 +675,7 @@ pub fn line_chart_svg(chart_spec: &LineChart) -> Result<String> {
                         chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(err)?;
                     }
                 }
-                for m in chart_spec.markers {
-                    chart
-                        .draw_series(std::iter::once(Cross::new((m.x, m.y), 6, BLACK.stroke_width(2))))
-                        .map_err(err)?;
-                    chart
-                        .draw_series(std::iter::once(Text::new(
-                            m.label.clone(),
-                            (m.x, m.y),
-                            (FONT, 13).into_font().color(&BLACK),
-                        )))
-                        .map_err(err)?;
-                }
+                draw_markers!(chart, chart_spec.markers);
                 draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
             }};
         }

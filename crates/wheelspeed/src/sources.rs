@@ -135,35 +135,33 @@ impl SteadyStateSolver<'_> {
             })
         };
         let engine_order = |omega: f64| omega / crank;
+        // The kinematic sources: (kind, name prefix, element, order of the element's `from`
+        // shaft, the strain's complex amplitude).
+        let mut kinematic: Vec<(SourceKind, &str, &str, f64, c64)> = Vec::new();
         if kinds.contains(&SourceKind::Cardan) {
             for joint in &sources.cardan_joints {
                 let beta = joint.angle_deg.to_radians();
-                let omega = 2.0 * from_speed(&joint.element)?;
                 // Δθ = (β²/4) sin 2θ = Re(−i β²/4 · e^{i 2θ}).
-                let rhs = strain_force(&joint.element, c64::new(0.0, -beta * beta / 4.0), omega)?;
-                out.push(SourceLine {
-                    kind: SourceKind::Cardan,
-                    label: format!("cardan {}", joint.element),
-                    frequency_hz: omega / (2.0 * PI),
-                    engine_order: engine_order(omega),
-                    exciting_wheel: None,
-                    speed: respond(omega, rhs)?,
-                });
+                kinematic.push((SourceKind::Cardan, "cardan", &joint.element, 2.0, c64::new(0.0, -beta * beta / 4.0)));
             }
         }
         if kinds.contains(&SourceKind::GearMesh) {
             for mesh in &sources.gear_meshes {
-                let omega = f64::from(mesh.teeth) * from_speed(&mesh.element)?;
-                let rhs = strain_force(&mesh.element, c64::new(mesh.transmission_error_rad, 0.0), omega)?;
-                out.push(SourceLine {
-                    kind: SourceKind::GearMesh,
-                    label: format!("gear_mesh {}", mesh.element),
-                    frequency_hz: omega / (2.0 * PI),
-                    engine_order: engine_order(omega),
-                    exciting_wheel: None,
-                    speed: respond(omega, rhs)?,
-                });
+                let delta = c64::new(mesh.transmission_error_rad, 0.0);
+                kinematic.push((SourceKind::GearMesh, "gear_mesh", &mesh.element, f64::from(mesh.teeth), delta));
             }
+        }
+        for (kind, prefix, element, order, delta) in kinematic {
+            let omega = order * from_speed(element)?;
+            let rhs = strain_force(element, delta, omega)?;
+            out.push(SourceLine {
+                kind,
+                label: format!("{prefix} {element}"),
+                frequency_hz: omega / (2.0 * PI),
+                engine_order: engine_order(omega),
+                exciting_wheel: None,
+                speed: respond(omega, rhs)?,
+            });
         }
         if kinds.contains(&SourceKind::Nonuniformity)
             && let Some(u) = &sources.tyre_nonuniformity
