@@ -4,14 +4,17 @@
 //! through the model's frequency response, all through the tone-ring sensor) and the
 //! monitor's output on it.
 //!
-//! The model is linear, so the two sources superpose. The engine orders are the steady
-//! state's (`wheelspeed::SteadyState`). The road torques at the four contacts are
-//! independent records ([`RoadExcitation::torque`]) at [`SYNTHESIS_RATE_HZ`]; each wheel's
-//! response is `X_i(f) = Σ_j H_ij(f) T_j(f)` by FFT over the whole record (a circular
-//! record: the wrap-around keeps the process stationary), with the frequency response
-//! `H_ij` (rim speed per contact torque) solved on a grid of [`RESPONSE_GRID_HZ`] and
-//! interpolated linearly between. Mean speed plus both parts, integrated to the wheel
-//! angle, go through [`spectral::ToneRing`] as on the car.
+//! The model is linear, so the sources superpose. The engine orders and the driveline
+//! lines are the steady state's (`wheelspeed::SteadyState`,
+//! `wheelspeed::SteadyStateSolver::source_lines`) at the current engine speed and gear, their
+//! phases on the integrated crank angle. The road torques at the four contacts are
+//! independent records ([`RoadExcitation::torque_along`], at the vehicle's changing speed) at
+//! [`SYNTHESIS_RATE_HZ`]; each wheel's response is `X_i(f) = Σ_j H_ij(f) T_j(f)` by FFT over
+//! the whole record (a circular record: the wrap-around keeps a steady drive stationary),
+//! with the frequency response `H_ij` (rim speed per contact torque) of each gear the drive
+//! uses solved on a grid of [`RESPONSE_GRID_HZ`] and interpolated linearly between. Mean
+//! speed plus every part, integrated to the wheel angle (the lines exactly, the rest by the
+//! trapezoidal rule), go through [`spectral::ToneRing`] as on the car.
 
 use crate::{Estimate, EstimatorOptions, RoadExcitation, estimate_resonance};
 use engine::Load;
