@@ -15,10 +15,11 @@
 //! * [`RoadExcitation`]: an ISO 8608 road class ([`RoadClass`]) turned into a longitudinal
 //!   torque at each tyre's contact at the vehicle's speed, seeded and reproducible per
 //!   wheel; the transfer is documented in its module.
-//! * [`simulate_drive`]: a drive of a car with the tyre model at a steady operating point —
-//!   engine orders and the road through the model, the tone-ring sensor, the estimator on
-//!   every wheel, optional notches, and the detection of a pressure loss against the other
-//!   wheels ([`WheelOutcome`]: bias, scatter, time to detect, usable share).
+//! * [`simulate_drive`]: a drive of a car with the tyre model, at a steady operating point
+//!   or over a [`DriveProfile`] — engine orders, the driveline sources and the road through
+//!   the model, the tone-ring sensor, the estimator on every wheel, notches, masking or the
+//!   model-based cancellation ([`Suppression`]), and the detection of a pressure loss against
+//!   the other wheels ([`WheelOutcome`]: bias, scatter, time to detect, usable share).
 //! * [`calibration`]: per gear × speed × order the frequency, alias, sensor gain, the
 //!   amplitude and phase at each wheel and the notch — as JSON data or a C99 header
 //!   ([`Calibration::to_c_header`]) an ECU can load.
