@@ -300,6 +300,15 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
     if !(drive.duration_s.is_finite() && drive.duration_s > 0.0) {
         return Err(settings(format!("duration {} s must be positive", drive.duration_s)));
     }
+    let shortest = crate::SETTLING_S + drive.estimator.window_s + 1.0 / drive.ring.sample_rate_hz();
+    if drive.duration_s < shortest {
+        return Err(settings(format!(
+            "duration {} s is shorter than the estimator's {} s settling and one {} s window: give at least {shortest} s",
+            drive.duration_s,
+            crate::SETTLING_S,
+            drive.estimator.window_s
+        )));
+    }
     let profile = match &drive.profile {
         Some(p) => p.clone(),
         None => DriveProfile::constant(drive.rpm, drive.gear)?,

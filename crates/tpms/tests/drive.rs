@@ -126,6 +126,11 @@ fn drives_that_cannot_be_simulated_are_refused() {
     assert!(simulate_drive(&car(), &bad).unwrap_err().to_string().contains("0 … 1"));
     let none = drive(2000.0, -1.0, &[], Sources::default(), Suppression::None);
     assert!(simulate_drive(&car(), &none).unwrap_err().to_string().contains("duration"));
+    for seconds in [1e-4, 1.0] {
+        let short = drive(2000.0, seconds, &[], Sources::default(), Suppression::Model);
+        let err = simulate_drive(&car(), &short).unwrap_err().to_string();
+        assert!(err.contains("shorter than the estimator's"), "{err}");
+    }
 }
 
 /// The wheel-speed deviation's RMS of a monitored signal \[rad/s\].
