@@ -357,6 +357,18 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
         theta[k] = theta[k - 1] + 0.5 * (crank[k] + crank[k - 1]) / fs;
     }
     let mean_speed = |i: usize, k: usize| crank[k] * gears[ops[k].1].solver_factors[i] / data.referred_ratio;
+    // The synthesis resolves at most one tooth edge per sample on average (a wheel at 250
+    // km/h passes ≈ 1700 teeth per second of a 48-tooth ring).
+    let teeth = drive.ring.teeth() as f64;
+    if let Some(k) = (0..n).find(|&k| mean_speed(0, k).abs() * teeth / (2.0 * PI) > fs) {
+        return Err(settings(format!(
+            "at {:.0} rpm in gear {} the tone ring passes {:.0} teeth per second, more than the simulation's \
+             {fs} Hz resolves: lower the engine speed",
+            ops[k].0,
+            profile.gears()[ops[k].1].map_or("—".to_owned(), |g| g.to_string()),
+            mean_speed(0, k).abs() * teeth / (2.0 * PI)
+        )));
+    }
     // The road part: torque records at the contacts, their spectra, and per gear the responses.
     let mut road_speed = vec![vec![0.0; n]; wheels.len()];
     let mut band_rms = vec![0.0; wheels.len()];

@@ -126,6 +126,8 @@ fn drives_that_cannot_be_simulated_are_refused() {
     assert!(simulate_drive(&car(), &bad).unwrap_err().to_string().contains("0 … 1"));
     let none = drive(2000.0, -1.0, &[], Sources::default(), Suppression::None);
     assert!(simulate_drive(&car(), &none).unwrap_err().to_string().contains("duration"));
+    let fast = drive(1e9, 5.0, &[], Sources::default(), Suppression::None);
+    assert!(simulate_drive(&car(), &fast).unwrap_err().to_string().contains("teeth per second"));
     for seconds in [1e-4, 1.0] {
         let short = drive(2000.0, seconds, &[], Sources::default(), Suppression::Model);
         let err = simulate_drive(&car(), &short).unwrap_err().to_string();
