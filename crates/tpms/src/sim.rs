@@ -550,8 +550,11 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
         let window_masked: Vec<bool> = estimates
             .iter()
             .map(|e| {
-                let from = reports.partition_point(|(r, _)| r.time_s <= e.time_s - drive.estimator.window_s);
-                let to = reports.partition_point(|(r, _)| r.time_s <= e.time_s + 1e-9);
+                // The window's reports lie in (t − window, t]; reports are 1/f_s apart, so half
+                // an interval decides each boundary whatever the times' rounding.
+                let half = 0.5 / sensor_fs;
+                let from = reports.partition_point(|(r, _)| r.time_s <= e.time_s - drive.estimator.window_s + half);
+                let to = reports.partition_point(|(r, _)| r.time_s <= e.time_s + half);
                 drive.suppression == Suppression::Mask && disturbed_before[to] > disturbed_before[from]
             })
             .collect();
@@ -662,7 +665,7 @@ impl<'a> GearModel<'a> {
         let (lo, hi) = speeds.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &r| (a.min(r), b.max(r)));
         let grid: Vec<f64> = if speeds.is_empty() {
             Vec::new()
-        } else if hi - lo < 1e-9 {
+        } else if hi <= lo {
             vec![lo]
         } else {
             let steps = ((hi - lo) / PROFILE_RPM_STEP).ceil() as usize;

@@ -62,6 +62,14 @@ pub enum Error {
         /// The wheel port.
         wheel: String,
     },
+    /// A driveline source (the vehicle's `sources` section) cannot act on its element.
+    #[error("sources: element `{element}` {reason}")]
+    Source {
+        /// The element the source names.
+        element: String,
+        /// What is wrong and the fix.
+        reason: &'static str,
+    },
     /// A recorded speed profile is not usable.
     #[error("recorded speed profile: {reason}")]
     Profile {

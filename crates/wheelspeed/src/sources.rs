@@ -118,20 +118,18 @@ impl SteadyStateSolver<'_> {
             if found {
                 Ok(rhs)
             } else {
-                Err(Error::Parameter {
-                    field: "sources: element",
-                    value: f64::NAN,
-                    expected: "an element between two bodies (spring or damper)",
+                Err(Error::Source {
+                    element: element.to_owned(),
+                    reason: "has neither a spring nor a relative damper in this gear: a kinematic source needs one",
                 })
             }
         };
         let from_speed = |element: &str| -> Result<f64> {
             let e = line.topology().elements.iter().find(|e| e.name == element).expect("validated source element");
             let body = line.body_index(&e.from).expect("validated element");
-            factors[body].map(|f| f * crank).ok_or(Error::Parameter {
-                field: "sources: element",
-                value: f64::NAN,
-                expected: "an element the engine drives (its `from` body turns with the crank)",
+            factors[body].map(|f| f * crank).ok_or_else(|| Error::Source {
+                element: element.to_owned(),
+                reason: "is not driven by the engine: its `from` body must turn with the crank",
             })
         };
         let engine_order = |omega: f64| omega / crank;
