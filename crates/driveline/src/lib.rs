@@ -750,9 +750,21 @@ impl Driveline {
     /// If `factor` is not positive and finite (a programmer error).
     #[track_caller]
     pub fn with_scaled(&self, p: &Parameter, factor: f64) -> Result<Self> {
-        assert!(factor.is_finite() && factor > 0.0, "scale factor must be positive and finite");
+        self.with_scaled_all(&[(p, factor)])
+    }
+
+    /// A copy with every parameter of `scaled` multiplied by its factor (each > 0, as
+    /// [`Driveline::with_scaled`]) in one copy of the topology: a tolerance study's variant.
+    ///
+    /// # Panics
+    /// If a factor is not positive and finite (a programmer error).
+    #[track_caller]
+    pub fn with_scaled_all(&self, scaled: &[(&Parameter, f64)]) -> Result<Self> {
         let mut t = self.topology.clone();
-        parameters::scale(&mut t, p, factor)?;
+        for &(p, factor) in scaled {
+            assert!(factor.is_finite() && factor > 0.0, "scale factor must be positive and finite");
+            parameters::scale(&mut t, p, factor)?;
+        }
         Ok(Self { topology: t, body_index: self.body_index.clone(), tyres: self.tyres.clone() })
     }
 

@@ -43,6 +43,7 @@ use faer::Side;
 mod acyclic;
 mod band;
 mod forest_eigen;
+pub mod random;
 pub mod tree;
 pub use acyclic::{RELATIVE_ACCURACY_FACTOR, SpringTerm};
 pub use faer::{Mat, MatMut, MatRef, c64};

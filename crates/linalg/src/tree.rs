@@ -177,8 +177,12 @@ impl TreeScalar for c64 {
     fn one() -> Self {
         c64::new(1.0, 0.0)
     }
+    /// `√(re² + im²)` rather than `hypot` (measured: `hypot` took a fifth of a tolerance
+    /// study's time in the pivot checks): the pivots of a driveline's dynamic stiffness stay
+    /// far inside `1e±150`, and one that overflows reads `inf`, which only sends the solve
+    /// to the pivoting dense route.
     fn magnitude(self) -> f64 {
-        self.norm()
+        self.norm_sqr().sqrt()
     }
 }
 
@@ -266,7 +270,8 @@ impl<T: TreeScalar> TreeSystem<T> {
         self.inverse_pivots.copy_from_slice(&self.diagonal);
         for &(v, p) in &self.steps {
             let d = self.inverse_pivots[v];
-            if d.magnitude().is_nan() || d.magnitude() <= TREE_PIVOT_TOLERANCE * scale {
+            let size = d.magnitude();
+            if size.is_nan() || size <= TREE_PIVOT_TOLERANCE * scale {
                 self.factored = false;
                 return Err(Error::ZeroPivot { index: v });
             }

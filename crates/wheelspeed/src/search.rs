@@ -4,7 +4,7 @@
 
 use crate::car::Car;
 use crate::sources::{SourceKind, tooth_pitch_amplitude};
-use crate::steady::SteadyOptions;
+use crate::steady::{SteadyOptions, SteadyState};
 use crate::{Error, Result};
 use driveline::Driveline;
 use engine::Load;
@@ -231,6 +231,19 @@ impl Car {
         load: &Load,
         options: &SearchOptions,
     ) -> Result<SearchPattern> {
+        Ok(self.search_pattern_with_states(gears, speeds_rpm, load, options)?.0)
+    }
+
+    /// [`Car::search_pattern`] and the steady states behind it (gear-major, as
+    /// [`Car::sweep`]): every engine order's amplitude at every point, above the threshold or
+    /// not, for studies that need both (a tolerance study's amplitude percentiles).
+    pub fn search_pattern_with_states(
+        &self,
+        gears: &[Option<usize>],
+        speeds_rpm: &[f64],
+        load: &Load,
+        options: &SearchOptions,
+    ) -> Result<(SearchPattern, Vec<SteadyState>)> {
         let (lo, hi) = options.band_hz;
         if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
             return Err(Error::Parameter { field: "band_hz", value: hi, expected: "a band LO:HI with 0 ≤ LO < HI" });
@@ -260,10 +273,17 @@ impl Car {
             for (r, &rpm) in speeds_rpm.iter().enumerate() {
                 let ss = &states[g * speeds_rpm.len() + r];
                 let mut disturbed = false;
+                // The engine's orders below the threshold at every wheel are dropped before any
+                // allocation (most of them: a tolerance study runs this per variant).
                 let mut lines: Vec<Line> = ss
                     .orders
                     .iter()
                     .enumerate()
+                    .filter(|&(k, _)| {
+                        let largest = ss.wheels.iter().map(|w| w.speed[k].norm_sqr()).fold(0.0, f64::max);
+                        let seen = largest.sqrt() * options.sensor.averaging_gain(ss.frequencies_hz[k]);
+                        seen > 0.0 && seen >= options.threshold_rad_s * (1.0 - BELOW_THRESHOLD_MARGIN)
+                    })
                     .map(|(k, &order)| {
                         let amplitudes = ss.wheels.iter().map(|w| w.speed[k].norm()).collect();
                         (ENGINE_SOURCE.to_owned(), order, ss.frequencies_hz[k], amplitudes)
@@ -327,16 +347,22 @@ impl Car {
                 free_bands.push(FreeBand { gear: *gear, from_rpm: start, to_rpm: last_free });
             }
         }
-        Ok(SearchPattern {
+        let pattern = SearchPattern {
             options: options.clone(),
             gears: gears.to_vec(),
             speeds_rpm: speeds_rpm.to_vec(),
             modes,
             disturbances,
             free_bands,
-        })
+        };
+        Ok((pattern, states))
     }
 }
+
+/// The relative margin below the threshold within which an engine order is kept for the
+/// exact test (`√(re² + im²)` may differ from the reported `hypot` by an ulp; numerical
+/// choice, far above that).
+const BELOW_THRESHOLD_MARGIN: f64 = 1e-9;
 
 /// One line of the pattern before the sensor: source, order, frequency \[Hz\] and the
 /// amplitude at each wheel \[rad/s\].

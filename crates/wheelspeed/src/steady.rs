@@ -197,7 +197,7 @@ impl<'a> SteadyStateSolver<'a> {
     }
 
     /// The linear system at `speed_rpm`: with the tyre slip damping where enabled.
-    pub(crate) fn system_at(&self, speed_rpm: f64) -> std::borrow::Cow<'_, LinearSystem> {
+    pub fn system_at(&self, speed_rpm: f64) -> std::borrow::Cow<'_, LinearSystem> {
         if self.options.tyre_slip_damping {
             std::borrow::Cow::Owned(self.system.with_added_damping(&self.slip_damping(speed_rpm)))
         } else {
