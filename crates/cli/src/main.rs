@@ -60,6 +60,12 @@ enum Command {
     /// Calibration tables an ECU can load: per gear × speed × engine order the frequency, its
     /// alias, the sensor gain, amplitude and phase per wheel, and the notch (CSV, JSON, C99).
     Calibration(calibration::Args),
+    /// A tolerance study over many variants of a car (whole, or one shard of it): percentiles
+    /// of the natural frequencies and amplitudes, the probability that each speed is free of
+    /// tyre-band disturbances, the robust free bands, the parameters that drive the spread.
+    Tolerance(tolerance::Args),
+    /// Merge a tolerance study's shard files into exactly the summary the unsharded run prints.
+    ToleranceMerge(tolerance::MergeArgs),
 }
 
 fn run(command: Command) -> anyhow::Result<String> {
@@ -78,6 +84,8 @@ fn run(command: Command) -> anyhow::Result<String> {
         Command::Fit(a) => print(&a.run()?, a.json),
         Command::TpmsSim(a) => print(&a.run()?, a.json),
         Command::Calibration(a) => print(&a.run()?, false),
+        Command::Tolerance(a) => print(&a.run()?, a.json),
+        Command::ToleranceMerge(a) => print(&a.run()?, a.json),
     }
 }
 

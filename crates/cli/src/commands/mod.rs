@@ -13,5 +13,6 @@ pub mod search_pattern;
 pub mod sensitivity;
 pub mod simulate;
 pub mod spectrum;
+pub mod tolerance;
 pub mod torque;
 pub mod tpms_sim;

@@ -1,0 +1,170 @@
+//! A mergeable quantile sketch with a relative-error guarantee: DDSketch's logarithmic
+//! bins (Masson, Rim & Lee 2019, *DDSketch: a fast and fully-mergeable quantile sketch with
+//! relative-error guarantees*, PVLDB 12(12)) over positive values, counts kept dense over the
+//! occupied key range.
+//!
+//! Why not the `sketches-ddsketch` crate: its serialised form carries the padded bin buffer
+//! and a floating-point sum whose bits depend on the merge order; here the whole state is
+//! integers (key offset, counts) plus the exact minimum and maximum, so any sharding merges to
+//! bit-identical sketches, and a shard file holds only the occupied bins.
+
+use serde::{Deserialize, Serialize};
+
+/// The relative accuracy of every quantile a [`LogSketch`] returns: `|q̂ − q| ≤ α q` for the
+/// value `q` of the requested rank (assumed: 0.5 %, finer than the spread a ±10 % tolerance
+/// gives and coarse enough that a cell holds a few hundred bins at most).
+pub const RELATIVE_ACCURACY: f64 = 0.005;
+
+/// Values at or below this go to the zero bin (an amplitude this small is no disturbance:
+/// 1e-12 rad/s is eight orders below the search pattern's threshold).
+pub const ZERO_BELOW: f64 = 1e-12;
+
+/// `γ = (1 + α)/(1 − α)`: bin `k` holds `(γ^(k−1), γ^k]`.
+fn gamma() -> f64 {
+    (1.0 + RELATIVE_ACCURACY) / (1.0 - RELATIVE_ACCURACY)
+}
+
+/// A quantile sketch of non-negative values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct LogSketch {
+    /// Key of `counts[0]`.
+    offset: i32,
+    /// Counts of keys `offset, offset + 1, …`.
+    counts: Vec<u32>,
+    /// Values at or below [`ZERO_BELOW`].
+    zeros: u32,
+    /// Smallest and largest value added (exact).
+    min: f64,
+    max: f64,
+}
+
+impl LogSketch {
+    fn key(v: f64) -> i32 {
+        (v.ln() / gamma().ln()).ceil() as i32
+    }
+
+    /// Adds a value (≥ 0, finite: the caller's amplitudes are).
+    pub fn add(&mut self, v: f64) {
+        if self.count() == 0 {
+            self.min = v;
+            self.max = v;
+        } else {
+            self.min = self.min.min(v);
+            self.max = self.max.max(v);
+        }
+        if v <= ZERO_BELOW {
+            self.zeros += 1;
+            return;
+        }
+        let k = Self::key(v);
+        self.bump(k, 1);
+    }
+
+    fn bump(&mut self, k: i32, count: u32) {
+        if self.counts.is_empty() {
+            self.offset = k;
+            self.counts.push(0);
+        } else if k < self.offset {
+            let grow = (self.offset - k) as usize;
+            self.counts.splice(0..0, std::iter::repeat_n(0, grow));
+            self.offset = k;
+        } else if k >= self.offset + self.counts.len() as i32 {
+            self.counts.resize((k - self.offset + 1) as usize, 0);
+        }
+        self.counts[(k - self.offset) as usize] += count;
+    }
+
+    /// Values added.
+    pub fn count(&self) -> u64 {
+        self.zeros as u64 + self.counts.iter().map(|&c| c as u64).sum::<u64>()
+    }
+
+    /// Adds `other`'s values: the result is the sketch of both sets, whatever the order.
+    pub fn merge(&mut self, other: &LogSketch) {
+        if other.count() == 0 {
+            return;
+        }
+        if self.count() == 0 {
+            *self = other.clone();
+            return;
+        }
+        self.min = self.min.min(other.min);
+        self.max = self.max.max(other.max);
+        self.zeros += other.zeros;
+        for (i, &c) in other.counts.iter().enumerate() {
+            if c > 0 {
+                self.bump(other.offset + i as i32, c);
+            }
+        }
+    }
+
+    /// The `q`-quantile (0 ≤ q ≤ 1) by the nearest-rank rule (rank `⌈q n⌉`, at least 1)
+    /// within [`RELATIVE_ACCURACY`]; `None` for an empty sketch. The extremes are exact.
+    pub fn quantile(&self, q: f64) -> Option<f64> {
+        let n = self.count();
+        if n == 0 {
+            return None;
+        }
+        let rank = ((q * n as f64).ceil() as u64).clamp(1, n);
+        if rank == 1 {
+            return Some(self.min);
+        }
+        if rank == n {
+            return Some(self.max);
+        }
+        if rank <= self.zeros as u64 {
+            return Some(0.0);
+        }
+        let mut seen = self.zeros as u64;
+        for (i, &c) in self.counts.iter().enumerate() {
+            seen += c as u64;
+            if seen >= rank {
+                // The bin's value with relative error ≤ α from every point of (γ^(k−1), γ^k].
+                let k = self.offset + i as i32;
+                let v = 2.0 * gamma().powi(k) / (gamma() + 1.0);
+                return Some(v.clamp(self.min, self.max));
+            }
+        }
+        Some(self.max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Quantiles of a known set within the guarantee; merging in any split gives the same
+    /// sketch.
+    #[test]
+    fn quantiles_are_within_the_relative_accuracy_and_merges_are_exact() {
+        let values: Vec<f64> = (1..=1000).map(|i| 1e-3 * (1.0 + 0.01 * i as f64).powi(3)).collect();
+        let mut whole = LogSketch::default();
+        values.iter().for_each(|&v| whole.add(v));
+        for q in [0.05, 0.25, 0.5, 0.9, 0.95] {
+            let exact = values[(q * 1000.0f64).ceil() as usize - 1];
+            let got = whole.quantile(q).unwrap();
+            assert!((got - exact).abs() <= RELATIVE_ACCURACY * exact * (1.0 + 1e-12), "q {q}: {got} vs {exact}");
+        }
+        assert_eq!(whole.quantile(0.0), Some(values[0]));
+        assert_eq!(whole.quantile(1.0), Some(values[999]));
+        let (mut a, mut b, mut c) = (LogSketch::default(), LogSketch::default(), LogSketch::default());
+        for (i, &v) in values.iter().enumerate() {
+            [&mut a, &mut b, &mut c][i % 3].add(v);
+        }
+        let mut merged = c.clone();
+        merged.merge(&a);
+        merged.merge(&b);
+        assert_eq!(merged, whole);
+    }
+
+    #[test]
+    fn zeros_and_empty() {
+        let mut s = LogSketch::default();
+        assert_eq!(s.quantile(0.5), None);
+        s.add(0.0);
+        s.add(0.0);
+        s.add(1.0);
+        assert_eq!(s.quantile(0.5), Some(0.0));
+        assert_eq!(s.quantile(0.95), Some(1.0));
+    }
+}
