@@ -3,6 +3,7 @@
 
 mod example_log;
 mod presets;
+mod python;
 mod reproduce;
 mod test;
 
@@ -41,12 +42,15 @@ enum Command {
     /// (a synthetic run-up with a known truth).
     ExampleLog,
     /// Run every test of the project (installs headless Chromium for the report check where it
-    /// can, then `cargo test --workspace`); further arguments go to `cargo test`.
+    /// can, then `cargo test --workspace`, then the Python package's pytest suite in a fresh
+    /// venv); further arguments go to `cargo test`.
     Test {
         /// Passed on to `cargo test` (e.g. `-- --nocapture`).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
+    /// Only the Python package's tests: build the wheel, install it into a fresh venv, pytest.
+    PythonTest,
 }
 
 /// The workspace root (the parent of this crate's folder).
@@ -60,6 +64,7 @@ fn main() -> ExitCode {
         Command::Presets { check } => presets::run(&workspace_root(), check),
         Command::Reproduce { only, check, threads } => reproduce::run(&workspace_root(), &only, check, threads),
         Command::Test { args } => test::run(&workspace_root(), &args),
+        Command::PythonTest => python::cli_binary(&workspace_root()).and_then(|b| python::test(&workspace_root(), &b)),
         Command::ExampleLog => example_log::run(&workspace_root()),
     };
     match result {

@@ -2,7 +2,8 @@
 //! installs what the tests need where it can — headless Chromium for the report's browser
 //! check, from Debian's packages when running as root — and then runs `cargo test
 //! --workspace`. A machine where Chromium cannot be installed still runs every test; the
-//! browser check then says it was skipped.
+//! browser check then says it was skipped. Then the Python package's pytest suite
+//! ([`crate::python`]): the wheel built, installed into a fresh venv, tested there.
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -58,5 +59,5 @@ pub fn run(root: &Path, extra: &[String]) -> Result<()> {
     if !status.success() {
         bail!("cargo test --workspace failed");
     }
-    Ok(())
+    crate::python::test(root, &crate::python::cli_binary(root)?)
 }
