@@ -182,23 +182,28 @@ pub fn run(
     let mut amplitudes = vec![LogSketch::default(); cells];
     let mut results = Vec::new();
     let range: Vec<usize> = shard.samples(samples).collect();
+    // One amplitude buffer per variant of a chunk, reused chunk after chunk (fresh 0.8 MB
+    // buffers cost page faults: measured 11 % of a study).
+    let mut buffers = vec![vec![0.0; cells]; CHUNK.min(range.len())];
     for chunk in range.chunks(CHUNK) {
         let evaluated = chunk
             .par_iter()
-            .map(|&i| evaluate(car, &resolved, seed, i, options, &header))
+            .zip(buffers.par_iter_mut())
+            .map(|(&i, buffer)| evaluate(car, &resolved, seed, i, options, &header, buffer))
             .collect::<Result<Vec<_>>>()?;
+        let filled = &buffers[..chunk.len()];
         amplitudes.par_iter_mut().enumerate().for_each(|(cell, sketch)| {
-            for (_, amps) in &evaluated {
+            for amps in filled {
                 sketch.add(amps[cell]);
             }
         });
-        results.extend(evaluated.into_iter().map(|(r, _)| r));
+        results.extend(evaluated);
         progress(results.len());
     }
     Ok(Shard { header, shard, samples: results, amplitudes })
 }
 
-/// Variant `i`: its results and its amplitudes per cell.
+/// Variant `i`: its results; its amplitude per cell into `amplitudes`.
 fn evaluate(
     car: &Car,
     resolved: &Resolved,
@@ -206,7 +211,8 @@ fn evaluate(
     i: usize,
     options: &StudyOptions,
     header: &Header,
-) -> Result<(SampleResult, Vec<f64>)> {
+    amplitudes: &mut [f64],
+) -> Result<SampleResult> {
     let factors = resolved.factors(seed, i as u64);
     let line = resolved.variant(car.driveline(), &factors)?;
     let variant = car.with_driveline(line).map_err(|e| Error::Model(format!("variant {i}: {e}")))?;
@@ -233,19 +239,19 @@ fn evaluate(
         let r = header.speeds_rpm.iter().position(|&x| x == d.speed_rpm).expect("a searched speed");
         free[g][r] = b'0';
     }
-    let amplitudes = states
-        .iter()
-        // √(re² + im²), not `hypot`: amplitudes lie far from under- and overflow, and the
-        // sketches' 0.5 % bins do not see an ulp.
-        .flat_map(|s| s.wheels.iter().flat_map(|w| w.speed.iter().map(|v| v.norm_sqr().sqrt())))
-        .collect::<Vec<f64>>();
+    // √(re² + im²), not `hypot`: amplitudes lie far from under- and overflow, and the
+    // sketches' 0.5 % bins do not see an ulp.
+    let values = states.iter().flat_map(|s| s.wheels.iter().flat_map(|w| w.speed.iter().map(|v| v.norm_sqr().sqrt())));
+    for (slot, v) in amplitudes.iter_mut().zip(values) {
+        *slot = v;
+    }
     let result = SampleResult {
         index: i,
         factors,
         frequencies_hz,
         free: free.into_iter().map(|f| String::from_utf8(f).expect("ASCII")).collect(),
     };
-    Ok((result, amplitudes))
+    Ok(result)
 }
 
 /// The spread of one natural frequency.
