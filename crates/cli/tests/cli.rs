@@ -762,3 +762,68 @@ fn tpms_sim_runs_a_drive_profile() {
     let err = failure(&base);
     assert!(err.contains("--rpm"), "{err}");
 }
+
+/// The shipped A4 tolerance specification, from the workspace root.
+fn a4_tolerance_spec() -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/tolerances/a4-tdi-quattro-10pct.ron")
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn report_with_a_tolerance_study_has_its_section() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = a4_tolerance_spec();
+    let out = run(&[
+        "report",
+        "a4-tdi-quattro",
+        "--out",
+        dir.path().to_str().unwrap(),
+        "--tolerance",
+        &spec,
+        "--tolerance-samples",
+        "24",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let html = std::fs::read_to_string(dir.path().join("a4-tdi-quattro-report.html")).unwrap();
+    let section = &html[html.find("<h2>Tolerances</h2>").expect("the section")..];
+    let table = &section[section.find("<table class=\"tolerance-modes\">").unwrap()..];
+    let table = &table[..table.find("</table>").unwrap()];
+    let rows: Vec<Vec<f64>> = table
+        .split("<tr><td>")
+        .skip(1)
+        .map(|r| {
+            r.split("<td class=\"num\">").skip(1).map(|c| c[..c.find("</td>").unwrap()].parse().unwrap()).collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 6, "one row per gear");
+    // Gear 4's mode nearest 45 Hz is mode 6 at 45.89 Hz (the search pattern's); its band
+    // holds the nominal value and is ordered.
+    let g4 = &rows[3];
+    assert_eq!((g4[0], g4[1]), (6.0, 45.89));
+    assert!(g4[2] <= g4[3] && g4[3] <= g4[4] && g4[2] < 45.89 && 45.89 < g4[4], "{g4:?}");
+    assert!(section.contains("<table class=\"tolerance-bands\">"));
+}
+
+#[test]
+fn tolerance_refusals_name_the_file_and_the_fix() {
+    let spec = a4_tolerance_spec();
+    let err = failure(&["tolerance", "a4-tdi-quattro", "--spec", &spec, "--samples", "4", "--shard", "2/3"]);
+    assert!(err.contains("give --out DIR"), "{err}");
+    let err = failure(&["tolerance", "a4-tdi-quattro", "--spec", &spec, "--samples", "4", "--shard", "4/3"]);
+    assert!(err.contains("1..=3"), "{err}");
+    let bad =
+        temp_file("bad-spec.ron", "(parameters: [\n  (select: Name(\"k99\"), distribution: Uniform(percent: 5.0))])");
+    let err = failure(&["tolerance", "a4-tdi-quattro", "--spec", bad.to_str().unwrap(), "--samples", "4"]);
+    assert!(err.contains("bad-spec.ron") && err.contains("no parameter `k99`"), "{err}");
+    let broken = temp_file("broken-spec.ron", "(parameters: [\n  (select: Nme(\"k8\"))])");
+    let err = failure(&["tolerance", "a4-tdi-quattro", "--spec", broken.to_str().unwrap(), "--samples", "4"]);
+    assert!(err.contains("broken-spec.ron:2:"), "{err}");
+    let empty = tempfile::tempdir().unwrap();
+    let err = failure(&["tolerance-merge", empty.path().to_str().unwrap()]);
+    assert!(err.contains("no shard-*.json files"), "{err}");
+    let junk = temp_file("shard-1-of-1.json", "{\"header\": 3}");
+    let err = failure(&["tolerance-merge", junk.to_str().unwrap()]);
+    assert!(err.contains("not a tolerance shard"), "{err}");
+}

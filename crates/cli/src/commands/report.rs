@@ -27,6 +27,115 @@ pub struct Args {
     /// Folder for `<vehicle>-report.html`.
     #[arg(long, default_value = ".")]
     out: PathBuf,
+    /// Add a tolerance study's section: this specification (RON, e.g.
+    /// data/tolerances/a4-tdi-quattro-10pct.ron) over the report's gears and speeds.
+    #[arg(long)]
+    tolerance: Option<PathBuf>,
+    /// Variants of the tolerance study (the percentiles' sampling error at 200 variants: the
+    /// 5 % and 95 % points move by about ±1.5 % in probability).
+    #[arg(long, default_value_t = 200)]
+    tolerance_samples: usize,
+    /// Seed of the tolerance study's draws.
+    #[arg(long, default_value_t = 1)]
+    tolerance_seed: u64,
+}
+
+/// The tolerance section: per gear the mode nearest the tyre band's centre with its
+/// percentile band, and the robust free bands.
+#[derive(Serialize)]
+struct TolerancePage {
+    description: String,
+    samples: usize,
+    seed: u64,
+    parameters: usize,
+    band_centre_hz: f64,
+    modes: Vec<ToleranceMode>,
+    bands: Vec<(String, f64, f64, f64)>,
+    robust_share_percent: f64,
+}
+
+/// One gear's mode nearest the tyre band: nominal, 5/50/95 % and what drives it.
+#[derive(Serialize)]
+struct ToleranceMode {
+    gear: String,
+    mode: usize,
+    nominal_hz: f64,
+    percentiles_hz: Vec<f64>,
+    drivers: String,
+}
+
+/// The tolerance study of the report's car over its gears and speed grid (the CLI's
+/// `tolerance` with the report's search options).
+fn tolerance_page(
+    args: &Args,
+    l: &crate::car::Loaded,
+    gears: &[Option<usize>],
+    speeds: &[f64],
+    search: &SearchOptions,
+) -> Result<Option<TolerancePage>> {
+    let Some(path) = &args.tolerance else { return Ok(None) };
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {origin}"))?;
+    let spec = tolerance::ToleranceSpec::from_ron_str(&text).map_err(|e| match e {
+        tolerance::Error::Ron { line, column, message } => anyhow::anyhow!("{origin}:{line}:{column}: {message}"),
+        other => anyhow::anyhow!("{origin}: {other}"),
+    })?;
+    let options = tolerance::StudyOptions {
+        gears: gears.to_vec(),
+        speeds_rpm: speeds.to_vec(),
+        load: l.load,
+        search: search.clone(),
+    };
+    let shard = tolerance::run(
+        &l.car,
+        &spec,
+        args.tolerance_samples,
+        args.tolerance_seed,
+        tolerance::ShardId::WHOLE,
+        &options,
+        &|_| {},
+    )
+    .with_context(|| format!("{} with {origin}", l.origins()))?;
+    let summary = tolerance::merge(&[shard])?;
+    let centre = 0.5 * (search.band_hz.0 + search.band_hz.1);
+    let key = |g: Option<usize>| g.map_or("—".to_owned(), |g| g.to_string());
+    let modes = summary
+        .per_gear
+        .iter()
+        .filter_map(|g| {
+            let m = g
+                .modes
+                .iter()
+                .min_by(|a, b| (a.nominal_hz - centre).abs().total_cmp(&(b.nominal_hz - centre).abs()))?;
+            Some(ToleranceMode {
+                gear: key(g.gear),
+                mode: m.mode,
+                nominal_hz: m.nominal_hz,
+                percentiles_hz: m.percentiles_hz.clone(),
+                drivers: m
+                    .drivers
+                    .iter()
+                    .map(|d| format!("{} ({:+.2})", d.parameter, d.spearman))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+        })
+        .collect();
+    let bands = summary
+        .robust_free_bands
+        .iter()
+        .map(|b| (key(b.gear), b.from_rpm, b.to_rpm, 100.0 * b.min_free_probability))
+        .collect();
+    Ok(Some(TolerancePage {
+        description: summary.header.description.clone(),
+        samples: summary.header.samples,
+        seed: summary.header.seed,
+        parameters: summary.header.parameters.len(),
+        band_centre_hz: centre,
+        modes,
+        bands,
+        robust_share_percent: 100.0 * summary.robust_free_share,
+    }))
 }
 
 /// The page template (minijinja; HTML auto-escaped, figures inserted as `safe`).
@@ -164,6 +273,7 @@ struct Page {
     spectra_label: String,
     spectra: Vec<String>,
     tpms: Option<TpmsPage>,
+    tolerance: Option<TolerancePage>,
     provenance: Vec<Provenance>,
 }
 
@@ -389,6 +499,7 @@ impl Args {
             spectra_label: v.short_gear_label(mid),
             spectra,
             tpms: tpms_page(car, &l.load, mid, &gears, &ring).with_context(|| v.origin.clone())?,
+            tolerance: tolerance_page(self, &l, &gears, &speeds, &options)?,
             provenance: provenance(v, car),
         };
         let mut env = minijinja::Environment::new();
