@@ -18,6 +18,11 @@ use commands::*;
 use render::print;
 use std::process::ExitCode;
 
+/// mimalloc instead of the system allocator: the steady states of a sweep, a search pattern or a
+/// tolerance study are millions of small vectors made and dropped on several threads.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Parser)]
 #[command(name = "wheelspeed", version, about = "Engine and driveline disturbances on car wheel speed")]
 struct Cli {

@@ -25,7 +25,12 @@ fn gamma() -> f64 {
 }
 
 /// A quantile sketch of non-negative values.
+///
+/// Serialised as one string, `"offset zeros min max counts"`, the counts comma-separated
+/// with a run of `n` empty bins written `zn` (a shard holds ~100 k sketches: as JSON objects
+/// with dense count arrays a 4-variant A4 shard took 29 MB, most of it zeros and keys).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(into = "String", try_from = "String")]
 pub struct LogSketch {
     /// Key of `counts[0]`.
     offset: i32,
@@ -129,6 +134,57 @@ impl LogSketch {
     }
 }
 
+impl From<LogSketch> for String {
+    fn from(s: LogSketch) -> String {
+        let mut out = format!("{} {} {} {} ", s.offset, s.zeros, s.min, s.max);
+        let mut run = 0usize;
+        let mut first = true;
+        let mut token = |out: &mut String, t: String| {
+            if !first {
+                out.push(',');
+            }
+            first = false;
+            out.push_str(&t);
+        };
+        for &c in &s.counts {
+            if c == 0 {
+                run += 1;
+                continue;
+            }
+            if run > 0 {
+                token(&mut out, format!("z{run}"));
+                run = 0;
+            }
+            token(&mut out, c.to_string());
+        }
+        out
+    }
+}
+
+impl TryFrom<String> for LogSketch {
+    type Error = String;
+
+    fn try_from(text: String) -> Result<Self, String> {
+        let bad =
+            || format!("`{}`: not a sketch (offset zeros min max counts)", text.chars().take(60).collect::<String>());
+        let mut parts = text.splitn(5, ' ');
+        let mut next = || parts.next().ok_or_else(bad);
+        let offset: i32 = next()?.parse().map_err(|_| bad())?;
+        let zeros: u32 = next()?.parse().map_err(|_| bad())?;
+        let min: f64 = next()?.parse().map_err(|_| bad())?;
+        let max: f64 = next()?.parse().map_err(|_| bad())?;
+        let rle = next()?;
+        let mut counts = Vec::new();
+        for t in rle.split(',').filter(|t| !t.is_empty()) {
+            match t.strip_prefix('z') {
+                Some(n) => counts.extend(std::iter::repeat_n(0, n.parse::<usize>().map_err(|_| bad())?)),
+                None => counts.push(t.parse().map_err(|_| bad())?),
+            }
+        }
+        Ok(LogSketch { offset, counts, zeros, min, max })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -155,6 +211,19 @@ mod tests {
         merged.merge(&a);
         merged.merge(&b);
         assert_eq!(merged, whole);
+    }
+
+    #[test]
+    fn the_text_form_round_trips() {
+        let mut s = LogSketch::default();
+        let back = |s: &LogSketch| LogSketch::try_from(String::from(s.clone())).unwrap();
+        assert_eq!(back(&s), s);
+        for v in [1e-3, 2.5e-3, 2.5e-3, 0.0, 7.0, 1e-3 * (1.0 + 1e-15)] {
+            s.add(v);
+            assert_eq!(back(&s), s);
+        }
+        assert!(String::from(s.clone()).contains(",z"), "runs of empty bins are compressed");
+        assert!(LogSketch::try_from("1 2 x".to_owned()).is_err());
     }
 
     #[test]
