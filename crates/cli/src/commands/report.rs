@@ -75,11 +75,7 @@ fn tolerance_page(
 ) -> Result<Option<TolerancePage>> {
     let Some(path) = &args.tolerance else { return Ok(None) };
     let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {origin}"))?;
-    let spec = tolerance::ToleranceSpec::from_ron_str(&text).map_err(|e| match e {
-        tolerance::Error::Ron { line, column, message } => anyhow::anyhow!("{origin}:{line}:{column}: {message}"),
-        other => anyhow::anyhow!("{origin}: {other}"),
-    })?;
+    let spec = super::tolerance::load_spec(path)?;
     let options = tolerance::StudyOptions {
         gears: gears.to_vec(),
         speeds_rpm: speeds.to_vec(),

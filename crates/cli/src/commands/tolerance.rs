@@ -89,6 +89,16 @@ pub struct ShardWritten {
 #[serde(transparent)]
 pub struct SummaryReport(Summary);
 
+/// Reads a tolerance specification; errors name the file, line and column.
+pub fn load_spec(path: &Path) -> Result<ToleranceSpec> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {origin}"))?;
+    ToleranceSpec::from_ron_str(&text).map_err(|e| match e {
+        tolerance::Error::Ron { line, column, message } => anyhow::anyhow!("{origin}:{line}:{column}: {message}"),
+        other => anyhow::anyhow!("{origin}: {other}"),
+    })
+}
+
 fn shard_file(dir: &Path, id: ShardId) -> PathBuf {
     dir.join(format!("shard-{}-of-{}.json", id.index, id.count))
 }
@@ -106,11 +116,7 @@ impl Args {
         }
         let l = car::load(&self.car, Gears::Many)?;
         let origin = self.spec.display().to_string();
-        let text = std::fs::read_to_string(&self.spec).with_context(|| format!("reading {origin}"))?;
-        let spec = ToleranceSpec::from_ron_str(&text).map_err(|e| match e {
-            tolerance::Error::Ron { line, column, message } => anyhow::anyhow!("{origin}:{line}:{column}: {message}"),
-            other => anyhow::anyhow!("{origin}: {other}"),
-        })?;
+        let spec = load_spec(&self.spec)?;
         let range = self.gears.or(self.car.gear.map(|g| GearRange(g, g)));
         let gears = GearRange::resolve(range, l.vehicle.line.gear_count())?;
         let options = StudyOptions {
