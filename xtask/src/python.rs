@@ -57,9 +57,10 @@ fn venv(dir: &Path, fresh: bool, requirements: &[&str]) -> Result<PathBuf> {
     Ok(bin)
 }
 
-/// Builds the wheel (the `python-test` profile: unoptimised dependencies, quick to build beside
-/// the test build; the suite's models are small), installs it into a fresh venv and runs the
-/// pytest suite; `wheelspeed_bin` is the CLI for the JSON comparisons.
+/// Builds the wheel (dev profile: it shares the build scripts and proc macros of the test
+/// build — measured: a separate unoptimised profile rebuilt them all and made CI 1 min
+/// slower), installs it into a fresh venv and runs the pytest suite; `wheelspeed_bin` is the
+/// CLI for the JSON comparisons.
 pub fn test(root: &Path, wheelspeed_bin: &Path) -> Result<()> {
     let base = target_dir(root).join("python");
     let tools = venv(&base.join("build-venv"), false, BUILD_REQUIREMENTS)?;
@@ -71,7 +72,7 @@ pub fn test(root: &Path, wheelspeed_bin: &Path) -> Result<()> {
     run(
         Command::new(tools.join("maturin"))
             .current_dir(root)
-            .args(["build", "--quiet", "--profile", "python-test", "-m", "crates/python/Cargo.toml", "--out"])
+            .args(["build", "--quiet", "-m", "crates/python/Cargo.toml", "--out"])
             .arg(&wheels),
         "maturin build",
     )?;
