@@ -226,6 +226,19 @@ mod tests {
         assert!(LogSketch::try_from("1 2 x".to_owned()).is_err());
     }
 
+    /// Zeros (values at or below `ZERO_BELOW`) survive a merge.
+    #[test]
+    fn merges_keep_the_zeros() {
+        let values = [0.0, 3.0, 0.0, 1e-13, 2.0, 5.0];
+        let mut whole = LogSketch::default();
+        values.iter().for_each(|&v| whole.add(v));
+        let (mut a, mut b) = (LogSketch::default(), LogSketch::default());
+        values[..3].iter().for_each(|&v| a.add(v));
+        values[3..].iter().for_each(|&v| b.add(v));
+        a.merge(&b);
+        assert_eq!(a, whole);
+    }
+
     #[test]
     fn zeros_and_empty() {
         let mut s = LogSketch::default();
