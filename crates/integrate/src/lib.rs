@@ -33,7 +33,7 @@
 //! # Ok::<(), integrate::Error>(())
 //! ```
 
-use linalg::tree::{Forest, TreeSystem};
+use linalg::tree::{Forest, TREE_PIVOT_TOLERANCE, TreeSystem};
 use linalg::{ComplexLu, Mat, c64};
 
 /// Errors of the response computations.
@@ -247,30 +247,69 @@ impl LinearSystem {
     }
 }
 
+/// Frequencies [`HarmonicSolver::solve_many`] eliminates together (numerical choice: the
+/// elimination along a tree is one chain of dependent divisions per frequency; eight
+/// independent chains in structure-of-arrays form fill two AVX2 registers per quantity,
+/// which `pulp` selects at run time where the CPU has them).
+pub const LANES: usize = 8;
+
 /// Solves `(K − ω² M + i ω C) X = F` for many frequencies, reusing its workspace.
 #[derive(Debug, Clone)]
 pub struct HarmonicSolver<'a> {
     system: &'a LinearSystem,
+    /// Added to the diagonal of `C` (tyre slip damping), on both routes.
+    extra_damping: Vec<f64>,
     tree: Option<TreeSystem<c64>>,
-    /// Real parts per vertex in tree order: (m, c, k) diagonal and coupling.
+    /// (vertex, parent or itself) in elimination order (empty without a forest).
+    steps: Vec<(usize, usize)>,
+    /// Per vertex: (m, c, k) of the diagonal and of the coupling to its parent.
     diagonal: Vec<(f64, f64, f64)>,
     coupling: Vec<(f64, f64, f64)>,
+    lanes: Lanes,
+}
+
+/// One value per lane.
+type Lane = [f64; LANES];
+
+/// The work arrays of [`HarmonicSolver::solve_many`]: per vertex, real and imaginary parts
+/// per lane.
+#[derive(Debug, Clone, Default)]
+struct Lanes {
+    pivot: (Vec<Lane>, Vec<Lane>),
+    coupling: (Vec<Lane>, Vec<Lane>),
+    inverse: (Vec<Lane>, Vec<Lane>),
+    multiplier: (Vec<Lane>, Vec<Lane>),
+    x: (Vec<Lane>, Vec<Lane>),
 }
 
 impl<'a> HarmonicSolver<'a> {
     /// A solver for `system`.
     pub fn new(system: &'a LinearSystem) -> Self {
+        Self::with_added_damping(system, &[])
+    }
+
+    /// A solver for `system` with `extra` added to the diagonal of `C` (the same numbers as
+    /// [`LinearSystem::with_added_damping`], without copying the matrices); `extra` empty
+    /// adds nothing.
+    ///
+    /// # Panics
+    /// If `extra` is neither empty nor of the system's size.
+    #[track_caller]
+    pub fn with_added_damping(system: &'a LinearSystem, extra: &[f64]) -> Self {
         let n = system.len();
+        assert!(extra.is_empty() || extra.len() == n, "extra damping: {} values for {n} bodies", extra.len());
+        let extra_damping = if extra.is_empty() { vec![0.0; n] } else { extra.to_vec() };
         let (m, c, k) = (&system.mass, &system.damping, &system.stiffness);
-        let diagonal = (0..n).map(|v| (m[(v, v)], c[(v, v)], k[(v, v)])).collect();
-        let (tree, coupling) = match &system.forest {
+        let diagonal = (0..n).map(|v| (m[(v, v)], c[(v, v)] + extra_damping[v], k[(v, v)])).collect();
+        let (tree, steps, coupling) = match &system.forest {
             Some(f) => (
                 Some(TreeSystem::new(f)),
+                f.order().iter().map(|&v| (v, f.parent(v).unwrap_or(v))).collect(),
                 (0..n).map(|v| f.parent(v).map_or((0.0, 0.0, 0.0), |p| (m[(v, p)], c[(v, p)], k[(v, p)]))).collect(),
             ),
-            None => (None, Vec::new()),
+            None => (None, Vec::new(), Vec::new()),
         };
-        Self { system, tree, diagonal, coupling }
+        Self { system, extra_damping, tree, steps, diagonal, coupling, lanes: Lanes::default() }
     }
 
     /// Overwrites `rhs` (the force amplitudes `F`) with the response amplitudes `X` at
@@ -293,7 +332,11 @@ impl<'a> HarmonicSolver<'a> {
         }
         let s = self.system;
         let n = s.len();
-        let a = Mat::from_fn(n, n, |i, j| z((s.mass[(i, j)], s.damping[(i, j)], s.stiffness[(i, j)])));
+        let extra = &self.extra_damping;
+        let a = Mat::from_fn(n, n, |i, j| {
+            let c = if i == j { s.damping[(i, j)] + extra[i] } else { s.damping[(i, j)] };
+            z((s.mass[(i, j)], c, s.stiffness[(i, j)]))
+        });
         let lu =
             ComplexLu::new(a.as_ref()).map_err(|e| Error::Singular { omega_rad_s: omega, reason: e.to_string() })?;
         let x = lu.solve(Mat::from_fn(n, 1, |i, _| rhs[i]).as_ref());
@@ -302,6 +345,164 @@ impl<'a> HarmonicSolver<'a> {
         }
         Ok(())
     }
+
+    /// Solves at every angular frequency of `omegas` at once: `rhs` holds one right-hand
+    /// side of the system's size per frequency, one after the other, and is overwritten with
+    /// the responses. The same numbers as [`HarmonicSolver::solve`] frequency by frequency,
+    /// bit for bit: on a forest the eliminations of [`LANES`] frequencies run interleaved
+    /// (the same operations in the same order per frequency); a block with a zero pivot, and
+    /// every frequency of a system that is not a forest, takes `solve`'s route.
+    ///
+    /// # Panics
+    /// If `rhs.len()` is not `omegas.len()` times the system's size.
+    #[track_caller]
+    pub fn solve_many(&mut self, omegas: &[f64], rhs: &mut [c64]) -> Result<()> {
+        let n = self.system.len();
+        assert_eq!(rhs.len(), omegas.len() * n, "solve_many: one right-hand side of {n} per frequency");
+        if n == 0 {
+            return Ok(());
+        }
+        for (ws, xs) in omegas.chunks(LANES).zip(rhs.chunks_mut(LANES * n)) {
+            if self.tree.is_none() || !self.solve_lanes(ws, xs) {
+                for (&w, x) in ws.iter().zip(xs.chunks_mut(n)) {
+                    self.solve(w, x)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// One block of up to [`LANES`] frequencies along the forest (unused lanes repeat the
+    /// first frequency with a zero right-hand side); `false`, with `xs` untouched, when a
+    /// pivot of a used lane fails [`TreeSystem::factor`]'s test.
+    fn solve_lanes(&mut self, ws: &[f64], xs: &mut [c64]) -> bool {
+        let n = self.system.len();
+        let mut omega = [ws[0]; LANES];
+        omega[..ws.len()].copy_from_slice(ws);
+        let l = &mut self.lanes;
+        for (re, im) in [&mut l.pivot, &mut l.coupling, &mut l.inverse, &mut l.multiplier, &mut l.x] {
+            re.resize(n, [0.0; LANES]);
+            im.resize(n, [0.0; LANES]);
+        }
+        for (j, x) in xs.chunks(n).enumerate() {
+            for v in 0..n {
+                (l.x.0[v][j], l.x.1[v][j]) = (x[v].re, x[v].im);
+            }
+        }
+        for j in ws.len()..LANES {
+            for v in 0..n {
+                (l.x.0[v][j], l.x.1[v][j]) = (0.0, 0.0);
+            }
+        }
+        let (steps, diagonal, coupling) = (&self.steps, &self.diagonal, &self.coupling);
+        // Compiled for the widest vector unit the CPU has (AVX2 + FMA where present); the
+        // arithmetic is written out as IEEE operations without contraction, so every CPU
+        // computes the same bits.
+        let ok = pulp::Arch::new().dispatch(Eliminate { steps, diagonal, coupling, omega: &omega, lanes: l });
+        if ok {
+            for (j, x) in xs.chunks_mut(n).enumerate() {
+                for v in 0..n {
+                    x[v] = c64::new(l.x.0[v][j], l.x.1[v][j]);
+                }
+            }
+        }
+        ok
+    }
+}
+
+/// [`eliminate`] as a `pulp` operation: `with_simd` and everything below it are inlined into
+/// the function `pulp` compiles per instruction set (a closure would be called, not inlined,
+/// and run without the wider registers).
+struct Eliminate<'s> {
+    steps: &'s [(usize, usize)],
+    diagonal: &'s [(f64, f64, f64)],
+    coupling: &'s [(f64, f64, f64)],
+    omega: &'s Lane,
+    lanes: &'s mut Lanes,
+}
+
+impl pulp::WithSimd for Eliminate<'_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> bool {
+        eliminate(self.steps, self.diagonal, self.coupling, self.omega, self.lanes)
+    }
+}
+
+/// The kernel of [`HarmonicSolver::solve_lanes`]: `num_complex`'s operations written out per
+/// lane in structure-of-arrays form (the same roundings as `TreeSystem::factor` and
+/// `solve_in_place` on `c64`, so the result is [`HarmonicSolver::solve`]'s bit for bit).
+/// Factor and forward elimination run in one pass (one right-hand side per matrix): when
+/// vertex v is eliminated, its children are, so its pivot and entry are final. Roots are
+/// their own parent with a zero coupling.
+#[inline(always)]
+fn eliminate(
+    steps: &[(usize, usize)],
+    diagonal: &[(f64, f64, f64)],
+    coupling: &[(f64, f64, f64)],
+    omega: &Lane,
+    l: &mut Lanes,
+) -> bool {
+    // Whole lanes are read into locals and written back (indexing the work vectors lane by
+    // lane would leave the compiler unsure that they do not alias, and it would not vectorize).
+    let w2 = omega.map(|w| w * w);
+    // The dynamic stiffness per lane, and TreeSystem::factor's scale: the largest |diagonal|.
+    let mut scale = [0.0f64; LANES];
+    for (v, (&(m, c, k), &(mc, cc, kc))) in diagonal.iter().zip(coupling).enumerate() {
+        let (mut dr, mut di, mut cr, mut ci) = ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        for j in 0..LANES {
+            (dr[j], di[j]) = (k - w2[j] * m, omega[j] * c);
+            (cr[j], ci[j]) = (kc - w2[j] * mc, omega[j] * cc);
+            scale[j] = scale[j].max((dr[j] * dr[j] + di[j] * di[j]).sqrt());
+        }
+        (l.pivot.0[v], l.pivot.1[v], l.coupling.0[v], l.coupling.1[v]) = (dr, di, cr, ci);
+    }
+    let limit = scale.map(|s| TREE_PIVOT_TOLERANCE * s.max(f64::MIN_POSITIVE));
+    for &(v, p) in steps {
+        let (dr, di) = (l.pivot.0[v], l.pivot.1[v]);
+        // Unused lanes repeat lane 0's matrix, so testing every lane tests the used ones.
+        let mut bad = false;
+        for j in 0..LANES {
+            let size = (dr[j] * dr[j] + di[j] * di[j]).sqrt();
+            bad |= size.is_nan() || size <= limit[j];
+        }
+        if bad {
+            return false;
+        }
+        let (cr, ci) = (l.coupling.0[v], l.coupling.1[v]);
+        let (xr, xi) = (l.x.0[v], l.x.1[v]);
+        let (mut ir, mut ii, mut mr, mut mi) = ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        for j in 0..LANES {
+            // 1 / d as num_complex divides (1 + 0i) by d.
+            let norm = dr[j] * dr[j] + di[j] * di[j];
+            ir[j] = (1.0 * dr[j] + 0.0 * di[j]) / norm;
+            ii[j] = (0.0 * dr[j] - 1.0 * di[j]) / norm;
+            mr[j] = cr[j] * ir[j] - ci[j] * ii[j];
+            mi[j] = cr[j] * ii[j] + ci[j] * ir[j];
+        }
+        let (mut pr, mut pi, mut yr, mut yi) = (l.pivot.0[p], l.pivot.1[p], l.x.0[p], l.x.1[p]);
+        for j in 0..LANES {
+            pr[j] -= mr[j] * cr[j] - mi[j] * ci[j];
+            pi[j] -= mr[j] * ci[j] + mi[j] * cr[j];
+            yr[j] -= mr[j] * xr[j] - mi[j] * xi[j];
+            yi[j] -= mr[j] * xi[j] + mi[j] * xr[j];
+        }
+        (l.pivot.0[p], l.pivot.1[p], l.x.0[p], l.x.1[p]) = (pr, pi, yr, yi);
+        (l.inverse.0[v], l.inverse.1[v], l.multiplier.0[v], l.multiplier.1[v]) = (ir, ii, mr, mi);
+    }
+    for &(v, p) in steps.iter().rev() {
+        let (xpr, xpi, mut xr, mut xi) = (l.x.0[p], l.x.1[p], l.x.0[v], l.x.1[v]);
+        let (ir, ii) = (l.inverse.0[v], l.inverse.1[v]);
+        let (mr, mi) = (l.multiplier.0[v], l.multiplier.1[v]);
+        for j in 0..LANES {
+            let (a, b) = (xr[j], xi[j]);
+            xr[j] = (a * ir[j] - b * ii[j]) - (mr[j] * xpr[j] - mi[j] * xpi[j]);
+            xi[j] = (a * ii[j] + b * ir[j]) - (mr[j] * xpi[j] + mi[j] * xpr[j]);
+        }
+        (l.x.0[v], l.x.1[v]) = (xr, xi);
+    }
+    true
 }
 
 /// Position and velocity of every degree of freedom.

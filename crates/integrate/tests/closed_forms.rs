@@ -152,3 +152,74 @@ fn static_response_and_bad_input() {
     assert!(LinearSystem::new(&bad, &bad, &bad).is_err());
     assert!(matches!(Newmark::new(&sys, 0.0, State::rest(2), &[0.0, 0.0]), Err(integrate::Error::Step(_))));
 }
+
+/// A branched tree (a comb of 9 with ground springs at both ends of its spine), or with one
+/// more spring closing a loop.
+fn comb(loop_spring: bool) -> LinearSystem {
+    let n = 9;
+    let m = Mat::from_fn(n, n, |i, j| if i == j { 0.05 + 0.1 * (i % 4) as f64 } else { 0.0 });
+    let mut k = Mat::<f64>::zeros(n, n);
+    let mut c = Mat::<f64>::zeros(n, n);
+    let mut add = |a: usize, b: Option<usize>, kv: f64, cv: f64| {
+        k[(a, a)] += kv;
+        c[(a, a)] += cv;
+        if let Some(b) = b {
+            k[(b, b)] += kv;
+            k[(a, b)] -= kv;
+            k[(b, a)] -= kv;
+            c[(b, b)] += cv;
+            c[(a, b)] -= cv;
+            c[(b, a)] -= cv;
+        }
+    };
+    for i in 1..n {
+        let parent = if i % 3 == 2 { i - 2 } else { i - 1 };
+        add(parent, Some(i), 3e4 * (1.0 + (i % 5) as f64), 0.3 * i as f64);
+    }
+    add(0, None, 1e3, 2.0);
+    add(n - 1, None, 5e2, 1.0);
+    if loop_spring {
+        add(2, Some(7), 1e2, 0.0);
+    }
+    LinearSystem::new(&m, &c, &k).unwrap()
+}
+
+/// `solve_many` is `solve` frequency by frequency, bit for bit, on the interleaved route
+/// (a block count that is not a multiple of the lanes, ω = 0 among them, extra damping), on
+/// the dense route (a loop), and where a lane meets a zero pivot.
+#[test]
+fn solving_many_frequencies_at_once_is_solving_each() {
+    let omegas = [0.0, 31.0, 77.5, 120.0, 260.0, 400.0, 1e3];
+    for (sys, tree) in [(comb(false), true), (comb(true), false)] {
+        assert_eq!(sys.is_tree(), tree);
+        let n = sys.len();
+        let extra: Vec<f64> = (0..n).map(|i| if i % 4 == 1 { 7.5 } else { 0.0 }).collect();
+        let rhs: Vec<c64> = (0..omegas.len() * n).map(|i| c64::new((i % 5) as f64 - 1.5, (i % 3) as f64)).collect();
+        let mut many = rhs.clone();
+        HarmonicSolver::with_added_damping(&sys, &extra).solve_many(&omegas, &mut many).unwrap();
+        let copied = sys.with_added_damping(&extra);
+        let mut one = HarmonicSolver::new(&copied);
+        for (f, (&w, x)) in omegas.iter().zip(many.chunks(n)).enumerate() {
+            let mut y = rhs[f * n..(f + 1) * n].to_vec();
+            one.solve(w, &mut y).unwrap();
+            assert_eq!(x, &y[..], "ω = {w}, tree {tree}");
+        }
+    }
+    // J1 = 1 on a spring of 4 to J2 = 2, J2 grounded by 4: at ω = 2 both diagonal entries of
+    // K − ω²M vanish, so the first pivot is zero whichever end is eliminated first, yet the
+    // matrix [[0, −4], [−4, 0]] is regular: the block falls back to the pivoting LU.
+    let m = Mat::from_fn(2, 2, |i, j| if i == j { [1.0, 2.0][i] } else { 0.0 });
+    let k = Mat::from_fn(2, 2, |i, j| [[4.0, -4.0], [-4.0, 8.0]][i][j]);
+    let sys = LinearSystem::new(&m, &Mat::zeros(2, 2), &k).unwrap();
+    let omegas = [1.0, 2.0, 3.0];
+    let rhs = [c64::new(1.0, 0.0), c64::new(0.0, 0.0)].repeat(3);
+    let mut many = rhs.clone();
+    HarmonicSolver::new(&sys).solve_many(&omegas, &mut many).unwrap();
+    // At ω = 2: x = [[0, −4], [−4, 0]]⁻¹ e₁ = [0, −1/4].
+    assert!((many[2] - c64::new(0.0, 0.0)).norm() < 1e-15 && (many[3] - c64::new(-0.25, 0.0)).norm() < 1e-15);
+    for (f, &w) in omegas.iter().enumerate() {
+        let mut y = rhs[2 * f..2 * f + 2].to_vec();
+        HarmonicSolver::new(&sys).solve(w, &mut y).unwrap();
+        assert_eq!(&many[2 * f..2 * f + 2], &y[..], "ω = {w}");
+    }
+}

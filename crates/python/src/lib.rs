@@ -258,7 +258,7 @@ fn matrix(rows: usize, columns: usize, values: Vec<f64>) -> Array2<f64> {
 }
 
 fn steady_options(max_order: f64, tyre_slip_damping: bool) -> SteadyOptions {
-    SteadyOptions { max_order, tyre_slip_damping }
+    SteadyOptions { max_order, tyre_slip_damping, ..SteadyOptions::default() }
 }
 
 #[pymethods]

@@ -50,7 +50,7 @@ impl LogSketch {
 
     /// Adds a value (≥ 0, finite: the caller's amplitudes are).
     pub fn add(&mut self, v: f64) {
-        if self.count() == 0 {
+        if self.is_empty() {
             self.min = v;
             self.max = v;
         } else {
@@ -79,6 +79,13 @@ impl LogSketch {
         self.counts[(k - self.offset) as usize] += count;
     }
 
+    /// No value added yet. `O(1)`, unlike [`LogSketch::count`], which sums the bins: `add`
+    /// runs once per cell and variant (10⁹ times in a 10 000-variant A4 study), and summing
+    /// there took a fifth of the study's time.
+    pub fn is_empty(&self) -> bool {
+        self.zeros == 0 && self.counts.is_empty()
+    }
+
     /// Values added.
     pub fn count(&self) -> u64 {
         self.zeros as u64 + self.counts.iter().map(|&c| c as u64).sum::<u64>()
@@ -86,10 +93,10 @@ impl LogSketch {
 
     /// Adds `other`'s values: the result is the sketch of both sets, whatever the order.
     pub fn merge(&mut self, other: &LogSketch) {
-        if other.count() == 0 {
+        if other.is_empty() {
             return;
         }
-        if self.count() == 0 {
+        if self.is_empty() {
             *self = other.clone();
             return;
         }

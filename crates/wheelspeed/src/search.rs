@@ -236,7 +236,9 @@ impl Car {
 
     /// [`Car::search_pattern`] and the steady states behind it (gear-major, as
     /// [`Car::sweep`]): every engine order's amplitude at every point, above the threshold or
-    /// not, for studies that need both (a tolerance study's amplitude percentiles).
+    /// not, for studies that need both (a tolerance study's amplitude percentiles). The states
+    /// hold the wheels only: [`crate::SteadyState::angles`] is empty
+    /// ([`crate::SteadyOptions::body_angles`] off).
     pub fn search_pattern_with_states(
         &self,
         gears: &[Option<usize>],
@@ -260,7 +262,7 @@ impl Car {
             gears,
             speeds_rpm,
             load,
-            SteadyOptions { max_order: options.max_order, ..SteadyOptions::default() },
+            SteadyOptions { max_order: options.max_order, body_angles: false, ..SteadyOptions::default() },
         )?;
         let fs = options.sensor.sample_rate_hz();
         let mut disturbances = Vec::new();

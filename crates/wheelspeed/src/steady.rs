@@ -20,11 +20,15 @@ pub struct SteadyOptions {
     pub max_order: f64,
     /// Add the linearised tyre slip damping `c = C_x r₀² / v` at each wheel (MODEL.md §5.4).
     pub tyre_slip_damping: bool,
+    /// Keep every body's angle per order in [`SteadyState::angles`] (default); `false`
+    /// leaves it empty and keeps only what the wheels need (a search pattern per variant of a
+    /// tolerance study: 24 vectors fewer per point).
+    pub body_angles: bool,
 }
 
 impl Default for SteadyOptions {
     fn default() -> Self {
-        Self { max_order: DEFAULT_MAX_ORDER, tyre_slip_damping: false }
+        Self { max_order: DEFAULT_MAX_ORDER, tyre_slip_damping: false, body_angles: true }
     }
 }
 
@@ -70,7 +74,7 @@ pub struct SteadyState {
     /// Their frequencies \[Hz\].
     pub frequencies_hz: Vec<f64>,
     /// Complex angle amplitude of every body per order \[rad\] (model coordinates):
-    /// `angles[order][body]`.
+    /// `angles[order][body]` (empty unless [`SteadyOptions::body_angles`]).
     pub angles: Vec<Vec<c64>>,
     /// The wheels.
     pub wheels: Vec<WheelState>,
@@ -227,30 +231,37 @@ impl<'a> SteadyStateSolver<'a> {
     pub fn solve(&self, speed_rpm: f64, harmonics: &TorqueHarmonics) -> Result<SteadyState> {
         check_rpm(speed_rpm)?;
         let omega = units::rpm_to_rad_per_s(speed_rpm);
-        let system = self.system_at(speed_rpm);
-        let mut solver = HarmonicSolver::new(&system);
-        let n = system.len();
+        let slip = if self.options.tyre_slip_damping { self.slip_damping(speed_rpm) } else { Vec::new() };
+        let mut solver = HarmonicSolver::with_added_damping(&self.system, &slip);
+        let n = self.system.len();
         let cylinders = harmonics.cylinder_count();
         let half_orders = self.half_orders().min(harmonics.max_half_order());
-        let mut angles = Vec::with_capacity(half_orders);
-        for h in 1..=half_orders {
-            let mut x = vec![c64::new(0.0, 0.0); n];
-            for c in 1..=cylinders {
-                x[self.car.cylinder_body(c)] += harmonics.cylinder(c, h, omega);
-            }
-            solver.solve(h as f64 * omega / 2.0, &mut x)?;
-            angles.push(x);
-        }
-        // Mean torque → static twist (needs ground).
-        let static_angles = if self.grounded {
+        // Every half order and, with ground, the mean torque's static twist (ω = 0) in one
+        // interleaved solve.
+        let statics = usize::from(self.grounded);
+        let mut omegas = Vec::with_capacity(statics + half_orders);
+        let mut x = vec![c64::new(0.0, 0.0); (statics + half_orders) * n];
+        if self.grounded {
+            omegas.push(0.0);
             let mut f = vec![0.0; n];
             for c in 1..=cylinders {
                 f[self.car.cylinder_body(c)] += harmonics.cylinder(c, 0, omega).re;
             }
-            Some(system.static_response(&f)?)
-        } else {
-            None
-        };
+            for (xi, fi) in x.iter_mut().zip(f) {
+                *xi = c64::new(fi, 0.0);
+            }
+        }
+        for h in 1..=half_orders {
+            omegas.push(h as f64 * omega / 2.0);
+            let rhs = &mut x[(statics + h - 1) * n..(statics + h) * n];
+            for c in 1..=cylinders {
+                rhs[self.car.cylinder_body(c)] += harmonics.cylinder(c, h, omega);
+            }
+        }
+        solver.solve_many(&omegas, &mut x)?;
+        let (statics, harmonic) = x.split_at(statics * n);
+        // Mean torque → static twist (needs ground).
+        let static_angles = self.grounded.then(|| statics.iter().map(|z| z.re).collect::<Vec<f64>>());
         let referred = self.car.data().referred_ratio;
         let wheels = self
             .car
@@ -259,8 +270,10 @@ impl<'a> SteadyStateSolver<'a> {
             .zip(&self.wheel_factors)
             .zip(&self.ground_springs)
             .map(|((&(ref name, body), &factor), springs)| {
-                let speed = (1..=half_orders)
-                    .map(|h| angles[h - 1][body] * c64::new(0.0, h as f64 * omega / 2.0) / referred)
+                let speed = harmonic
+                    .chunks(n)
+                    .enumerate()
+                    .map(|(k, angles)| angles[body] * c64::new(0.0, (k + 1) as f64 * omega / 2.0) / referred)
                     .collect();
                 let static_angle_rad = static_angles.as_ref().map(|x| x[body]);
                 let mean_torque_nm =
@@ -275,6 +288,8 @@ impl<'a> SteadyStateSolver<'a> {
                 }
             })
             .collect();
+        let angles =
+            if self.options.body_angles { harmonic.chunks(n).map(<[c64]>::to_vec).collect() } else { Vec::new() };
         let orders: Vec<f64> = (1..=half_orders).map(|h| h as f64 / 2.0).collect();
         let frequencies_hz = orders.iter().map(|o| crank::engine_order_frequency_hz(speed_rpm, 2.0 * o)).collect();
         Ok(SteadyState {

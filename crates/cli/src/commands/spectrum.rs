@@ -95,7 +95,8 @@ impl Args {
         if let Some(w) = self.wheels.iter().find(|w| !all.contains(&w.trim())) {
             bail!("--wheels: no wheel `{w}`; this car has {}", all.join(", "));
         }
-        let options = SteadyOptions { max_order: self.orders, tyre_slip_damping: self.slip_damping };
+        let options =
+            SteadyOptions { max_order: self.orders, tyre_slip_damping: self.slip_damping, ..SteadyOptions::default() };
         let (gear, rpm) = (self.car.gear, self.rpm);
         let ss = l.car.steady_state(gear, rpm, &l.load, options).with_context(|| l.origins())?;
         let op = ss.operating_point.context("the steady state carries its operating point")?;
