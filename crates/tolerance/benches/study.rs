@@ -1,8 +1,9 @@
 //! Issue 15's speed target: 10 000 variants × 169 speeds × 6 gears in ≤ 60 s on this 2-core
 //! machine. A run of that size takes minutes, so the benchmark times 100 variants of the same
 //! study (the A4 with the shipped ±10 % specification, every gear, 800:5000:25 rpm) with all
-//! threads; cost is linear in the variants (docs/scale-out.md has the full-size runs), so the
-//! target is ≤ 0.6 s here.
+//! threads. Cost is linear in the variants plus a fixed part (the nominal car, the first
+//! chunk's buffers): 0.61 s here against 51 s for the full 10 000 (docs/scale-out.md has the
+//! full-size runs).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -32,6 +33,17 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let shard = tolerance::run(&car, &spec, 100, 1, ShardId::WHOLE, &options, &|_| {}).unwrap();
             black_box(tolerance::merge(&[shard]).unwrap())
+        })
+    });
+    // The amplitude sketches' share: one chunk's update of a block of cells (512 sketches ×
+    // 64 variants, values spread over two decades as an order's amplitude over the variants).
+    let values: Vec<f64> = (0..512 * 64).map(|i| 1e-3 * 10f64.powf(2.0 * linalg::random::uniform(1, 0, i))).collect();
+    group.bench_function("sketch_add_512_cells_x_64", |b| {
+        let mut sketches = vec![tolerance::sketch::LogSketch::default(); 512];
+        let rows: Vec<&[f64]> = values.chunks(512).collect();
+        b.iter(|| {
+            tolerance::sketch::LogSketch::add_rows(&mut sketches, &rows);
+            black_box(&sketches);
         })
     });
     group.finish();

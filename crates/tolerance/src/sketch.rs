@@ -1,7 +1,16 @@
-//! A mergeable quantile sketch with a relative-error guarantee: DDSketch's logarithmic
-//! bins (Masson, Rim & Lee 2019, *DDSketch: a fast and fully-mergeable quantile sketch with
-//! relative-error guarantees*, PVLDB 12(12)) over positive values, counts kept dense over the
-//! occupied key range.
+//! A mergeable quantile sketch with a relative-error guarantee: DDSketch (Masson, Rim & Lee
+//! 2019, *DDSketch: a fast and fully-mergeable quantile sketch with relative-error
+//! guarantees*, PVLDB 12(12)) over positive values, counts kept dense over the occupied key
+//! range.
+//!
+//! The key of a value is DDSketch's *quadratically interpolated* mapping (the
+//! `QuadraticallyInterpolatedMapping` of Datadog's `sketches-java`): the binary exponent `e`
+//! and significand `s ∈ [1, 2)` of the double give `ℓ(v) = e − (s − 5)(s − 1)/3`, a monotone
+//! function equal to `log₂ v` at powers of two; the key is `⌊ℓ(v) · KEY_MULTIPLIER⌋`. Its
+//! slope against `ln v` is `s (6 − 2s)/3 ≥ 4/3`, so a key's values span at most a factor
+//! `γ = (1 + α)/(1 − α)` when `KEY_MULTIPLIER = 3/(4 ln γ)`: the same guarantee as
+//! the exact `⌈log_γ v⌉` with 8 % more keys, and no logarithm — bit operations and four
+//! products (the logarithm, a libm call, and its `ceil` took a fifth of a tolerance study).
 //!
 //! Why not the `sketches-ddsketch` crate: its serialised form carries the padded bin buffer
 //! and a floating-point sum whose bits depend on the merge order; here the whole state is
@@ -11,17 +20,39 @@
 use serde::{Deserialize, Serialize};
 
 /// The relative accuracy of every quantile a [`LogSketch`] returns: `|q̂ − q| ≤ α q` for the
-/// value `q` of the requested rank (assumed: 0.5 %, finer than the spread a ±10 % tolerance
-/// gives and coarse enough that a cell holds a few hundred bins at most).
+/// value `q` of the requested rank, up to rounding (assumed: 0.5 %, finer than the spread a
+/// ±10 % tolerance gives and coarse enough that a cell holds a few hundred bins at most).
 pub const RELATIVE_ACCURACY: f64 = 0.005;
 
 /// Values at or below this go to the zero bin (an amplitude this small is no disturbance:
 /// 1e-12 rad/s is eight orders below the search pattern's threshold).
 pub const ZERO_BELOW: f64 = 1e-12;
 
-/// `γ = (1 + α)/(1 − α)`: bin `k` holds `(γ^(k−1), γ^k]`.
-fn gamma() -> f64 {
-    (1.0 + RELATIVE_ACCURACY) / (1.0 - RELATIVE_ACCURACY)
+/// `3/(4 ln γ)` for `γ = (1 + α)/(1 − α)`, α = [`RELATIVE_ACCURACY`], written out so that
+/// every build and platform computes the same keys (a libm `ln` may differ in the last bit);
+/// a test checks it against the formula.
+pub const KEY_MULTIPLIER: f64 = 74.9993749958346;
+
+/// Names the key mapping in a shard's header: shards keyed otherwise do not merge.
+pub const KEY_MAPPING: &str = "ddsketch quadratic log2, alpha 0.005";
+
+/// The key [`LogSketch::add_rows`] gives a value of the zero bin (no value's key: keys of
+/// values above [`ZERO_BELOW`] are above −3000).
+const ZERO_KEY: i32 = i32::MIN;
+
+/// `ℓ(v) = e − (s − 5)(s − 1)/3` for `v = s · 2^e`, `s ∈ [1, 2)` (positive normal `v`).
+fn log2_like(v: f64) -> f64 {
+    let bits = v.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let significand = f64::from_bits((bits & ((1 << 52) - 1)) | (1023 << 52));
+    exponent as f64 - (significand - 5.0) * (significand - 1.0) / 3.0
+}
+
+/// The inverse of [`log2_like`]: `s = 3 − √(4 − 3f)` for the fractional part `f` of `y`.
+fn log2_like_inverse(y: f64) -> f64 {
+    let exponent = y.floor();
+    let significand = 3.0 - (4.0 - 3.0 * (y - exponent)).sqrt();
+    significand * 2f64.powi(exponent as i32)
 }
 
 /// A quantile sketch of non-negative values.
@@ -44,8 +75,20 @@ pub struct LogSketch {
 }
 
 impl LogSketch {
+    /// Bin `k` holds `[L_k, L_{k+1})` with `L_k = ℓ⁻¹(k / KEY_MULTIPLIER)`.
     fn key(v: f64) -> i32 {
-        (v.ln() / gamma().ln()).ceil() as i32
+        let t = log2_like(v) * KEY_MULTIPLIER;
+        // ⌊t⌋ without a libm call (t is far inside the i32 range for v > ZERO_BELOW).
+        let truncated = t as i32;
+        truncated - i32::from((truncated as f64) > t)
+    }
+
+    /// The value reported for bin `k`: `2 L U / (L + U)` for its bounds `L`, `U`, within
+    /// `(U − L)/(U + L) ≤ (γ − 1)/(γ + 1) = α` of every value in the bin.
+    fn bin_value(k: i32) -> f64 {
+        let lower = log2_like_inverse(k as f64 / KEY_MULTIPLIER);
+        let upper = log2_like_inverse((k + 1) as f64 / KEY_MULTIPLIER);
+        2.0 * lower * upper / (lower + upper)
     }
 
     /// Adds a value (≥ 0, finite: the caller's amplitudes are).
@@ -65,17 +108,78 @@ impl LogSketch {
         self.bump(k, 1);
     }
 
-    fn bump(&mut self, k: i32, count: u32) {
-        if self.counts.is_empty() {
-            self.offset = k;
-            self.counts.push(0);
-        } else if k < self.offset {
-            let grow = (self.offset - k) as usize;
-            self.counts.splice(0..0, std::iter::repeat_n(0, grow));
-            self.offset = k;
-        } else if k >= self.offset + self.counts.len() as i32 {
-            self.counts.resize((k - self.offset + 1) as usize, 0);
+    /// Adds `rows[r][i]` to `sketches[i]` for every row `r` (a block of cells and a chunk of
+    /// variants at once): the same sketches as adding value by value, with the keys computed
+    /// in one pass and each sketch's key range grown once (value by value, the growth tests
+    /// and the dependent read-modify-writes cost 20 ns per value).
+    ///
+    /// # Panics
+    /// If a row is shorter than `sketches`.
+    #[track_caller]
+    pub fn add_rows(sketches: &mut [LogSketch], rows: &[&[f64]]) {
+        let cells = sketches.len();
+        let mut keys = vec![0i32; rows.len() * cells];
+        let mut low = vec![f64::INFINITY; cells];
+        let mut high = vec![f64::NEG_INFINITY; cells];
+        let mut key_low = vec![i32::MAX; cells];
+        let mut key_high = vec![i32::MIN; cells];
+        for (row, keys) in rows.iter().zip(keys.chunks_mut(cells)) {
+            let row = &row[..cells];
+            for i in 0..cells {
+                let v = row[i];
+                low[i] = low[i].min(v);
+                high[i] = high[i].max(v);
+                let k = if v <= ZERO_BELOW { ZERO_KEY } else { Self::key(v) };
+                keys[i] = k;
+                if k != ZERO_KEY {
+                    key_low[i] = key_low[i].min(k);
+                    key_high[i] = key_high[i].max(k);
+                }
+            }
         }
+        for (i, s) in sketches.iter_mut().enumerate() {
+            if rows.is_empty() {
+                break;
+            }
+            if s.is_empty() {
+                (s.min, s.max) = (low[i], high[i]);
+            } else {
+                (s.min, s.max) = (s.min.min(low[i]), s.max.max(high[i]));
+            }
+            if key_low[i] <= key_high[i] {
+                s.cover(key_low[i], key_high[i]);
+            }
+        }
+        for keys in keys.chunks(cells) {
+            for (s, &k) in sketches.iter_mut().zip(keys) {
+                if k == ZERO_KEY {
+                    s.zeros += 1;
+                } else {
+                    s.counts[(k - s.offset) as usize] += 1;
+                }
+            }
+        }
+    }
+
+    /// Grows the counts to hold keys `lo..=hi`.
+    fn cover(&mut self, lo: i32, hi: i32) {
+        if self.counts.is_empty() {
+            self.offset = lo;
+            self.counts.resize((hi - lo + 1) as usize, 0);
+            return;
+        }
+        if lo < self.offset {
+            let grow = (self.offset - lo) as usize;
+            self.counts.splice(0..0, std::iter::repeat_n(0, grow));
+            self.offset = lo;
+        }
+        if hi >= self.offset + self.counts.len() as i32 {
+            self.counts.resize((hi - self.offset + 1) as usize, 0);
+        }
+    }
+
+    fn bump(&mut self, k: i32, count: u32) {
+        self.cover(k, k);
         self.counts[(k - self.offset) as usize] += count;
     }
 
@@ -131,9 +235,7 @@ impl LogSketch {
         for (i, &c) in self.counts.iter().enumerate() {
             seen += c as u64;
             if seen >= rank {
-                // The bin's value with relative error ≤ α from every point of (γ^(k−1), γ^k].
-                let k = self.offset + i as i32;
-                let v = 2.0 * gamma().powi(k) / (gamma() + 1.0);
+                let v = Self::bin_value(self.offset + i as i32);
                 return Some(v.clamp(self.min, self.max));
             }
         }
@@ -220,6 +322,34 @@ mod tests {
         assert_eq!(merged, whole);
     }
 
+    /// The written-out multiplier is the formula's; every bin spans at most a factor γ, and
+    /// its reported value is within α of both its bounds (the guarantee, checked over the
+    /// keys of 1e-12 … 1e6, where the slope of ℓ is smallest at s → 1 and s → 2).
+    #[test]
+    fn every_bin_spans_at_most_gamma() {
+        let gamma = (1.0 + RELATIVE_ACCURACY) / (1.0 - RELATIVE_ACCURACY);
+        assert!((KEY_MULTIPLIER - 3.0 / (4.0 * gamma.ln())).abs() <= 2.0 * f64::EPSILON * KEY_MULTIPLIER);
+        let (lo, hi) = (LogSketch::key(1.01e-12), LogSketch::key(1e6));
+        for k in lo..=hi {
+            let lower = log2_like_inverse(k as f64 / KEY_MULTIPLIER);
+            let upper = log2_like_inverse((k + 1) as f64 / KEY_MULTIPLIER);
+            // Rounding of ℓ⁻¹ (a square root and a power of two): a few ulps.
+            assert!(upper / lower <= gamma * (1.0 + 1e-13), "key {k}: {lower} … {upper}");
+            let v = LogSketch::bin_value(k);
+            for b in [lower, upper] {
+                assert!((v - b).abs() <= RELATIVE_ACCURACY * b * (1.0 + 1e-12), "key {k}");
+            }
+            // Keys are monotone and the bounds map back to their keys (up to the rounding at
+            // the bound itself).
+            assert_eq!(LogSketch::key(lower * (1.0 + 1e-12)), k, "{lower}");
+            assert_eq!(LogSketch::key(upper * (1.0 - 1e-12)), k, "{upper}");
+        }
+        // Exact at powers of two: ℓ(2^e) = e.
+        for e in [-40, -1, 0, 1, 20] {
+            assert_eq!(log2_like(2f64.powi(e)), e as f64);
+        }
+    }
+
     #[test]
     fn the_text_form_round_trips() {
         let mut s = LogSketch::default();
@@ -231,6 +361,35 @@ mod tests {
         }
         assert!(String::from(s.clone()).contains(",z"), "runs of empty bins are compressed");
         assert!(LogSketch::try_from("1 2 x".to_owned()).is_err());
+    }
+
+    /// A block added row by row is the block added value by value, zeros and growth at
+    /// both ends included.
+    #[test]
+    fn adding_rows_is_adding_values() {
+        let rows: Vec<Vec<f64>> = (0..5)
+            .map(|r| {
+                (0..7)
+                    .map(|i| if (r + i) % 4 == 0 { 0.0 } else { 1e-3 * (1.7f64).powi((r * 7 + i) % 13 - 4) })
+                    .collect()
+            })
+            .collect();
+        let mut by_value = vec![LogSketch::default(); 7];
+        let mut by_rows = by_value.clone();
+        for (s, v) in by_value.iter_mut().zip(&rows[0]) {
+            s.add(*v);
+        }
+        LogSketch::add_rows(&mut by_rows, &[&rows[0]]);
+        assert_eq!(by_rows, by_value);
+        for row in &rows[1..] {
+            for (s, &v) in by_value.iter_mut().zip(row) {
+                s.add(v);
+            }
+        }
+        let rest: Vec<&[f64]> = rows[1..].iter().map(|r| &r[..]).collect();
+        LogSketch::add_rows(&mut by_rows, &rest);
+        assert_eq!(by_rows, by_value);
+        assert!(by_rows.iter().any(|s| s.zeros > 0) && by_rows.iter().all(|s| s.count() == 5));
     }
 
     /// Zeros (values at or below `ZERO_BELOW`) survive a merge.

@@ -23,6 +23,10 @@ pub const DRIVERS_PER_MODE: usize = 3;
 /// speeds × 6 gears; numerical-engineering choice, no effect on the result).
 const CHUNK: usize = 64;
 
+/// Cells whose sketches are updated together (numerical-engineering choice: 512 sketches of
+/// a few hundred bins stay in a core's L2 cache while the chunk's buffers stream past).
+const SKETCH_BLOCK: usize = 512;
+
 /// What a study evaluates per variant, beside the specification.
 #[derive(Debug, Clone)]
 pub struct StudyOptions {
@@ -101,6 +105,9 @@ pub struct Header {
     pub load: String,
     /// The nominal car's elastic natural frequencies per gear \[Hz\].
     pub nominal_frequencies_hz: Vec<Vec<f64>>,
+    /// How the amplitude sketches key their values ([`crate::sketch::KEY_MAPPING`]): shards
+    /// keyed otherwise (another version) are refused by the merge, not misread.
+    pub amplitude_keys: String,
 }
 
 impl Header {
@@ -177,6 +184,7 @@ pub fn run(
         threshold_rad_s: options.search.threshold_rad_s,
         load: format!("{:?}", options.load),
         nominal_frequencies_hz: nominal.modes.iter().map(|(_, m)| m.iter().map(|x| x.frequency_hz).collect()).collect(),
+        amplitude_keys: crate::sketch::KEY_MAPPING.to_owned(),
     };
     let cells = header.gears.len() * header.speeds_rpm.len() * header.wheels.len() * header.orders.len();
     let mut amplitudes = vec![LogSketch::default(); cells];
@@ -192,10 +200,14 @@ pub fn run(
             .map(|(&i, buffer)| evaluate(car, &resolved, seed, i, options, &header, buffer))
             .collect::<Result<Vec<_>>>()?;
         let filled = &buffers[..chunk.len()];
-        amplitudes.par_iter_mut().enumerate().for_each(|(cell, sketch)| {
-            for amps in filled {
-                sketch.add(amps[cell]);
-            }
+        // Block by block of cells, all buffers at once: each buffer is read in runs of
+        // SKETCH_BLOCK cells and a block's sketches stay in cache (cell by cell, with 64
+        // strided reads per cell, the update took 27 % of a study; now 15 %).
+        let rows: Vec<&[f64]> = filled.iter().map(|b| &b[..]).collect();
+        amplitudes.par_chunks_mut(SKETCH_BLOCK).enumerate().for_each(|(b, sketches)| {
+            let cells = b * SKETCH_BLOCK..b * SKETCH_BLOCK + sketches.len();
+            let block: Vec<&[f64]> = rows.iter().map(|r| &r[cells.clone()]).collect();
+            LogSketch::add_rows(sketches, &block);
         });
         results.extend(evaluated);
         progress(results.len());
@@ -336,6 +348,18 @@ pub struct Summary {
 pub fn merge(shards: &[Shard]) -> Result<Summary> {
     let first = shards.first().ok_or_else(|| Error::Merge("no shard given".to_owned()))?;
     for s in shards {
+        if s.header.amplitude_keys != first.header.amplitude_keys {
+            return Err(Error::Merge(format!(
+                "shard {}/{} keys its amplitude sketches as `{}`, shard {}/{} as `{}`: rerun one with the other's \
+                 wheelspeed version",
+                s.shard.index,
+                s.shard.count,
+                s.header.amplitude_keys,
+                first.shard.index,
+                first.shard.count,
+                first.header.amplitude_keys
+            )));
+        }
         if !s.header.same_study(&first.header) {
             return Err(Error::Merge(format!(
                 "shard {}/{} is of another study than shard {}/{} (vehicle, spec, seed, samples, gears or speeds \

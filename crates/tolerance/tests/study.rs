@@ -196,6 +196,11 @@ fn sharded_runs_merge_to_the_unsharded_summary() {
     let other = run(&car, &s, 10, 6, ShardId { index: 3, count: 3 }, &o, &|_| {}).unwrap();
     let err = merge(&[shards[0].clone(), shards[1].clone(), other]).unwrap_err().to_string();
     assert!(err.contains("another study"), "{err}");
+    // A shard whose sketches are keyed otherwise (another version's) is refused, not misread.
+    let mut keyed_otherwise = shards[2].clone();
+    keyed_otherwise.header.amplitude_keys = "ddsketch log, alpha 0.005".to_owned();
+    let err = merge(&[shards[0].clone(), shards[1].clone(), keyed_otherwise]).unwrap_err().to_string();
+    assert!(err.contains("keys its amplitude sketches as"), "{err}");
 }
 
 #[test]
