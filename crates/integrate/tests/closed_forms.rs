@@ -45,29 +45,13 @@ fn tree_and_dense_routes_agree() {
     // check is each route against its own residual.
     let n = 6;
     let chain = |loop_k: f64| {
-        let m = Mat::from_fn(n, n, |i, j| if i == j { 0.1 + 0.05 * i as f64 } else { 0.0 });
-        let mut k = Mat::<f64>::zeros(n, n);
-        let mut c = Mat::<f64>::zeros(n, n);
-        let mut add = |a: usize, b: Option<usize>, kv: f64, cv: f64| {
-            k[(a, a)] += kv;
-            c[(a, a)] += cv;
-            if let Some(b) = b {
-                k[(b, b)] += kv;
-                k[(a, b)] -= kv;
-                k[(b, a)] -= kv;
-                c[(b, b)] += cv;
-                c[(a, b)] -= cv;
-                c[(b, a)] -= cv;
-            }
-        };
-        for i in 0..n - 1 {
-            add(i, Some(i + 1), 1e5 * (1.0 + i as f64), 1.0);
-        }
-        add(n - 1, None, 2e3, 5.0);
+        let inertias: Vec<f64> = (0..n).map(|i| 0.1 + 0.05 * i as f64).collect();
+        let mut springs: Vec<Spring> = (0..n - 1).map(|i| (i, Some(i + 1), 1e5 * (1.0 + i as f64), 1.0)).collect();
+        springs.push((n - 1, None, 2e3, 5.0));
         if loop_k > 0.0 {
-            add(0, Some(n - 1), loop_k, 0.0);
+            springs.push((0, Some(n - 1), loop_k, 0.0));
         }
-        LinearSystem::new(&m, &c, &k).unwrap()
+        assemble(&inertias, &springs)
     };
     for (sys, tree) in [(chain(0.0), true), (chain(1e3), false)] {
         assert_eq!(sys.is_tree(), tree);
@@ -153,14 +137,16 @@ fn static_response_and_bad_input() {
     assert!(matches!(Newmark::new(&sys, 0.0, State::rest(2), &[0.0, 0.0]), Err(integrate::Error::Step(_))));
 }
 
-/// A branched tree (a comb of 9 with ground springs at both ends of its spine), or with one
-/// more spring closing a loop.
-fn comb(loop_spring: bool) -> LinearSystem {
-    let n = 9;
-    let m = Mat::from_fn(n, n, |i, j| if i == j { 0.05 + 0.1 * (i % 4) as f64 } else { 0.0 });
+/// A spring and damper from a body to another or to ground: (body, other, k, c).
+type Spring = (usize, Option<usize>, f64, f64);
+
+/// `M`, `C`, `K` of bodies on springs with parallel dampers.
+fn assemble(inertias: &[f64], springs: &[Spring]) -> LinearSystem {
+    let n = inertias.len();
+    let m = Mat::from_fn(n, n, |i, j| if i == j { inertias[i] } else { 0.0 });
     let mut k = Mat::<f64>::zeros(n, n);
     let mut c = Mat::<f64>::zeros(n, n);
-    let mut add = |a: usize, b: Option<usize>, kv: f64, cv: f64| {
+    for &(a, b, kv, cv) in springs {
         k[(a, a)] += kv;
         c[(a, a)] += cv;
         if let Some(b) = b {
@@ -171,17 +157,23 @@ fn comb(loop_spring: bool) -> LinearSystem {
             c[(a, b)] -= cv;
             c[(b, a)] -= cv;
         }
-    };
-    for i in 1..n {
-        let parent = if i % 3 == 2 { i - 2 } else { i - 1 };
-        add(parent, Some(i), 3e4 * (1.0 + (i % 5) as f64), 0.3 * i as f64);
-    }
-    add(0, None, 1e3, 2.0);
-    add(n - 1, None, 5e2, 1.0);
-    if loop_spring {
-        add(2, Some(7), 1e2, 0.0);
     }
     LinearSystem::new(&m, &c, &k).unwrap()
+}
+
+/// A branched tree (a comb of 9 with ground springs at both ends of its spine), or with one
+/// more spring closing a loop.
+fn comb(loop_spring: bool) -> LinearSystem {
+    let n = 9;
+    let inertias: Vec<f64> = (0..n).map(|i| 0.05 + 0.1 * (i % 4) as f64).collect();
+    let mut springs: Vec<Spring> = (1..n)
+        .map(|i| (if i % 3 == 2 { i - 2 } else { i - 1 }, Some(i), 3e4 * (1.0 + (i % 5) as f64), 0.3 * i as f64))
+        .collect();
+    springs.extend([(0, None, 1e3, 2.0), (n - 1, None, 5e2, 1.0)]);
+    if loop_spring {
+        springs.push((2, Some(7), 1e2, 0.0));
+    }
+    assemble(&inertias, &springs)
 }
 
 /// `solve_many` is `solve` frequency by frequency, bit for bit, on the interleaved route
