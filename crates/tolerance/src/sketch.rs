@@ -117,6 +117,9 @@ impl LogSketch {
     /// If a row is shorter than `sketches`.
     #[track_caller]
     pub fn add_rows(sketches: &mut [LogSketch], rows: &[&[f64]]) {
+        if rows.is_empty() {
+            return;
+        }
         let cells = sketches.len();
         let mut keys = vec![0i32; rows.len() * cells];
         let mut low = vec![f64::INFINITY; cells];
@@ -138,9 +141,6 @@ impl LogSketch {
             }
         }
         for (i, s) in sketches.iter_mut().enumerate() {
-            if rows.is_empty() {
-                break;
-            }
             if s.is_empty() {
                 (s.min, s.max) = (low[i], high[i]);
             } else {

@@ -11,7 +11,6 @@
 
 use crate::steady::SteadyStateSolver;
 use crate::{Error, Result};
-use integrate::HarmonicSolver;
 use linalg::c64;
 use std::f64::consts::PI;
 
@@ -90,9 +89,8 @@ impl SteadyStateSolver<'_> {
         let Some(sources) = line.topology().sources.as_ref() else { return Ok(Vec::new()) };
         crate::car::check_rpm(speed_rpm)?;
         let crank = units::rpm_to_rad_per_s(speed_rpm);
-        let system = self.system_at(speed_rpm);
-        let mut harmonic = HarmonicSolver::new(&system);
-        let n = system.len();
+        let mut harmonic = self.harmonic_solver_at(speed_rpm);
+        let n = self.system().len();
         let referred = car.data().referred_ratio;
         let factors = self.body_factors();
         let mut out = Vec::new();

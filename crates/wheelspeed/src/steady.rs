@@ -202,15 +202,25 @@ impl<'a> SteadyStateSolver<'a> {
 
     /// The linear system at `speed_rpm`: with the tyre slip damping where enabled.
     pub fn system_at(&self, speed_rpm: f64) -> std::borrow::Cow<'_, LinearSystem> {
-        if self.options.tyre_slip_damping {
-            std::borrow::Cow::Owned(self.system.with_added_damping(&self.slip_damping(speed_rpm)))
-        } else {
+        let slip = self.slip_damping(speed_rpm);
+        if slip.is_empty() {
             std::borrow::Cow::Borrowed(&self.system)
+        } else {
+            std::borrow::Cow::Owned(self.system.with_added_damping(&slip))
         }
     }
 
-    /// Tyre slip damping per body at `speed_rpm` (zero unless enabled), model coordinates.
+    /// A harmonic solver for [`SteadyStateSolver::system_at`] without copying the matrices
+    /// (it runs once per operating point of a sweep).
+    pub(crate) fn harmonic_solver_at(&self, speed_rpm: f64) -> HarmonicSolver<'_> {
+        HarmonicSolver::with_added_damping(&self.system, &self.slip_damping(speed_rpm))
+    }
+
+    /// Tyre slip damping per body at `speed_rpm`, model coordinates; empty unless enabled.
     fn slip_damping(&self, speed_rpm: f64) -> Vec<f64> {
+        if !self.options.tyre_slip_damping {
+            return Vec::new();
+        }
         let d = self.car.data();
         let omega = units::rpm_to_rad_per_s(speed_rpm);
         let mut extra = vec![0.0; self.system.len()];
@@ -231,8 +241,7 @@ impl<'a> SteadyStateSolver<'a> {
     pub fn solve(&self, speed_rpm: f64, harmonics: &TorqueHarmonics) -> Result<SteadyState> {
         check_rpm(speed_rpm)?;
         let omega = units::rpm_to_rad_per_s(speed_rpm);
-        let slip = if self.options.tyre_slip_damping { self.slip_damping(speed_rpm) } else { Vec::new() };
-        let mut solver = HarmonicSolver::with_added_damping(&self.system, &slip);
+        let mut solver = self.harmonic_solver_at(speed_rpm);
         let n = self.system.len();
         let cylinders = harmonics.cylinder_count();
         let half_orders = self.half_orders().min(harmonics.max_half_order());
