@@ -396,7 +396,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
         }
         match result {
             Some((s, x)) => {
-                by_frequency.insert(s, mode);
+                by_frequency.insert(s, mode, &x);
                 out.push(Some(DampedMode {
                     frequency_hz: s.im / (2.0 * PI),
                     damping_ratio: Some(-s.re / s.norm()),
@@ -431,13 +431,14 @@ impl Scratch {
 /// The accepted modes' eigenvalues ordered by imaginary part, `(Im s, mode)`, so that a
 /// repeat is looked for among the few within [`SAME_EIGENVALUE_RELATIVE`] only (a scan over
 /// every earlier mode made the 1000-body chain's check `O(n²)`, 8% of its time).
+/// Each entry keeps its vector's `‖x‖²` for the MAC.
 #[derive(Default)]
-struct ByFrequency(Vec<(f64, usize)>);
+struct ByFrequency(Vec<(f64, usize, f64)>);
 
 impl ByFrequency {
-    fn insert(&mut self, s: c64, mode: usize) {
-        let at = self.0.partition_point(|&(im, _)| im < s.im);
-        self.0.insert(at, (s.im, mode));
+    fn insert(&mut self, s: c64, mode: usize, x: &[c64]) {
+        let at = self.0.partition_point(|&(im, _, _)| im < s.im);
+        self.0.insert(at, (s.im, mode, norm2(x)));
     }
 
     /// The earlier mode whose eigenpair `(s, x)` repeats (eigenvalue within
@@ -446,14 +447,17 @@ impl ByFrequency {
         // |a − s| ≤ r |a| implies |a| ≤ |s| / (1 − r), so |Im a − Im s| ≤ r |s| / (1 − r).
         let r = SAME_EIGENVALUE_RELATIVE;
         let window = r * s.norm() / (1.0 - r);
-        let from = self.0.partition_point(|&(im, _)| im < s.im - window);
-        self.0[from..].iter().take_while(|&&(im, _)| im <= s.im + window).map(|&(_, i)| i).find(|&i| {
-            out[i].is_some_and(|d| {
-                let a = d.eigenvalue;
-                a.norm_sqr() > 0.0
-                    && (a - s).norm_sqr() <= r.powi(2) * a.norm_sqr()
-                    && complex_mac(&vectors[i], x) > SAME_VECTOR_MAC
-            })
+        let from = self.0.partition_point(|&(im, _, _)| im < s.im - window);
+        let x_norm2 = norm2(x);
+        self.0[from..].iter().take_while(|&&(im, _, _)| im <= s.im + window).find_map(|&(_, i, norm)| {
+            out[i]
+                .is_some_and(|d| {
+                    let a = d.eigenvalue;
+                    a.norm_sqr() > 0.0
+                        && (a - s).norm_sqr() <= r.powi(2) * a.norm_sqr()
+                        && mac_exceeds(&vectors[i], x, (norm, x_norm2), SAME_VECTOR_MAC)
+                })
+                .then_some(i)
         })
     }
 }
@@ -670,16 +674,86 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
     Some(starts)
 }
 
-/// `|xᴴy|² / (‖x‖² ‖y‖²)`.
-fn complex_mac(x: &[c64], y: &[c64]) -> f64 {
-    let dot = x.iter().zip(y).fold(c64::new(0.0, 0.0), |a, (p, q)| a + p.conj() * q);
-    let (nx, ny): (f64, f64) = (x.iter().map(|v| v.norm_sqr()).sum(), y.iter().map(|v| v.norm_sqr()).sum());
-    if nx == 0.0 || ny == 0.0 { 0.0 } else { dot.norm_sqr() / (nx * ny) }
+/// Whether the complex MAC `|xᴴy|² / (‖x‖² ‖y‖²)` exceeds `threshold`, given `‖x‖²` and
+/// `‖y‖²`. The sum stops as soon as the entries not yet summed cannot lift it there: after a
+/// prefix with partial product `p` and energies `a`, `b`, Cauchy–Schwarz bounds the whole
+/// product by `|p| + √((‖x‖² − a)(‖y‖² − b))`. Two different modes of a cluster (the 29
+/// modes within 1e-9 of the 1000-body chain) show that after a few entries, so the check
+/// against each neighbour costs `O(1)` instead of `O(n)` (it was 12 % of that chain's damped
+/// modes).
+fn mac_exceeds(x: &[c64], y: &[c64], (x_norm2, y_norm2): (f64, f64), threshold: f64) -> bool {
+    /// Entries summed between two bound checks (numerical choice: the check costs a square root).
+    const CHUNK: usize = 8;
+    let wanted = threshold * x_norm2 * y_norm2;
+    // A zero vector (or NaN) resembles nothing.
+    if wanted.is_nan() || wanted <= 0.0 {
+        return false;
+    }
+    let (mut dot, mut a, mut b) = (c64::new(0.0, 0.0), 0.0, 0.0);
+    for (xs, ys) in x.chunks(CHUNK).zip(y.chunks(CHUNK)) {
+        for (p, q) in xs.iter().zip(ys) {
+            dot += p.conj() * q;
+            a += p.norm_sqr();
+            b += q.norm_sqr();
+        }
+        // A margin of 1e-12 (relative) for the sums' rounding: bail out only when clearly below.
+        let rest = ((x_norm2 - a).max(0.0) * (y_norm2 - b).max(0.0)).sqrt();
+        let bound = dot.norm() + rest;
+        if bound * bound < wanted * (1.0 - 1e-12) {
+            return false;
+        }
+    }
+    dot.norm_sqr() > wanted
+}
+
+/// `‖x‖²`.
+fn norm2(x: &[c64]) -> f64 {
+    x.iter().map(|v| v.norm_sqr()).sum()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The early-exit MAC test decides exactly as the full sum: for pairs whose MAC straddles
+    /// the threshold (a rotated copy plus a perturbation of size δ, placed at the start, the
+    /// middle or the end of the vector, where the bound can or cannot stop early), and for
+    /// unrelated vectors. Pairs within 1e-10 of the threshold are skipped (rounding decides).
+    #[test]
+    fn the_early_exit_mac_decides_as_the_full_sum() {
+        let n = 300;
+        let random = |i: u64| 2.0 * linalg::random::uniform(11, 0, i) - 1.0;
+        let x: Vec<c64> = (0..n).map(|i| c64::new(random(2 * i as u64), random(2 * i as u64 + 1))).collect();
+        let full = |x: &[c64], y: &[c64]| {
+            let dot = x.iter().zip(y).fold(c64::new(0.0, 0.0), |a, (p, q)| a + p.conj() * q);
+            dot.norm_sqr() / (norm2(x) * norm2(y))
+        };
+        let phase = c64::from_polar(1.0, 0.7);
+        let mut decided = [0usize; 2];
+        for place in [0..10, 145..155, 290..300] {
+            for exponent in -120..=-20 {
+                let delta = 10f64.powf(exponent as f64 / 20.0);
+                let y: Vec<c64> = x
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| {
+                        v * phase + if place.contains(&i) { c64::new(delta, -delta) } else { c64::new(0.0, 0.0) }
+                    })
+                    .collect();
+                let reference = full(&x, &y);
+                if (reference - SAME_VECTOR_MAC).abs() < 1e-10 {
+                    continue;
+                }
+                let fast = mac_exceeds(&x, &y, (norm2(&x), norm2(&y)), SAME_VECTOR_MAC);
+                assert_eq!(fast, reference > SAME_VECTOR_MAC, "δ = {delta:e} at {place:?}: MAC {reference}");
+                decided[usize::from(fast)] += 1;
+            }
+        }
+        assert!(decided[0] > 10 && decided[1] > 10, "both outcomes exercised: {decided:?}");
+        let unrelated: Vec<c64> = (0..n).map(|i| c64::new(random(7 * i as u64 + 5), 0.0)).collect();
+        assert!(!mac_exceeds(&x, &unrelated, (norm2(&x), norm2(&unrelated)), SAME_VECTOR_MAC));
+        assert!(mac_exceeds(&x, &x, (norm2(&x), norm2(&x)), SAME_VECTOR_MAC));
+    }
 
     /// The series-form solve of a stiff model converges to the rigid limit as the spring
     /// stiffens: the solutions for k7 = 1e12, 1e16, 1e20 agree with the one for 1e24 to
