@@ -17,6 +17,9 @@
 //! accepted only when its residual is at rounding level and no two modes hold the same
 //! eigenvector; otherwise the caller takes the dense first-order route, as the undamped
 //! forest route does.
+//!
+//! The plain (undeflated) iteration of every mode runs first, [`lanes::LANES`] modes side by
+//! side ([`lanes`]); the deflated reruns, few, one by one.
 
 use crate::DampedMode;
 use driveline::Assembly;
@@ -24,6 +27,8 @@ use linalg::tree::Forest;
 use linalg::{MatRef, c64};
 
 use std::f64::consts::PI;
+
+mod lanes;
 
 /// Iterations per mode before giving up (numerical choice: cubic convergence needs three or
 /// four from the modal-damping start of a lightly damped driveline; a mode of a tight cluster
@@ -187,8 +192,13 @@ impl TreeQep {
     fn residual_small(&self, s: c64, x: &[c64], r: &mut [c64]) -> bool {
         self.apply(s * s, s, 1.0, x, r);
         let residual: f64 = r.iter().map(|&v| l1(v)).sum();
-        let scale = s.norm_sqr() * self.norms.0 + s.norm() * self.norms.1 + self.norms.2;
         let x_norm: f64 = x.iter().map(|&v| l1(v)).sum();
+        self.residual_passes(s, residual, x_norm)
+    }
+
+    /// The bound of [`Self::residual_small`] for `‖Q(s) x‖₁ = residual`, `‖x‖₁ = x_norm`.
+    fn residual_passes(&self, s: c64, residual: f64, x_norm: f64) -> bool {
+        let scale = s.norm_sqr() * self.norms.0 + s.norm() * self.norms.1 + self.norms.2;
         residual <= RESIDUAL_FACTOR * self.n as f64 * f64::EPSILON * scale * x_norm
     }
 
@@ -352,6 +362,27 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     let starts = cluster_starts(&q, eigenvalues, shapes)?;
     let mut deflators: Vec<Option<Deflator>> = Vec::with_capacity(n);
     let mut by_frequency = ByFrequency::default();
+    let start = |mode: usize| match &starts[mode] {
+        Some((x, s)) => (x.clone(), *s),
+        None => {
+            let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
+            let (m, c, k) = q.forms(&x);
+            (x, nearest_root(m, c, k, c64::new(0.0, eigenvalues[mode].sqrt())))
+        }
+    };
+    let isolated = |mode: usize| {
+        let lambda = eigenvalues[mode];
+        [mode.checked_sub(1), Some(mode + 1)].iter().all(|&other| {
+            other
+                .and_then(|o| eigenvalues.get(o))
+                .is_none_or(|&l| (l - lambda).abs() > CLUSTER_RELATIVE_GAP * lambda.max(l))
+        })
+    };
+    // Every mode's plain iteration, many modes side by side (`lanes`); the deflated reruns
+    // below stay one by one.
+    let jobs: Vec<usize> = (0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0).collect();
+    let job_isolated: Vec<bool> = jobs.iter().map(|&m| isolated(m)).collect();
+    let mut plain = q.iterate_many(&job_isolated, &|i| start(jobs[i])).into_iter();
     let mut cluster_first = 0;
     for (mode, &lambda) in eigenvalues.iter().enumerate() {
         if mode > 0 && lambda - eigenvalues[mode - 1] > DEFLATION_RELATIVE_GAP * lambda {
@@ -362,21 +393,14 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             vectors.push(Vec::new());
             continue;
         }
-        let start = || match &starts[mode] {
-            Some((x, s)) => (x.clone(), *s),
+        let mut result = match plain.next().flatten() {
+            Some(result) => result,
+            // A pivot beyond the lanes' fast reciprocal: the scalar iteration.
             None => {
-                let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
-                let (m, c, k) = q.forms(&x);
-                (x, nearest_root(m, c, k, c64::new(0.0, lambda.sqrt())))
+                let (x, s) = start(mode);
+                q.iterate(x, s, &[], isolated(mode), &mut scratch)
             }
         };
-        let (x, s) = start();
-        let isolated = [mode.checked_sub(1), Some(mode + 1)].iter().all(|&other| {
-            other
-                .and_then(|o| eigenvalues.get(o))
-                .is_none_or(|&l| (l - lambda).abs() > CLUSTER_RELATIVE_GAP * lambda.max(l))
-        });
-        let mut result = q.iterate(x, s, &[], isolated, &mut scratch);
         // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
         // independent vectors. A start that ran onto an eigenpair an earlier mode already
         // holds runs again, deflated against the accepted modes of its cluster and those near
@@ -389,7 +413,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
                 out[i].is_some_and(|d| (d.eigenvalue - s1).norm_sqr() <= DEFLATION_RELATIVE_GAP.powi(2) * s1.norm_sqr())
             });
             let accepted = q.accepted(&out, &vectors, &mut deflators, (cluster_first..mode).chain(near));
-            let (x, s) = start();
+            let (x, s) = start(mode);
             result = q
                 .iterate(x, s, &accepted, false, &mut scratch)
                 .filter(|(s2, x2)| by_frequency.duplicate_of(&out, &vectors, *s2, x2).is_none());
@@ -525,17 +549,11 @@ impl TreeQep {
             x.iter_mut().zip(&w.y).for_each(|(xi, yi)| *xi = yi * phase);
             let (m, c, k) = self.forms(&x);
             let next = nearest_root(m, c, k, s);
-            // Squared moduli: no square root in the loop.
-            let (step, size) = ((next - s).norm_sqr(), next.norm_sqr());
-            let done = step <= CONVERGENCE_RELATIVE.powi(2) * size
-                || (step <= STAGNATION_RELATIVE.powi(2) * size && step >= 0.25 * previous_step);
-            previous_step = step;
+            let (done, try_residual) = step_outcome(s, next, &mut previous_step, isolated);
             s = next;
             if done && deflating {
                 deflating = false;
-            } else if (done || (isolated && step <= ISOLATED_TRY_RELATIVE.powi(2) * size))
-                && self.residual_small(s, &x, &mut w.r)
-            {
+            } else if try_residual && self.residual_small(s, &x, &mut w.r) {
                 // Certified. (A converged shift with a failing residual is a vector still mixed
                 // within a tight cluster, whose Rayleigh functional barely moves: plain steps
                 // go on separating it.) An isolated mode converges cubically, so once its step
@@ -545,14 +563,32 @@ impl TreeQep {
                 break;
             }
         }
-        // A passive driveline (C positive semi-definite) has no growing mode: Re s ≤ 0.
         // The residual is the certificate: an iteration that ran out of steps still counts if
         // it ended on an eigenpair; one that cycles does not pass it. No MAC test against the
         // undamped shape: near-repeated modes (identical branches) mix under damping and
         // legitimately rotate within their cluster.
-        let passive = s.re <= CONVERGENCE_RELATIVE * s.norm();
-        (s.im > 0.0 && passive && (certified || self.residual_small(s, &x, &mut w.r))).then_some((s, x))
+        (acceptable(s) && (certified || self.residual_small(s, &x, &mut w.r))).then_some((s, x))
     }
+}
+
+/// One step of the Rayleigh iteration from `s` to `next`: whether it has converged (a step
+/// below [`CONVERGENCE_RELATIVE`], or below [`STAGNATION_RELATIVE`] and no longer shrinking)
+/// and whether the residual test is worth trying (converged, or an `isolated` mode's step
+/// below [`ISOLATED_TRY_RELATIVE`]); `previous_step` becomes this step.
+fn step_outcome(s: c64, next: c64, previous_step: &mut f64, isolated: bool) -> (bool, bool) {
+    // Squared moduli: no square root in the loop.
+    let (step, size) = ((next - s).norm_sqr(), next.norm_sqr());
+    let done = step <= CONVERGENCE_RELATIVE.powi(2) * size
+        || (step <= STAGNATION_RELATIVE.powi(2) * size && step >= 0.25 * *previous_step);
+    *previous_step = step;
+    (done, done || (isolated && step <= ISOLATED_TRY_RELATIVE.powi(2) * size))
+}
+
+/// Whether a converged `s` is an eigenvalue of this problem: in the upper half-plane and, a
+/// passive driveline (C positive semi-definite) having no growing mode, `Re s ≤ 0` to the
+/// iteration's accuracy.
+fn acceptable(s: c64) -> bool {
+    s.im > 0.0 && s.re <= CONVERGENCE_RELATIVE * s.norm()
 }
 
 /// Modes whose undamped eigenvalues are closer than this (relative) are deflated against each
@@ -599,15 +635,11 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
                 let v = col(p);
                 t.1.1 * v[t.1.0] + t.2.1 * v[t.2.0]
             };
-            let mut cc = vec![0.0; c * c];
-            for t in &q.dampers {
-                let g: Vec<f64> = (0..c).map(|p| strain(p, t)).collect();
-                for a in 0..c {
-                    for b in 0..c {
-                        cc[a * c + b] += t.0 * g[a] * g[b];
-                    }
-                }
-            }
+            // As one product `Gᵀ (D G)` of the dampers' strains `G` (dampers × c): a triple
+            // loop over the dampers cost the 1000-body chain 8 % of its damped modes.
+            let g = linalg::Mat::from_fn(q.dampers.len(), c, |d, p| strain(p, &q.dampers[d]));
+            let dg = linalg::Mat::from_fn(q.dampers.len(), c, |d, p| q.dampers[d].0 * g[(d, p)]);
+            let cc = g.transpose() * &dg;
             // First-order form in `(y, s y / ω̄)`, `ω̄` the cluster's mean undamped frequency:
             // `[[0, ω̄ I], [−Λ/ω̄, −VᵀCV]]`, balanced. In `(y, s y)` the blocks are 1 and ω²
             // apart, so the QR iteration's backward error, `ε ω²`, swamps the damping terms
@@ -626,7 +658,7 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
                         0.0
                     }
                 }
-                (false, false) => -cc[(i - c) * c + (j - c)],
+                (false, false) => -cc[(i - c, j - c)],
             });
             let (values, vectors) = linalg::general_eigen(a.as_ref()).ok()?;
             let mut upper: Vec<usize> = (0..2 * c).filter(|&i| values[i].im > 0.0).collect();
@@ -753,6 +785,56 @@ mod tests {
         let unrelated: Vec<c64> = (0..n).map(|i| c64::new(random(7 * i as u64 + 5), 0.0)).collect();
         assert!(!mac_exceeds(&x, &unrelated, (norm2(&x), norm2(&unrelated)), SAME_VECTOR_MAC));
         assert!(mac_exceeds(&x, &x, (norm2(&x), norm2(&x)), SAME_VECTOR_MAC));
+    }
+
+    /// The lanes run each mode's plain iteration exactly as the scalar one: the same
+    /// eigenvalue and vector bit for bit (`assert_eq!`, no tolerance), on the 2WD car, the A4
+    /// with and without its tyre model (repeated wheel modes), on a chain and a comb of 150 bodies (clusters, isolated modes, more modes than
+    /// lanes and a last block with idle lanes), and on a stiff model (k7 = 1e16).
+    #[test]
+    fn the_lanes_iterate_as_the_scalar_iteration() {
+        use driveline::{Driveline, samples};
+        let mut stiff = samples::rabeih_2wd();
+        stiff.elements.iter_mut().find(|e| e.name == "k7").unwrap().stiffness_nm_per_rad = 1e16;
+        let models = [
+            samples::rabeih_2wd(),
+            samples::a4_tdi_quattro(),
+            samples::with_tyres(samples::a4_tdi_quattro()),
+            samples::lumped_chain(150, false),
+            samples::lumped_chain(150, true),
+            stiff,
+        ];
+        for topology in models {
+            let name = topology.name.clone();
+            let line = Driveline::new(topology).unwrap();
+            let asm = line.assemble((line.gear_count() > 0).then_some(3)).unwrap();
+            let (eigenvalues, shapes, _) = crate::undamped(&asm, crate::ModeSelection::All).unwrap();
+            let q = TreeQep::new(&asm).unwrap();
+            let starts = cluster_starts(&q, &eigenvalues, shapes.as_ref()).unwrap();
+            let jobs: Vec<usize> = (0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0).collect();
+            let start = |mode: usize| match &starts[mode] {
+                Some((x, s)) => (x.clone(), *s),
+                None => {
+                    let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
+                    let (m, c, k) = q.forms(&x);
+                    (x, nearest_root(m, c, k, c64::new(0.0, eigenvalues[mode].sqrt())))
+                }
+            };
+            // Alternate the flag so that both kinds of stopping rule run in the lanes.
+            let isolated: Vec<bool> = (0..jobs.len()).map(|i| i % 3 != 0).collect();
+            let many = q.iterate_many(&isolated, &|i| start(jobs[i]));
+            assert_eq!(many.len(), jobs.len());
+            let mut scratch = Scratch::new(q.n);
+            let mut converged = 0;
+            for (i, &mode) in jobs.iter().enumerate() {
+                let (x, s) = start(mode);
+                let scalar = q.iterate(x, s, &[], isolated[i], &mut scratch);
+                let lanes = many[i].clone().unwrap_or_else(|| panic!("{name}, mode {mode}: not run in the lanes"));
+                assert_eq!(lanes, scalar, "{name}, mode {mode}");
+                converged += usize::from(scalar.is_some());
+            }
+            assert!(converged * 10 >= jobs.len() * 9, "{name}: {converged} of {} converged", jobs.len());
+        }
     }
 
     /// The series-form solve of a stiff model converges to the rigid limit as the spring

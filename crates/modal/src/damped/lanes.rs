@@ -1,0 +1,398 @@
+//! The plain (undeflated) iteration of [`TreeQep::iterate`] for many modes at once.
+//!
+//! Each step of one mode is an `O(n)` elimination along the tree whose pivots form one chain
+//! of dependent complex divisions; on a long chain that latency, not the arithmetic, sets the
+//! pace. Here [`LANES`] modes iterate side by side in structure-of-arrays form (per vertex,
+//! the real and the imaginary parts of every lane together), so that their independent
+//! chains overlap and fill the vector registers; `pulp` compiles the kernels for AVX2 where
+//! the CPU has it. A lane whose mode has finished takes the next mode at once, so a slow mode
+//! holds up no other.
+//!
+//! The operations are `num_complex`'s, written out per lane in the same order and without
+//! contraction, so every mode's result is the one [`TreeQep::iterate`] computes without
+//! deflation, bit for bit, on every CPU (a test compares them). A lane meets a pivot that
+//! the fast reciprocal cannot take (`|d|²` outside the safe range) only on models scaled far
+//! beyond SI drivelines; its mode is then handed back for the scalar iteration.
+
+use super::{
+    MAX_ITERATIONS, RESCALE_ABOVE, SAFE_SQUARE_HIGH, SAFE_SQUARE_LOW, TreeQep, acceptable, nearest_root, step_outcome,
+};
+use linalg::c64;
+
+/// Modes iterated together (numerical choice, as `integrate`'s harmonic lanes: eight
+/// independent division chains fill two AVX2 registers per quantity).
+pub(super) const LANES: usize = 8;
+
+type Lane = [f64; LANES];
+
+/// One complex number per lane.
+#[derive(Clone, Copy, Default)]
+struct Cl {
+    re: Lane,
+    im: Lane,
+}
+
+impl Cl {
+    #[inline(always)]
+    fn splat(z: c64) -> Self {
+        Self { re: [z.re; LANES], im: [z.im; LANES] }
+    }
+
+    #[inline(always)]
+    fn get(&self, j: usize) -> c64 {
+        c64::new(self.re[j], self.im[j])
+    }
+
+    #[inline(always)]
+    fn set(&mut self, j: usize, z: c64) {
+        (self.re[j], self.im[j]) = (z.re, z.im);
+    }
+
+    /// `self · other` as `num_complex` multiplies.
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        let mut out = Self::default();
+        for j in 0..LANES {
+            out.re[j] = self.re[j] * o.re[j] - self.im[j] * o.im[j];
+            out.im[j] = self.re[j] * o.im[j] + self.im[j] * o.re[j];
+        }
+        out
+    }
+
+    /// `self · f` for a real `f` (`c64 * f64`).
+    #[inline(always)]
+    fn scale(self, f: f64) -> Self {
+        let mut out = self;
+        for j in 0..LANES {
+            out.re[j] *= f;
+            out.im[j] *= f;
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        let mut out = self;
+        for j in 0..LANES {
+            out.re[j] += o.re[j];
+            out.im[j] += o.im[j];
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        let mut out = self;
+        for j in 0..LANES {
+            out.re[j] -= o.re[j];
+            out.im[j] -= o.im[j];
+        }
+        out
+    }
+
+    /// `|re| + |im|` per lane (`damped::l1`).
+    #[inline(always)]
+    fn l1(&self) -> Lane {
+        let mut out = [0.0; LANES];
+        for j in 0..LANES {
+            out[j] = self.re[j].abs() + self.im[j].abs();
+        }
+        out
+    }
+}
+
+/// One mode's iteration in a lane.
+#[derive(Clone, Copy)]
+struct Running {
+    job: usize,
+    previous_step: f64,
+    steps: usize,
+}
+
+/// What the lanes computed for one mode: `None` where the scalar iteration must run it (a
+/// pivot beyond the fast reciprocal's range), else [`TreeQep::iterate`]'s result.
+pub(super) type Outcome = Option<Option<(c64, Vec<c64>)>>;
+
+/// The work vectors, `n` entries each.
+struct Work {
+    x: Vec<Cl>,
+    y: Vec<Cl>,
+    z: Vec<Cl>,
+    pivots: Vec<Cl>,
+}
+
+impl TreeQep {
+    /// Runs `iterate(start(job), &[], isolated[job])` for every job, [`LANES`] at a time.
+    pub(super) fn iterate_many(&self, isolated: &[bool], start: &dyn Fn(usize) -> (Vec<c64>, c64)) -> Vec<Outcome> {
+        pulp::Arch::new().dispatch(Many { q: self, isolated, start })
+    }
+}
+
+/// [`iterate_many`] as a `pulp` operation (a closure would be called, not inlined, and run
+/// without the wider registers).
+struct Many<'a> {
+    q: &'a TreeQep,
+    isolated: &'a [bool],
+    start: &'a dyn Fn(usize) -> (Vec<c64>, c64),
+}
+
+impl pulp::WithSimd for Many<'_> {
+    type Output = Vec<Outcome>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> Vec<Outcome> {
+        iterate_many(self.q, self.isolated, self.start)
+    }
+}
+
+#[inline(always)]
+fn iterate_many(q: &TreeQep, isolated: &[bool], start: &dyn Fn(usize) -> (Vec<c64>, c64)) -> Vec<Outcome> {
+    let n = q.n;
+    let jobs = isolated.len();
+    let mut out: Vec<Outcome> = vec![None; jobs];
+    let mut work = Work {
+        x: vec![Cl::default(); n],
+        y: vec![Cl::default(); n],
+        z: vec![Cl::default(); n],
+        pivots: vec![Cl::default(); n],
+    };
+    let mut lanes: [Option<Running>; LANES] = [None; LANES];
+    let mut s = Cl::default();
+    let mut next_job = 0;
+    loop {
+        for j in 0..LANES {
+            if lanes[j].is_none() && next_job < jobs {
+                let (x, s0) = start(next_job);
+                for (v, value) in x.iter().enumerate() {
+                    work.x[v].set(j, *value);
+                }
+                s.set(j, s0);
+                lanes[j] = Some(Running { job: next_job, previous_step: f64::INFINITY, steps: 0 });
+                next_job += 1;
+            }
+        }
+        let Some(first) = lanes.iter().position(Option::is_some) else { break };
+        // An idle lane repeats a running one, so that its arithmetic stays ordinary.
+        for j in (0..LANES).filter(|&j| lanes[j].is_none()) {
+            for v in 0..n {
+                let value = work.x[v].get(first);
+                work.x[v].set(j, value);
+            }
+            s.set(j, s.get(first));
+        }
+        let live: [bool; LANES] = std::array::from_fn(|j| lanes[j].is_some());
+        // y = Q'(s) x = (2s M + C) x, then y ← Q(s)⁻¹ y.
+        let mut alpha = s;
+        for j in 0..LANES {
+            alpha.set(j, s.get(j) * 2.0);
+        }
+        apply(q, alpha, Cl::splat(c64::new(1.0, 0.0)), None, &work.x, &mut work.y);
+        let unsafe_pivot = solve(q, s, &mut work.y, &mut work.pivots, &mut work.z, live);
+        // The norm and the entry of largest magnitude, per lane.
+        let mut norm = [0.0; LANES];
+        let (mut big, mut big_square) = (Cl::default(), [0.0; LANES]);
+        for y in &work.y {
+            let size = y.l1();
+            for j in 0..LANES {
+                norm[j] += size[j];
+                let square = y.re[j] * y.re[j] + y.im[j] * y.im[j];
+                if square > big_square[j] {
+                    (big_square[j], big.re[j], big.im[j]) = (square, y.re[j], y.im[j]);
+                }
+            }
+        }
+        let mut phase = Cl::splat(c64::new(1.0, 0.0));
+        for j in 0..LANES {
+            let Some(run) = lanes[j] else { continue };
+            if unsafe_pivot[j] {
+                lanes[j] = None; // out[run.job] stays None: the scalar iteration runs it
+            } else if !(norm[j].is_finite() && norm[j] > 0.0) {
+                out[run.job] = Some(None);
+                lanes[j] = None;
+            } else {
+                let b = big.get(j);
+                phase.set(j, b.conj() / (b.norm() * norm[j]));
+            }
+        }
+        for (x, y) in work.x.iter_mut().zip(&work.y) {
+            *x = y.mul(phase);
+        }
+        let (m, c, k) = forms(q, &work.x);
+        let mut wants_residual = [false; LANES];
+        let mut try_residual = [false; LANES];
+        for j in 0..LANES {
+            let Some(run) = lanes[j].as_mut() else { continue };
+            let (sj, next) = (s.get(j), nearest_root(m.get(j), c.get(j), k.get(j), s.get(j)));
+            let (_, try_it) = step_outcome(sj, next, &mut run.previous_step, isolated[run.job]);
+            s.set(j, next);
+            run.steps += 1;
+            try_residual[j] = try_it;
+            wants_residual[j] = try_it || run.steps == MAX_ITERATIONS;
+        }
+        if !wants_residual.contains(&true) {
+            continue;
+        }
+        // The residual Q(s) x for the lanes that ask for it (all computed, the rest unread).
+        apply(q, s.mul(s), s, Some(1.0), &work.x, &mut work.y);
+        let (mut residual, mut x_norm) = ([0.0; LANES], [0.0; LANES]);
+        for (r, x) in work.y.iter().zip(&work.x) {
+            let (a, b) = (r.l1(), x.l1());
+            for j in 0..LANES {
+                residual[j] += a[j];
+                x_norm[j] += b[j];
+            }
+        }
+        for j in 0..LANES {
+            let Some(run) = lanes[j] else { continue };
+            if !wants_residual[j] {
+                continue;
+            }
+            let sj = s.get(j);
+            let small = q.residual_passes(sj, residual[j], x_norm[j]);
+            if (try_residual[j] && small) || run.steps == MAX_ITERATIONS {
+                out[run.job] = Some((acceptable(sj) && small).then(|| (sj, work.x.iter().map(|x| x.get(j)).collect())));
+                lanes[j] = None;
+            }
+        }
+    }
+    out
+}
+
+/// `y = (α M + β C + γ K) x` per lane, as [`TreeQep::apply`] (`γ` `None`: no springs).
+/// (Helpers here are functions marked `inline(always)`, not closures: a closure is called,
+/// compiled without the wider registers.)
+#[inline(always)]
+fn apply(q: &TreeQep, alpha: Cl, beta: Cl, gamma: Option<f64>, x: &[Cl], y: &mut [Cl]) {
+    for ((y, x), &m) in y.iter_mut().zip(x).zip(&q.mass) {
+        *y = x.mul(alpha).scale(m);
+    }
+    add_terms(&q.dampers, beta, x, y);
+    if let Some(gamma) = gamma {
+        add_terms(&q.springs, Cl::splat(c64::new(gamma, 0.0)), x, y);
+    }
+}
+
+/// `y += factor · Σ k g gᵀ x` over the terms `list`.
+#[inline(always)]
+fn add_terms(list: &[super::Term], factor: Cl, x: &[Cl], y: &mut [Cl]) {
+    for &(k, (i, a), (j, b)) in list {
+        let force = x[i].scale(a).add(x[j].scale(b)).mul(factor).scale(k);
+        y[i] = y[i].add(force.scale(a));
+        if b != 0.0 {
+            y[j] = y[j].add(force.scale(b));
+        }
+    }
+}
+
+/// `(xᵀMx, xᵀCx, xᵀKx)` per lane, as [`TreeQep::forms`].
+#[inline(always)]
+fn forms(q: &TreeQep, x: &[Cl]) -> (Cl, Cl, Cl) {
+    let mut m = Cl::default();
+    for (x, &j) in x.iter().zip(&q.mass) {
+        m = m.add(x.mul(*x).scale(j));
+    }
+    (m, energy(&q.dampers, x), energy(&q.springs, x))
+}
+
+/// `Σ k (gᵀx)²` over the terms `list`, bilinear.
+#[inline(always)]
+fn energy(list: &[super::Term], x: &[Cl]) -> Cl {
+    let mut acc = Cl::default();
+    for &(k, (i, a), (j, b)) in list {
+        let strain = x[i].scale(a).add(x[j].scale(b));
+        acc = acc.add(strain.mul(strain).scale(k));
+    }
+    acc
+}
+
+/// [`TreeQep::solve`]'s guarded reciprocal per lane, its common (safe-square) branch; marks
+/// in `out_of_range` the lanes where that branch does not apply.
+#[inline(always)]
+fn inverse_guarded(d: Cl, size: Lane, out_of_range: &mut [bool; LANES]) -> Cl {
+    let mut inverse = Cl::default();
+    for j in 0..LANES {
+        let floor = f64::EPSILON * size[j];
+        let (dr, di) = if d.re[j].abs() + d.im[j].abs() < floor { (floor, 0.0) } else { (d.re[j], d.im[j]) };
+        let square = dr * dr + di * di;
+        out_of_range[j] |= !(square > SAFE_SQUARE_LOW && square < SAFE_SQUARE_HIGH);
+        let f = 1.0 / square;
+        (inverse.re[j], inverse.im[j]) = (dr * f, -di * f);
+    }
+    inverse
+}
+
+/// Scales down the `live` lanes of `r` whose entry `p` exceeds [`RESCALE_ABOVE`].
+#[inline(always)]
+fn rescale(r: &mut [Cl], p: usize, live: [bool; LANES]) {
+    let size = r[p].l1();
+    let mut over = [false; LANES];
+    let mut any = false;
+    for j in 0..LANES {
+        over[j] = live[j] && size[j] > RESCALE_ABOVE;
+        any |= over[j];
+    }
+    if any {
+        for x in r.iter_mut() {
+            for j in (0..LANES).filter(|&j| over[j]) {
+                x.re[j] *= 1.0 / RESCALE_ABOVE;
+                x.im[j] *= 1.0 / RESCALE_ABOVE;
+            }
+        }
+    }
+}
+
+/// Solves `Q(s) y = r` in place per lane, as [`TreeQep::solve`]; per lane whether a pivot
+/// fell outside the fast reciprocal's range (that lane's numbers are then not the scalar
+/// solve's). Only `live` lanes are rescaled.
+#[inline(always)]
+fn solve(q: &TreeQep, s: Cl, r: &mut [Cl], pivots: &mut [Cl], z: &mut [Cl], live: [bool; LANES]) -> [bool; LANES] {
+    let s2 = s.mul(s);
+    for ((z, &(k, c)), &m) in z.iter_mut().zip(&q.ground).zip(&q.mass) {
+        let mut value = s2.scale(m).add(s.scale(c));
+        for j in 0..LANES {
+            value.re[j] += k;
+        }
+        *z = value;
+    }
+    let mut out_of_range = [false; LANES];
+    for &(v, p) in &q.steps {
+        let (k, c, a, b) = q.edge[v];
+        if v == p {
+            let mut size = z[v].l1();
+            size.iter_mut().for_each(|x| *x = x.max(f64::MIN_POSITIVE));
+            pivots[v] = inverse_guarded(z[v], size, &mut out_of_range);
+            continue;
+        }
+        let mut w = s.scale(c);
+        for j in 0..LANES {
+            w.re[j] += k;
+        }
+        let (zl1, wl1) = (z[v].l1(), w.l1());
+        let mut size = [0.0; LANES];
+        for j in 0..LANES {
+            size[j] = (zl1[j] + wl1[j] * a * a).max(f64::MIN_POSITIVE);
+        }
+        let inverse = inverse_guarded(z[v].add(w.scale(a * a)), size, &mut out_of_range);
+        pivots[v] = inverse;
+        let wi = w.mul(inverse);
+        z[p] = z[p].add(wi.scale(b * b).mul(z[v]));
+        r[p] = r[p].sub(wi.scale(a * b).mul(r[v]));
+        let live: [bool; LANES] = std::array::from_fn(|j| live[j] && !out_of_range[j]);
+        rescale(r, p, live);
+    }
+    for &(v, p) in q.steps.iter().rev() {
+        if v == p {
+            r[v] = r[v].mul(pivots[v]);
+        } else {
+            let (k, c, a, b) = q.edge[v];
+            let mut w = s.scale(c);
+            for j in 0..LANES {
+                w.re[j] += k;
+            }
+            r[v] = r[v].sub(w.scale(a * b).mul(r[p])).mul(pivots[v]);
+        }
+        let live: [bool; LANES] = std::array::from_fn(|j| live[j] && !out_of_range[j]);
+        rescale(r, v, live);
+    }
+    out_of_range
+}
