@@ -96,12 +96,25 @@ fn run(command: Command) -> anyhow::Result<String> {
 
 fn main() -> ExitCode {
     match run(Cli::parse().command) {
-        Ok(text) => {
-            print!("{text}");
-            ExitCode::SUCCESS
-        }
+        Ok(text) => write_stdout(&text),
         Err(e) => {
             eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Writes a command's output. A reader that stops early (`wheelspeed … | head`) closes the
+/// pipe: that ends the output quietly and successfully, as for any Unix filter (`print!`
+/// panicked there); any other write error is reported.
+fn write_stdout(text: &str) -> ExitCode {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: writing the output to stdout: {e}");
             ExitCode::from(2)
         }
     }

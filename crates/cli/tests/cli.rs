@@ -827,3 +827,24 @@ fn tolerance_refusals_name_the_file_and_the_fix() {
     let err = failure(&["tolerance-merge", junk.to_str().unwrap()]);
     assert!(err.contains("not a tolerance shard"), "{err}");
 }
+
+/// A reader that stops early (`wheelspeed … | head`) closes the pipe: the command ends
+/// quietly with success, no panic. The output (the shaft's 200 modes with their shapes,
+/// 3.5 MB) is far larger than a pipe's buffer (64 KiB on Linux), so the write meets the
+/// closed pipe whatever the timing.
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::process::Stdio;
+    let shaft = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/examples/steel-shaft-fixed-free.ron");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_wheelspeed"))
+        .args(["modes", shaft, "--json"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("runs");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("waits");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "exit {:?}: {err}", out.status.code());
+    assert!(!err.contains("panicked"), "{err}");
+}
