@@ -329,12 +329,33 @@ impl TreeQep {
 
 /// The root of `m s² + c s + k = 0` nearest `near`.
 fn nearest_root(m: c64, c: c64, k: c64, near: c64) -> c64 {
-    let disc = (c * c - m * k * 4.0).sqrt();
+    let disc = principal_sqrt(c * c - m * k * 4.0);
     // The larger-magnitude root first (no cancellation), the other from the product k/m.
     let q = if (c.conj() * disc).re >= 0.0 { -(c + disc) * 0.5 } else { -(c - disc) * 0.5 };
     let (r1, r2) = (q / m, k / q);
     if (r1 - near).norm_sqr() <= (r2 - near).norm_sqr() { r1 } else { r2 }
 }
+
+/// The principal square root of `z` (`Re ≥ 0`; on the negative real axis the sign of
+/// `Im z`), algebraically: `t = √((|a| + |z|)/2)` for `z = a + ib`, then `(t, b/2t)` for
+/// `a ≥ 0` and `(|b|/2t, ±t)` otherwise, no cancellation in either (Kahan 1987, "Branch
+/// cuts for complex elementary functions"). `num_complex`'s `sqrt` goes through the polar
+/// form — `atan2`, `sin`, `cos` — at several times the cost, and this runs for every mode at
+/// every step (it was a sixth of the 19-body car's damped modes). Where `|z|` is beyond
+/// [`SQRT_RANGE`] the polar form, which cannot overflow, is used.
+fn principal_sqrt(z: c64) -> c64 {
+    let (a, b) = (z.re, z.im);
+    let size = a.hypot(b);
+    if !(size > SQRT_RANGE.0 && size < SQRT_RANGE.1) {
+        return if size == 0.0 { c64::new(0.0, b) } else { z.sqrt() };
+    }
+    let t = ((a.abs() + size) * 0.5).sqrt();
+    if a >= 0.0 { c64::new(t, b / (2.0 * t)) } else { c64::new(b.abs() / (2.0 * t), t.copysign(b)) }
+}
+
+/// `|z|` strictly between these keeps `(|a| + |z|)/2` a normal number in [`principal_sqrt`]
+/// (far beyond the discriminant of any driveline in SI units).
+const SQRT_RANGE: (f64, f64) = (1e-300, 1e300);
 
 /// Damped modes refined from the undamped `(eigenvalues, shapes)`, one per mode (`None` for a
 /// mode that failed its checks), or `None` altogether when the pattern is not a forest.
@@ -785,6 +806,31 @@ mod tests {
         let unrelated: Vec<c64> = (0..n).map(|i| c64::new(random(7 * i as u64 + 5), 0.0)).collect();
         assert!(!mac_exceeds(&x, &unrelated, (norm2(&x), norm2(&unrelated)), SAME_VECTOR_MAC));
         assert!(mac_exceeds(&x, &x, (norm2(&x), norm2(&x)), SAME_VECTOR_MAC));
+    }
+
+    /// The algebraic square root is the principal one to a few rounding units (against
+    /// `num_complex`'s polar form) over 40 decades of magnitude and every direction, the
+    /// negative real axis from both sides, the imaginary axis, zero and the range's edges.
+    #[test]
+    fn the_algebraic_square_root_is_the_principal_one() {
+        let mut zs = vec![c64::new(0.0, 0.0), c64::new(-4.0, 0.0), c64::new(-4.0, -0.0), c64::new(0.0, -9.0)];
+        for decade in -20..=20 {
+            for step in 0..48 {
+                let angle = -std::f64::consts::PI + step as f64 * std::f64::consts::PI / 24.0;
+                zs.push(c64::from_polar(10f64.powi(decade) * 1.7, angle));
+            }
+        }
+        zs.extend([c64::new(1e-305, 1e-305), c64::new(-1e305, 1e305), c64::new(-3.0, 1e-300)]);
+        for z in zs {
+            let (ours, polar) = (principal_sqrt(z), z.sqrt());
+            assert!(ours.re >= 0.0, "{z}: {ours}");
+            // Both are a few ulp from the root; the polar form's angle halving is the looser.
+            let tolerance = 8.0 * f64::EPSILON * polar.norm();
+            assert!((ours - polar).norm() <= tolerance, "{z}: {ours} against {polar}");
+            if z.im == 0.0 && z.re < 0.0 {
+                assert_eq!(ours.im.is_sign_negative(), z.im.is_sign_negative(), "{z}: the side of the cut");
+            }
+        }
     }
 
     /// The lanes run each mode's plain iteration exactly as the scalar one: the same
