@@ -383,14 +383,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     let starts = cluster_starts(&q, eigenvalues, shapes)?;
     let mut deflators: Vec<Option<Deflator>> = Vec::with_capacity(n);
     let mut by_frequency = ByFrequency::default();
-    let start = |mode: usize| match &starts[mode] {
-        Some((x, s)) => (x.clone(), *s),
-        None => {
-            let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
-            let (m, c, k) = q.forms(&x);
-            (x, nearest_root(m, c, k, c64::new(0.0, eigenvalues[mode].sqrt())))
-        }
-    };
+    let start = |mode: usize| start_of(&q, &starts, eigenvalues, shapes, mode);
     let isolated = |mode: usize| {
         let lambda = eigenvalues[mode];
         [mode.checked_sub(1), Some(mode + 1)].iter().all(|&other| {
@@ -456,6 +449,19 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
         }
     }
     Some(out)
+}
+
+/// Mode `mode`'s start: its cluster's Ritz pair, or for an isolated mode its undamped
+/// shape with the root of `φᵀQ(s)φ = 0` nearest `iω` (modal damping).
+fn start_of(q: &TreeQep, starts: &[Option<Start>], eigenvalues: &[f64], shapes: MatRef<'_, f64>, mode: usize) -> Start {
+    match &starts[mode] {
+        Some((x, s)) => (x.clone(), *s),
+        None => {
+            let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
+            let (m, c, k) = q.forms(&x);
+            (x, nearest_root(m, c, k, c64::new(0.0, eigenvalues[mode].sqrt())))
+        }
+    }
 }
 
 /// Scratch vectors of one refinement.
@@ -858,14 +864,7 @@ mod tests {
             let q = TreeQep::new(&asm).unwrap();
             let starts = cluster_starts(&q, &eigenvalues, shapes.as_ref()).unwrap();
             let jobs: Vec<usize> = (0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0).collect();
-            let start = |mode: usize| match &starts[mode] {
-                Some((x, s)) => (x.clone(), *s),
-                None => {
-                    let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
-                    let (m, c, k) = q.forms(&x);
-                    (x, nearest_root(m, c, k, c64::new(0.0, eigenvalues[mode].sqrt())))
-                }
-            };
+            let start = |mode: usize| start_of(&q, &starts, &eigenvalues, shapes.as_ref(), mode);
             // Alternate the flag so that both kinds of stopping rule run in the lanes.
             let isolated: Vec<bool> = (0..jobs.len()).map(|i| i % 3 != 0).collect();
             let many = q.iterate_many(&isolated, &|i| start(jobs[i]));
