@@ -841,14 +841,18 @@ mod tests {
 
     /// The lanes run each mode's plain iteration exactly as the scalar one: the same
     /// eigenvalue and vector bit for bit (`assert_eq!`, no tolerance), on the 2WD car, the A4
-    /// with and without its tyre model (repeated wheel modes), on a chain and a comb of 150 bodies (clusters, isolated modes, more modes than
-    /// lanes and a last block with idle lanes), and on a stiff model (k7 = 1e16).
+    /// with and without its tyre model (repeated wheel modes), on a chain and a comb of 150
+    /// bodies (clusters, isolated modes, more modes than lanes and a last block with idle
+    /// lanes), on a stiff model (k7 = 1e16) and on one with a massless junction (J1 = 0).
     #[test]
     fn the_lanes_iterate_as_the_scalar_iteration() {
         use driveline::{Driveline, samples};
         let mut stiff = samples::rabeih_2wd();
         stiff.elements.iter_mut().find(|e| e.name == "k7").unwrap().stiffness_nm_per_rad = 1e16;
+        let mut massless = samples::rabeih_2wd();
+        massless.bodies.iter_mut().find(|b| b.name == "J1").unwrap().inertia_kg_m2 = 0.0;
         let models = [
+            massless,
             samples::rabeih_2wd(),
             samples::a4_tdi_quattro(),
             samples::with_tyres(samples::a4_tdi_quattro()),
