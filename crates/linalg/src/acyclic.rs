@@ -513,6 +513,7 @@ impl SeriesTree {
     /// elimination multiplier `l_v = k a b / d_v` of the edge to the parent — the factors
     /// [`Self::solve`] forms one shift at a time, with the same guard on vanishing pivots.
     /// `z` (same size) is scratch.
+    #[inline(always)]
     pub(crate) fn factor_lanes(
         &self,
         lambdas: &[f64],

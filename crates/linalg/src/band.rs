@@ -64,7 +64,9 @@ pub(crate) fn band_vectors(
         while to < k && (to - from < LANES || joined[to]) {
             to += 1;
         }
-        block(series, inertias, springs, &values[from..to], from, &joined[from..to], norm_bound, &mut work)?;
+        let (values, joined) = (&values[from..to], &joined[from..to]);
+        let op = Block { series, inertias, springs, values, first: from, joined, norm_bound, work: &mut work };
+        pulp::Arch::new().dispatch(op)?;
         let lanes = to - from;
         // Node-major `x` is the column-major `lanes × n` matrix: transposed in one copy.
         let block_vectors = faer::MatRef::from_column_major_slice(&work.x, lanes, n).transpose();
@@ -133,9 +135,34 @@ struct Work {
     accepted: Vec<bool>,
 }
 
+/// [`block`] as a `pulp` operation, compiled for the widest vector registers the CPU offers
+/// (AVX2 and FMA where present) with its lane loops inlined into it. (No contraction into
+/// fused multiply-adds: the results are the same on every CPU.)
+struct Block<'a> {
+    series: &'a SeriesTree,
+    inertias: &'a [f64],
+    springs: &'a [SpringTerm],
+    values: &'a [f64],
+    first: usize,
+    joined: &'a [bool],
+    norm_bound: f64,
+    work: &'a mut Work,
+}
+
+impl pulp::WithSimd for Block<'_> {
+    type Output = Option<()>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> Option<()> {
+        let Block { series, inertias, springs, values, first, joined, norm_bound, work } = self;
+        block(series, inertias, springs, values, first, joined, norm_bound, work)
+    }
+}
+
 /// Vectors for the block `values` (global indices from `first`; `joined[l]`: lane `l` is in
 /// the cluster of lane `l − 1`, see [`cluster_links`]) into `work.x`.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn block(
     series: &SeriesTree,
     inertias: &[f64],
@@ -159,14 +186,17 @@ fn block(
     let Work { inverse_pivot, multiplier, x, rhs, norms, scale, accepted } = work;
     series.factor_lanes(values, inverse_pivot, multiplier, rhs);
     let peaks = inverse_diagonal_peaks(series.steps(), inverse_pivot, multiplier, lanes, rhs);
-    for l in 0..lanes {
-        if l > 0 && joined[l] {
-            for v in 0..n {
-                x[v * lanes + l] = forest_eigen::splitmix64((v * 7919 + first + l) as u64);
+    // The pseudo-random starts row by row (contiguous writes; the same values as lane by lane).
+    let random: Vec<usize> = (1..lanes).filter(|&l| joined[l]).collect();
+    if !random.is_empty() {
+        for (v, row) in x.chunks_exact_mut(lanes).enumerate() {
+            for &l in &random {
+                row[l] = forest_eigen::splitmix64((v * 7919 + first + l) as u64);
             }
-        } else {
-            x[peaks[l] * lanes + l] = 1.0;
         }
+    }
+    for l in (0..lanes).filter(|&l| l == 0 || !joined[l]) {
+        x[peaks[l] * lanes + l] = 1.0;
     }
     norms.resize(lanes, 0.0);
     scale.resize(lanes, 0.0);
@@ -221,28 +251,50 @@ fn rayleigh_ritz(
     lanes: usize,
     cluster: std::ops::Range<usize>,
 ) -> Option<()> {
-    let n = inertias.len();
-    let c = cluster.len();
-    let q = Mat::from_fn(n, c, |v, p| x[v * lanes + cluster.start + p]);
-    let root: Vec<f64> = inertias.iter().map(|m| m.sqrt()).collect();
-    let weighted = Mat::from_fn(n, c, |v, p| root[v] * q[(v, p)]);
-    let strains =
-        Mat::from_fn(springs.len(), c, |s, p| springs[s].stiffness.sqrt() * springs[s].strain(q.col_as_slice(p)));
-    let h = strains.transpose() * &strains;
-    let gram = weighted.transpose() * &weighted;
-    let eig = crate::SymmetricDefiniteEigen::new(h.as_ref(), gram.as_ref()).ok()?;
-    let rotated = &q * eig.vectors();
-    for v in 0..n {
-        for p in 0..c {
-            x[v * lanes + cluster.start + p] = rotated[(v, p)];
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, MatMut, MatRef, Par};
+    let (n, c, start) = (inertias.len(), cluster.len(), cluster.start);
+    // The cluster's lanes as `c × n` column-major matrices (vertex `v` a column): `Qᵀ`, the
+    // weighted `Qᵀ M^{1/2}` and the strains `Qᵀ Gᵀ diag(√k)`, every column one contiguous
+    // run of a row of `x` (no transposition, no strided gather).
+    let mut q = Vec::with_capacity(c * n);
+    let mut weighted = Vec::with_capacity(c * n);
+    for (row, m) in x.chunks_exact(lanes).zip(inertias) {
+        let lanes = &row[cluster.clone()];
+        q.extend_from_slice(lanes);
+        let root = m.sqrt();
+        weighted.extend(lanes.iter().map(|v| root * v));
+    }
+    let mut strains = Vec::with_capacity(c * springs.len());
+    for spring in springs {
+        let root = spring.stiffness.sqrt();
+        let (i, a) = spring.first;
+        let xi = &q[i * c..(i + 1) * c];
+        match spring.second {
+            None => strains.extend(xi.iter().map(|u| root * (a * u))),
+            Some((j, b)) => {
+                let xj = &q[j * c..(j + 1) * c];
+                strains.extend(xi.iter().zip(xj).map(|(u, v)| root * (a * u + b * v)));
+            }
         }
     }
-    rotated.col_iter().all(|col| col.iter().all(|v| v.is_finite())).then_some(())
+    let q = MatRef::from_column_major_slice(&q, c, n);
+    let weighted = MatRef::from_column_major_slice(&weighted, c, n);
+    let strains = MatRef::from_column_major_slice(&strains, c, springs.len());
+    let h = strains * strains.transpose();
+    let gram = weighted * weighted.transpose();
+    let eig = crate::SymmetricDefiniteEigen::new(h.as_ref(), gram.as_ref()).ok()?;
+    // The Ritz vectors `(Q V)ᵀ = Vᵀ Qᵀ`, written straight into the lanes (a `c × n` view of
+    // `x` with column stride `lanes`).
+    let rotated = MatMut::from_column_major_slice_with_stride_mut(&mut x[start..], c, n, lanes);
+    matmul(rotated, Accum::Replace, eig.vectors().transpose(), q, 1.0, Par::Seq);
+    x.chunks_exact(lanes).all(|row| row[cluster.clone()].iter().all(|v| v.is_finite())).then_some(())
 }
 
 /// Re-solves, one at a time, the lanes of the solution `x` that are not finite, from the
 /// right-hand side `M x_prev` kept in `previous` (the iterate before the solve, which
 /// `x` has just been swapped out of).
+#[inline(always)]
 fn rescue_overflow(
     series: &SeriesTree,
     inertias: &[f64],
@@ -252,10 +304,12 @@ fn rescue_overflow(
     lanes: usize,
 ) {
     let n = inertias.len();
-    for l in 0..lanes {
-        if (0..n).all(|v| x[v * lanes + l].is_finite()) {
-            continue;
-        }
+    // One contiguous pass (branch-free, so that it vectorises) finds the (rare) lanes to redo.
+    let mut non_finite = vec![0usize; lanes];
+    for row in x.chunks_exact(lanes) {
+        non_finite.iter_mut().zip(row).for_each(|(count, v)| *count += usize::from(!v.is_finite()));
+    }
+    for l in (0..lanes).filter(|&l| non_finite[l] > 0) {
         let mut r: Vec<f64> = (0..n).map(|v| inertias[v] * previous[v * lanes + l]).collect();
         let (mut pivots, mut z) = (vec![0.0; n], vec![0.0; n]);
         series.solve(values[l], &mut r, &mut pivots, &mut z);
@@ -270,6 +324,7 @@ fn rescue_overflow(
 /// a dense solver, `‖r‖_{M⁻¹} ≤ DENSE_ERROR_FACTOR · n ε ‖A‖` (tight clusters of a large
 /// model).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn residuals_accept(
     inertias: &[f64],
     springs: &[SpringTerm],

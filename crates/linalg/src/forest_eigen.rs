@@ -506,6 +506,7 @@ fn start_vectors(
 /// the vertex where the diagonal of the inverse is largest in magnitude:
 /// `Σ_vv = 1/d_v + l_v² Σ_pp`, one sweep from the roots (see [`start_vectors`]). `sigma`
 /// (`n × lanes`) is scratch.
+#[inline(always)]
 pub(crate) fn inverse_diagonal_peaks(
     steps: &[(usize, usize)],
     inverse_pivot: &[f64],
@@ -563,6 +564,7 @@ pub(crate) fn orthogonalize(x: &mut [f64], lanes: usize, from: usize, j: usize, 
 
 /// Scales every lane (column) of the node-major `x` to unit norm in the inner product of
 /// [`orthogonalize`]; `None` if one is zero or not finite.
+#[inline(always)]
 pub(crate) fn scale_lanes(x: &mut [f64], lanes: usize, norms: &mut [f64], weight: Option<&[f64]>) -> Option<()> {
     norms.fill(0.0);
     for (v, row) in x.chunks_exact(lanes).enumerate() {
@@ -623,6 +625,7 @@ fn residuals_within(
 
 /// Solves `(A − λ_j I) x_j = b_j` for the lanes `j` in `range` with the node-major factors
 /// `1/d_v`, `l_v` of the elimination along `steps` (from [`eigenvectors`], or the series form's).
+#[inline(always)]
 pub(crate) fn solve_lanes(
     steps: &[(usize, usize)],
     inverse_pivot: &[f64],
@@ -670,6 +673,7 @@ pub(crate) fn splitmix64(i: u64) -> f64 {
 }
 
 /// Rows `v` and `p ≠ v` of a row-major array with `lanes` columns, both mutable.
+#[inline(always)]
 pub(crate) fn rows(buf: &mut [f64], lanes: usize, v: usize, p: usize) -> (&mut [f64], &mut [f64]) {
     if v < p {
         let (lo, hi) = buf.split_at_mut(p * lanes);
