@@ -93,15 +93,36 @@ pub(crate) fn eigenvalues_of_springs(inertias: &[f64], springs: &[SpringTerm]) -
             weights.push(w);
         }
     }
-    let tree = ScaledForest::from_parts(diagonal, &edges, &weights)?.relabelled_depth_first();
-    Some((eigenvalues(&tree)?, tree.norm))
+    let tree = ScaledForest::from_parts(diagonal, &edges, &weights)?;
+    let chain = tree.relabelled(Numbering::DepthFirst);
+    let (mut d, mut e2) = match chain.tridiagonal() {
+        Some(tridiagonal) => tridiagonal,
+        // A branched tree numbered breadth first from a leaf is a narrow band (a comb of
+        // single side bodies: bandwidth 2), reduced by Givens rotations in `O(n² b)`.
+        None => tree.relabelled(Numbering::BreadthFirst).band_tridiagonal()?,
+    };
+    ql_ascending(&mut d, &mut e2)?;
+    Some((d, tree.norm))
+}
+
+/// The widest band [`eigenvalues_of_springs`] reduces (numerical choice: the reduction costs
+/// `O(n² b)` against bisection's `O(n²)` times the ~7 counts each eigenvalue takes; measured
+/// on the 1000-body comb, bandwidth 2, 4 ms against bisection's 19).
+const MAX_REDUCED_BANDWIDTH: usize = 8;
+
+/// How [`ScaledForest::relabelled`] numbers the vertices.
+#[derive(Clone, Copy, PartialEq)]
+enum Numbering {
+    DepthFirst,
+    BreadthFirst,
 }
 
 impl ScaledForest {
-    /// The same matrix with its vertices numbered depth first from a leaf (each component in
-    /// turn): a chain becomes tridiagonal and a tree nearly so, so that the Householder
-    /// reduction skips almost every column. Eigenvalues are unchanged (a permutation).
-    fn relabelled_depth_first(&self) -> Self {
+    /// The same matrix with its vertices renumbered from a leaf (each component in turn),
+    /// depth first — a chain becomes tridiagonal — or breadth first (Cuthill–McKee: every
+    /// coupling then joins labels less than two levels' widths apart, a narrow band for a
+    /// tree with short side branches). Eigenvalues are unchanged (a permutation).
+    fn relabelled(&self, numbering: Numbering) -> Self {
         let n = self.n;
         let mut adjacency = vec![Vec::new(); n];
         for &(v, p) in &self.steps {
@@ -117,14 +138,17 @@ impl ScaledForest {
             if new_of[start] != usize::MAX {
                 continue;
             }
-            let mut stack = vec![start];
-            while let Some(v) = stack.pop() {
+            let mut pending = std::collections::VecDeque::from([start]);
+            while let Some(v) = match numbering {
+                Numbering::DepthFirst => pending.pop_back(),
+                Numbering::BreadthFirst => pending.pop_front(),
+            } {
                 if new_of[v] != usize::MAX {
                     continue;
                 }
                 new_of[v] = next;
                 next += 1;
-                stack.extend(adjacency[v].iter().copied().filter(|&w| new_of[w] == usize::MAX));
+                pending.extend(adjacency[v].iter().copied().filter(|&w| new_of[w] == usize::MAX));
             }
         }
         let mut diagonal = vec![0.0; n];
@@ -207,6 +231,49 @@ impl ScaledForest {
         Some((self.diagonal.clone(), e2))
     }
 
+    /// The diagonal and squared couplings of a tridiagonal matrix similar to `A`, by the
+    /// Givens band reduction of Schwarz (1968; LAPACK `dsbtrd` without the vectors): column
+    /// by column the entries below the subdiagonal are rotated away from the bottom up, and
+    /// the bulge each rotation puts `b + 1` below the diagonal is chased off the end. `O(n² b)`
+    /// for bandwidth `b` (the largest label difference of a coupling); `None` above
+    /// [`MAX_REDUCED_BANDWIDTH`]. Backward stable, as the Householder route.
+    fn band_tridiagonal(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        let n = self.n;
+        let b = self.steps.iter().map(|&(v, p)| v.abs_diff(p)).max().unwrap_or(0);
+        if b > MAX_REDUCED_BANDWIDTH {
+            return None;
+        }
+        let mut band = Band::new(n, b);
+        for (v, &d) in self.diagonal.iter().enumerate() {
+            band.set(v, v, d);
+        }
+        for &(v, p) in &self.steps {
+            if v != p {
+                band.set(v.max(p), v.min(p), self.coupling[v]);
+            }
+        }
+        for j in 0..n.saturating_sub(2) {
+            for k in (j + 2..=(j + b).min(n - 1)).rev() {
+                // Zero (k, j) against (k − 1, j), then chase the bulge at (k + b, k − 1).
+                let (mut row, mut col) = (k, j);
+                loop {
+                    band.rotate_away(row, col);
+                    let bulge = row + b;
+                    if bulge >= n || b < 2 {
+                        break;
+                    }
+                    (row, col) = (bulge, row - 1);
+                    if band.get(row, col) == 0.0 {
+                        break;
+                    }
+                }
+            }
+        }
+        let d: Vec<f64> = (0..n).map(|i| band.get(i, i)).collect();
+        let e2: Vec<f64> = (0..n).map(|i| if i + 1 < n { band.get(i + 1, i).powi(2) } else { 0.0 }).collect();
+        d.iter().chain(&e2).all(|x| x.is_finite()).then_some((d, e2))
+    }
+
     /// Writes `A` into `a` (dense, column-major, zero on entry).
     fn fill_dense(&self, a: &mut [f64]) {
         let n = self.n;
@@ -235,6 +302,17 @@ fn eigenvalues(tree: &ScaledForest) -> Option<Vec<f64>> {
         tridiagonalize(a, n, &mut d, &mut e2, v_w);
         (d, e2)
     });
+    ql_ascending(&mut d, &mut e2)?;
+    Some(d)
+}
+
+/// The eigenvalues of the tridiagonal matrix with diagonal `d` and squared couplings `e2`
+/// (`e2[i]` of `i` and `i + 1`), ascending into `d`, by root-free QL.
+fn ql_ascending(d: &mut [f64], e2: &mut [f64]) -> Option<()> {
+    let n = d.len();
+    if n == 0 {
+        return Some(());
+    }
     // QL deflates at the top: start from the end with the smaller diagonal entry, as LAPACK
     // `dsterf` chooses between QL and QR (for a driveline numbered from the engine, the soft
     // wheel end; on the bundled 4WD car 252 QL steps instead of 338). Reversing the order is a
@@ -243,8 +321,72 @@ fn eigenvalues(tree: &ScaledForest) -> Option<Vec<f64>> {
         d.reverse();
         e2[..n - 1].reverse();
     }
-    tql_rational(&mut d, &mut e2)?;
-    d.iter().all(|x| x.is_finite()).then_some(d)
+    tql_rational(d, e2)?;
+    d.iter().all(|x| x.is_finite()).then_some(())
+}
+
+/// A symmetric band matrix of bandwidth `b`, its lower triangle stored by rows with room for
+/// one bulge (`b + 1` below the diagonal): entry `(i, j)`, `0 ≤ i − j ≤ b + 1`, at
+/// `i · (b + 2) + (i − j)`.
+struct Band {
+    n: usize,
+    b: usize,
+    entries: Vec<f64>,
+}
+
+impl Band {
+    fn new(n: usize, b: usize) -> Self {
+        Self { n, b, entries: vec![0.0; n * (b + 2)] }
+    }
+
+    /// Entry `(i, j)` of the symmetric matrix (0 outside the stored band).
+    #[inline]
+    fn get(&self, i: usize, j: usize) -> f64 {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        if i - j > self.b + 1 { 0.0 } else { self.entries[i * (self.b + 2) + (i - j)] }
+    }
+
+    #[inline]
+    fn set(&mut self, i: usize, j: usize, value: f64) {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        debug_assert!(i - j <= self.b + 1, "({i}, {j}) outside the band");
+        self.entries[i * (self.b + 2) + (i - j)] = value;
+    }
+
+    /// The similarity `G A Gᵀ` by the rotation in the plane `(r − 1, r)` that zeros `(r, c)`
+    /// against `(r − 1, c)`, `c < r − 1`.
+    fn rotate_away(&mut self, r: usize, c: usize) {
+        let (x, y) = (self.get(r - 1, c), self.get(r, c));
+        if y == 0.0 {
+            return;
+        }
+        let rho = x.hypot(y);
+        let (cs, sn) = (x / rho, y / rho);
+        let (p, q) = (r - 1, r);
+        // Every other index the two rows reach: the band around them and the bulge.
+        let reach = self.b + 1;
+        for t in p.saturating_sub(reach)..=(q + reach).min(self.n - 1) {
+            if t == p || t == q {
+                continue;
+            }
+            let (u, v) = (self.get(p, t), self.get(q, t));
+            if u == 0.0 && v == 0.0 {
+                continue;
+            }
+            self.set(p, t, cs * u + sn * v);
+            self.set(q, t, cs * v - sn * u);
+        }
+        self.set(r - 1, c, rho);
+        self.set(r, c, 0.0);
+        let (app, aqq, aqp) = (self.get(p, p), self.get(q, q), self.get(q, p));
+        // [[c, s], [−s, c]] · [[app, aqp], [aqp, aqq]] · [[c, −s], [s, c]]
+        let new_pp = cs * cs * app + 2.0 * cs * sn * aqp + sn * sn * aqq;
+        let new_qq = sn * sn * app - 2.0 * cs * sn * aqp + cs * cs * aqq;
+        let new_qp = (cs * cs - sn * sn) * aqp + cs * sn * (aqq - app);
+        self.set(p, p, new_pp);
+        self.set(q, q, new_qq);
+        self.set(q, p, new_qp);
+    }
 }
 
 /// Reduces the symmetric matrix `a` (full storage, column-major, overwritten) to tridiagonal
@@ -867,6 +1009,66 @@ mod tests {
                 assert!((g - f64::from(u8::from(i == j))).abs() <= 1e-15);
             }
         }
+    }
+
+    /// A tree matrix from its edges `(child, parent)`: couplings `−w`, a stiffness-like
+    /// diagonal (the row's couplings plus a ground term), pseudo-random weights over two
+    /// decades.
+    fn tree_matrix(n: usize, edges: &[(usize, usize)]) -> super::ScaledForest {
+        let weights: Vec<f64> = (0..edges.len()).map(|e| -10f64.powf(1.0 + super::splitmix64(e as u64))).collect();
+        let mut diagonal: Vec<f64> = (0..n).map(|v| 1.0 + super::splitmix64(1000 + v as u64).abs()).collect();
+        for (&(i, j), w) in edges.iter().zip(&weights) {
+            diagonal[i] -= w;
+            diagonal[j] -= w;
+        }
+        super::ScaledForest::from_parts(diagonal, edges, &weights).unwrap()
+    }
+
+    /// The Givens band reduction keeps every eigenvalue of a branched tree to the a-priori
+    /// bound the counts' refinement starts from (`QL_ERROR_FACTOR · n ε ‖A‖`), against faer's
+    /// dense solve of the same matrix: a comb (side bodies on every fourth, as
+    /// `samples::lumped_chain(n, true)`, bandwidth 2) and a caterpillar with side branches of
+    /// two bodies and of two in series (bandwidth 4).
+    #[test]
+    fn the_band_reduction_keeps_every_eigenvalue() {
+        let comb: Vec<(usize, usize)> = (1..300).map(|i| (i, if i % 4 == 3 { i - 2 } else { i - 1 })).collect();
+        let mut caterpillar = Vec::new();
+        let mut spine = 0;
+        let mut next = 1;
+        for segment in 0..60 {
+            caterpillar.push((next, spine));
+            spine = next;
+            next += 1;
+            for _ in 0..(1 + segment % 2) {
+                caterpillar.push((next, spine));
+                next += 1;
+            }
+            if segment % 3 == 0 {
+                caterpillar.push((next, next - 1));
+                next += 1;
+            }
+        }
+        for (name, n, edges, widest) in [("comb", 300, comb, 2), ("caterpillar", next, caterpillar, 4)] {
+            let tree = tree_matrix(n, &edges).relabelled(super::Numbering::BreadthFirst);
+            let band = tree.steps.iter().map(|&(v, p)| v.abs_diff(p)).max().unwrap();
+            assert!(band <= widest, "{name}: bandwidth {band}");
+            let (mut d, mut e2) = tree.band_tridiagonal().expect("a narrow band");
+            super::ql_ascending(&mut d, &mut e2).unwrap();
+            let mut dense = vec![0.0; n * n];
+            tree.fill_dense(&mut dense);
+            let (reference, _) = crate::symmetric_eigen(faer::MatRef::from_column_major_slice(&dense, n, n)).unwrap();
+            let bound = super::QL_ERROR_FACTOR * n as f64 * f64::EPSILON * tree.norm;
+            let worst = d.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            assert!(worst <= bound, "{name}: {worst:e} > {bound:e}");
+        }
+    }
+
+    /// A star is a wide band in any numbering: no reduction (bisection takes it).
+    #[test]
+    fn a_wide_tree_is_not_reduced() {
+        let star: Vec<(usize, usize)> = (1..40).map(|i| (i, 0)).collect();
+        let tree = tree_matrix(40, &star).relabelled(super::Numbering::BreadthFirst);
+        assert!(tree.band_tridiagonal().is_none());
     }
 
     #[test]

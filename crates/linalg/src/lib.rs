@@ -405,19 +405,12 @@ impl SymmetricDefiniteEigen {
                 Selection::All => n,
             };
             let bound = acyclic::spectrum_bound(inertias, springs);
-            // The whole spectrum of a chain: QL's eigenvalues, confirmed or re-found by the
-            // counts, are far cheaper than bisection from scratch. (Numbered depth first a chain
-            // is tridiagonal and needs no reduction; a branched tree fills in and bisection is
-            // cheaper.)
-            let mut degree = vec![0usize; n];
-            for s in springs.iter().filter(|s| s.stiffness > 0.0) {
-                if let Some((j, _)) = s.second {
-                    degree[s.first.0] += 1;
-                    degree[j] += 1;
-                }
-            }
-            let chain = degree.iter().all(|&d| d <= 2);
-            let from_ql = (k == n && chain)
+            // The whole spectrum of a chain or a narrow tree: QL's eigenvalues, confirmed or
+            // re-found by the counts, are far cheaper than bisection from scratch. (Numbered
+            // depth first a chain is tridiagonal and needs no reduction; a branched tree
+            // numbered breadth first is a narrow band, reduced by Givens rotations; a wide one
+            // would fill in, and bisection is cheaper.)
+            let from_ql = (k == n)
                 .then(|| {
                     let (mut values, norm) = forest_eigen::eigenvalues_of_springs(inertias, springs)?;
                     count.refine(&mut values, forest_eigen::QL_ERROR_FACTOR * n as f64 * f64::EPSILON * norm)?;
