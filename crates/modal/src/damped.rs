@@ -653,20 +653,35 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
         }
         let c = end - start;
         // An exactly repeated eigenvalue (symmetric branches) keeps its localised undamped
-        // shapes as starts: damping that respects the symmetry cannot mix them.
-        let repeated = (start + 1..end).all(|i| eigenvalues[i] / eigenvalues[i - 1] - 1.0 <= REPEATED_RELATIVE_GAP);
+        // shapes as starts: damping that respects the symmetry cannot mix them. Repeated
+        // means one value as the undamped modes report it (a group within the values' own
+        // accuracy comes out as one mean).
+        let repeated = eigenvalues[start..end].windows(2).all(|w| w[1] == w[0]);
         if c > 1 && eigenvalues[start] > 0.0 && !repeated {
             let col = |p: usize| shapes.col(start + p);
-            // VᵀCV from the dampers: Σ_d c_d (g_dᵀ v_p)(g_dᵀ v_q).
-            let strain = |p: usize, t: &Term| {
-                let v = col(p);
-                t.1.1 * v[t.1.0] + t.2.1 * v[t.2.0]
+            // `Vᵀ T V` for the terms `T = Σ k g gᵀ` (dampers or springs), as one product
+            // `Gᵀ (D G)` of their strains `G` (terms × c): a triple loop over the dampers cost
+            // the 1000-body chain 8 % of its damped modes.
+            let projected = |terms: &[Term]| {
+                let strain = |p: usize, t: &Term| {
+                    let v = col(p);
+                    t.1.1 * v[t.1.0] + t.2.1 * v[t.2.0]
+                };
+                let g = linalg::Mat::from_fn(terms.len(), c, |d, p| strain(p, &terms[d]));
+                let dg = linalg::Mat::from_fn(terms.len(), c, |d, p| terms[d].0 * g[(d, p)]);
+                g.transpose() * &dg
             };
-            // As one product `Gᵀ (D G)` of the dampers' strains `G` (dampers × c): a triple
-            // loop over the dampers cost the 1000-body chain 8 % of its damped modes.
-            let g = linalg::Mat::from_fn(q.dampers.len(), c, |d, p| strain(p, &q.dampers[d]));
-            let dg = linalg::Mat::from_fn(q.dampers.len(), c, |d, p| q.dampers[d].0 * g[(d, p)]);
-            let cc = g.transpose() * &dg;
+            let cc = projected(&q.dampers);
+            // `VᵀKV = diag λ` for eigenvectors, but not for a group of near-equal eigenvalues
+            // that the undamped modes rotated to a localised basis (distinct values within
+            // `REPEATED_RELATIVE_GAP`: the 1000-body chain's 28 modes at 566 Hz within 1.4e-9,
+            // distinct to their accuracy of 3e-12). Their Ritz problem takes the projected
+            // stiffness itself; with `diag λ` it mixed distinct eigenvectors, and 16 of those 28
+            // starts ran onto an eigenpair another mode already held (deflated reruns, 14 % of
+            // that chain's damped time).
+            let rotated =
+                eigenvalues[start..end].windows(2).any(|w| w[1] != w[0] && w[1] / w[0] - 1.0 <= REPEATED_RELATIVE_GAP);
+            let kk = rotated.then(|| projected(&q.springs));
             // First-order form in `(y, s y / ω̄)`, `ω̄` the cluster's mean undamped frequency:
             // `[[0, ω̄ I], [−Λ/ω̄, −VᵀCV]]`, balanced. In `(y, s y)` the blocks are 1 and ω²
             // apart, so the QR iteration's backward error, `ε ω²`, swamps the damping terms
@@ -678,13 +693,11 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
             let a = linalg::Mat::from_fn(2 * c, 2 * c, |i, j| match (i < c, j < c) {
                 (true, true) => 0.0,
                 (true, false) => omega * f64::from(u8::from(j - c == i)),
-                (false, true) => {
-                    if i - c == j {
-                        -eigenvalues[start + j] / omega
-                    } else {
-                        0.0
-                    }
-                }
+                (false, true) => match &kk {
+                    Some(kk) => -kk[(i - c, j)] / omega,
+                    None if i - c == j => -eigenvalues[start + j] / omega,
+                    None => 0.0,
+                },
                 (false, false) => -cc[(i - c, j - c)],
             });
             let (values, vectors) = linalg::general_eigen(a.as_ref()).ok()?;
