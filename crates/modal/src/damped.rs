@@ -479,17 +479,61 @@ impl Scratch {
     }
 }
 
-/// The accepted modes' eigenvalues ordered by imaginary part, `(Im s, mode, ‖x‖²)` (the
-/// vector's norm for the MAC), so that a repeat is looked for among the few within
+/// The accepted modes' eigenvalues ordered by imaginary part, `(Im s, mode, sizes)` (the
+/// vector's norm and largest entry for the MAC), so that a repeat is looked for among the few within
 /// [`SAME_EIGENVALUE_RELATIVE`] only (a scan over every earlier mode made the 1000-body
 /// chain's check `O(n²)`, 8% of its time).
 #[derive(Default)]
-struct ByFrequency(Vec<(f64, usize, f64)>);
+struct ByFrequency(Vec<(f64, usize, Sizes)>);
+
+/// A vector's `‖x‖²` and the index of its (first) largest entry, for [`parallel`].
+#[derive(Clone, Copy)]
+struct Sizes {
+    norm2: f64,
+    peak: usize,
+}
+
+impl Sizes {
+    fn of(x: &[c64]) -> Self {
+        let (mut norm2, mut peak, mut largest) = (0.0, 0, -1.0);
+        for (i, v) in x.iter().enumerate() {
+            let size = v.norm_sqr();
+            norm2 += size;
+            if size > largest {
+                (peak, largest) = (i, size);
+            }
+        }
+        Self { norm2, peak }
+    }
+}
+
+/// Whether the complex MAC of `x` and `y` exceeds `threshold` (as [`mac_exceeds`]), most
+/// pairs decided by two entries. If it does, `x = α* y + e` with `α* = yᴴx / ‖y‖²` and
+/// `‖e‖ = ‖x‖ √(1 − MAC) < ρ = ‖x‖ √(1 − threshold)`; then `α̂ = x_k / y_k` at `y`'s largest
+/// entry `k` is within `ρ / |y_k|` of `α*`, and at any `j`, `|x_j − α̂ y_j| ≤ |e_j| +
+/// |α* − α̂| |y_j| < 2ρ` (as `|y_j| ≤ |y_k|`). So a miss of `2ρ` or more at `x`'s own largest
+/// entry proves the MAC below the threshold; otherwise the sum decides. (On the 1000-body
+/// chain, 10 725 pairs of one damped solve are close in eigenvalue — its clusters of 29 —
+/// and the filter leaves 567 to the sum: 9.8 → 7.3 ms per solve, the rest reading each new
+/// vector's sizes.)
+fn parallel(x: &[c64], y: &[c64], (xs, ys): (Sizes, Sizes), threshold: f64) -> bool {
+    let (k, j) = (ys.peak, xs.peak);
+    if y[k].norm_sqr() > 0.0 {
+        let alpha = x[k] / y[k];
+        let miss = (x[j] - alpha * y[j]).norm();
+        // A relative margin of 1e-6 for the rounding of `α̂` and the miss.
+        let rho = (xs.norm2 * (1.0 - threshold)).sqrt();
+        if miss > 2.0 * rho * (1.0 + 1e-6) {
+            return false;
+        }
+    }
+    mac_exceeds(x, y, (xs.norm2, ys.norm2), threshold)
+}
 
 impl ByFrequency {
     fn insert(&mut self, s: c64, mode: usize, x: &[c64]) {
         let at = self.0.partition_point(|&(im, _, _)| im < s.im);
-        self.0.insert(at, (s.im, mode, norm2(x)));
+        self.0.insert(at, (s.im, mode, Sizes::of(x)));
     }
 
     /// The earlier mode whose eigenpair `(s, x)` repeats (eigenvalue within
@@ -499,14 +543,14 @@ impl ByFrequency {
         let r = SAME_EIGENVALUE_RELATIVE;
         let window = r * s.norm() / (1.0 - r);
         let from = self.0.partition_point(|&(im, _, _)| im < s.im - window);
-        let x_norm2 = norm2(x);
-        self.0[from..].iter().take_while(|&&(im, _, _)| im <= s.im + window).find_map(|&(_, i, norm)| {
+        let x_sizes = Sizes::of(x);
+        self.0[from..].iter().take_while(|&&(im, _, _)| im <= s.im + window).find_map(|&(_, i, sizes)| {
             out[i]
                 .is_some_and(|d| {
                     let a = d.eigenvalue;
                     a.norm_sqr() > 0.0
                         && (a - s).norm_sqr() <= r.powi(2) * a.norm_sqr()
-                        && mac_exceeds(&vectors[i], x, (norm, x_norm2), SAME_VECTOR_MAC)
+                        && parallel(x, &vectors[i], (x_sizes, sizes), SAME_VECTOR_MAC)
                 })
                 .then_some(i)
         })
@@ -778,14 +822,68 @@ fn mac_exceeds(x: &[c64], y: &[c64], (x_norm2, y_norm2): (f64, f64), threshold: 
     dot.norm_sqr() > wanted
 }
 
-/// `‖x‖²`.
-fn norm2(x: &[c64]) -> f64 {
-    x.iter().map(|v| v.norm_sqr()).sum()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `‖x‖²`.
+    fn norm2(x: &[c64]) -> f64 {
+        x.iter().map(|v| v.norm_sqr()).sum()
+    }
+
+    /// The two-entry filter of [`parallel`] never refuses a pair whose MAC exceeds the
+    /// threshold: a rotated copy of `y` plus an error of norm just inside `ρ` (MAC just above
+    /// the threshold) split between `y`'s largest entry and `x`'s — where it moves `α̂` and the
+    /// miss most (`√2 ρ`, so a filter at `ρ` instead of `2ρ` fails here) — or spread over the
+    /// vector; and it decides exactly as the full sum on pairs just outside, and on unrelated
+    /// vectors (where it does decide alone).
+    #[test]
+    fn the_two_entry_filter_decides_as_the_full_mac() {
+        let n = 200;
+        let random = |i: u64| 2.0 * linalg::random::uniform(23, 0, i) - 1.0;
+        let mut y: Vec<c64> = (0..n).map(|i| c64::new(random(2 * i as u64), random(2 * i as u64 + 1)) * 0.5).collect();
+        // Two entries of (nearly) equal largest size: `k` (y's peak) and `j`.
+        let (k, j) = (37, 121);
+        y[k] = c64::new(0.8, 0.6);
+        y[j] = c64::new(-0.6, 0.8) * (1.0 - 1e-9);
+        let alpha = c64::new(0.3, -1.7);
+        let full = |x: &[c64], y: &[c64]| {
+            let dot: c64 = x.iter().zip(y).map(|(p, q)| p.conj() * q).sum();
+            dot.norm_sqr() / (norm2(x) * norm2(y))
+        };
+        let gap = 1.0 - SAME_VECTOR_MAC;
+        for factor in [0.9, 0.99, 1.01, 1.1] {
+            for spread in [false, true] {
+                let base: Vec<c64> = y.iter().map(|v| alpha * v).collect();
+                let scale = (norm2(&base) * gap * factor).sqrt();
+                let mut error = vec![c64::new(0.0, 0.0); n];
+                if spread {
+                    for (i, e) in error.iter_mut().enumerate() {
+                        *e = c64::new(random(1000 + i as u64), random(5000 + i as u64));
+                    }
+                } else {
+                    // Against the copy's own entries, so that `x`'s peak stays at `j`.
+                    error[k] = -base[k] / base[k].norm();
+                    error[j] = base[j] / base[j].norm();
+                }
+                let size = norm2(&error).sqrt();
+                let x: Vec<c64> = base.iter().zip(&error).map(|(b, e)| b + e * (scale / size)).collect();
+                let mac = full(&x, &y);
+                if (mac - SAME_VECTOR_MAC).abs() < 1e-12 {
+                    continue;
+                }
+                let sizes = (Sizes::of(&x), Sizes::of(&y));
+                assert_eq!(
+                    parallel(&x, &y, sizes, SAME_VECTOR_MAC),
+                    mac > SAME_VECTOR_MAC,
+                    "factor {factor}, mac {mac}"
+                );
+            }
+        }
+        let unrelated: Vec<c64> = (0..n).map(|i| c64::new(random(9000 + i as u64), 0.0)).collect();
+        assert!(!parallel(&unrelated, &y, (Sizes::of(&unrelated), Sizes::of(&y)), SAME_VECTOR_MAC));
+        assert!(parallel(&y, &y, (Sizes::of(&y), Sizes::of(&y)), SAME_VECTOR_MAC));
+    }
 
     /// The early-exit MAC test decides exactly as the full sum: for pairs whose MAC straddles
     /// the threshold (a rotated copy plus a perturbation of size δ, placed at the start, the
