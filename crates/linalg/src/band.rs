@@ -136,8 +136,9 @@ struct Work {
 }
 
 /// [`block`] as a `pulp` operation, compiled for the widest vector registers the CPU offers
-/// (AVX2 and FMA where present) with its lane loops inlined into it. (No contraction into
-/// fused multiply-adds: the results are the same on every CPU.)
+/// (AVX2 where present) with its lane loops inlined into it. (No contraction into fused
+/// multiply-adds: the lane loops compute what a baseline build computes; faer's products in
+/// the Rayleigh–Ritz step pick their kernels at run time as everywhere.)
 struct Block<'a> {
     series: &'a SeriesTree,
     inertias: &'a [f64],

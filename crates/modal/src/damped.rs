@@ -480,9 +480,9 @@ impl Scratch {
 }
 
 /// The accepted modes' eigenvalues ordered by imaginary part, `(Im s, mode, sizes)` (the
-/// vector's norm and largest entry for the MAC), so that a repeat is looked for among the few within
-/// [`SAME_EIGENVALUE_RELATIVE`] only (a scan over every earlier mode made the 1000-body
-/// chain's check `O(n²)`, 8% of its time).
+/// vector's norm and largest entry for [`parallel`]), so that a repeat is looked for among
+/// the few within [`SAME_EIGENVALUE_RELATIVE`] only (a scan over every earlier mode made the
+/// 1000-body chain's check `O(n²)`, 8% of its time).
 #[derive(Default)]
 struct ByFrequency(Vec<(f64, usize, Sizes)>);
 
