@@ -397,6 +397,13 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     let jobs: Vec<usize> = (0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0).collect();
     let job_isolated: Vec<bool> = jobs.iter().map(|&m| isolated(m)).collect();
     let mut plain = q.iterate_many(&job_isolated, &|i| start(jobs[i])).into_iter();
+    // Each vector's sizes once, for the repeat check and the index.
+    let with_sizes = |r: Option<(c64, Vec<c64>)>| {
+        r.map(|(s, x)| {
+            let sizes = Sizes::of(&x);
+            (s, x, sizes)
+        })
+    };
     let mut cluster_first = 0;
     for (mode, &lambda) in eigenvalues.iter().enumerate() {
         if mode > 0 && lambda - eigenvalues[mode - 1] > DEFLATION_RELATIVE_GAP * lambda {
@@ -407,20 +414,22 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             vectors.push(Vec::new());
             continue;
         }
-        let mut result = match plain.next().flatten() {
+        let mut result = with_sizes(match plain.next().flatten() {
             Some(result) => result,
             // A pivot beyond the lanes' fast reciprocal: the scalar iteration.
             None => {
                 let (x, s) = start(mode);
                 q.iterate(x, s, &[], isolated(mode), &mut scratch)
             }
-        };
+        });
         // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
         // independent vectors. A start that ran onto an eigenpair an earlier mode already
         // holds runs again, deflated against the accepted modes of its cluster and those near
         // that eigenvalue; if it still repeats one, the mode is refused.
-        if let Some(s1) =
-            result.as_ref().filter(|(s, x)| by_frequency.duplicate_of(&out, &vectors, *s, x).is_some()).map(|r| r.0)
+        if let Some(s1) = result
+            .as_ref()
+            .filter(|(s, x, sizes)| by_frequency.duplicate_of(&out, &vectors, *s, x, *sizes).is_some())
+            .map(|r| r.0)
         {
             // The repeated mode, within `SAME_EIGENVALUE_RELATIVE` of `s1`, is among these.
             let near = (0..mode).filter(|&i| {
@@ -428,13 +437,12 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             });
             let accepted = q.accepted(&out, &vectors, &mut deflators, (cluster_first..mode).chain(near));
             let (x, s) = start(mode);
-            result = q
-                .iterate(x, s, &accepted, false, &mut scratch)
-                .filter(|(s2, x2)| by_frequency.duplicate_of(&out, &vectors, *s2, x2).is_none());
+            result = with_sizes(q.iterate(x, s, &accepted, false, &mut scratch))
+                .filter(|(s2, x2, sizes)| by_frequency.duplicate_of(&out, &vectors, *s2, x2, *sizes).is_none());
         }
         match result {
-            Some((s, x)) => {
-                by_frequency.insert(s, mode, &x);
+            Some((s, x, sizes)) => {
+                by_frequency.insert(s, mode, sizes);
                 out.push(Some(DampedMode {
                     frequency_hz: s.im / (2.0 * PI),
                     damping_ratio: Some(-s.re / s.norm()),
@@ -531,19 +539,26 @@ fn parallel(x: &[c64], y: &[c64], (xs, ys): (Sizes, Sizes), threshold: f64) -> b
 }
 
 impl ByFrequency {
-    fn insert(&mut self, s: c64, mode: usize, x: &[c64]) {
+    fn insert(&mut self, s: c64, mode: usize, sizes: Sizes) {
         let at = self.0.partition_point(|&(im, _, _)| im < s.im);
-        self.0.insert(at, (s.im, mode, Sizes::of(x)));
+        self.0.insert(at, (s.im, mode, sizes));
     }
 
     /// The earlier mode whose eigenpair `(s, x)` repeats (eigenvalue within
-    /// [`SAME_EIGENVALUE_RELATIVE`] and complex MAC above [`SAME_VECTOR_MAC`]), if any.
-    fn duplicate_of(&self, out: &[Option<DampedMode>], vectors: &[Vec<c64>], s: c64, x: &[c64]) -> Option<usize> {
+    /// [`SAME_EIGENVALUE_RELATIVE`] and complex MAC above [`SAME_VECTOR_MAC`]), if any;
+    /// `x_sizes` is `Sizes::of(x)`.
+    fn duplicate_of(
+        &self,
+        out: &[Option<DampedMode>],
+        vectors: &[Vec<c64>],
+        s: c64,
+        x: &[c64],
+        x_sizes: Sizes,
+    ) -> Option<usize> {
         // |a − s| ≤ r |a| implies |a| ≤ |s| / (1 − r), so |Im a − Im s| ≤ r |s| / (1 − r).
         let r = SAME_EIGENVALUE_RELATIVE;
         let window = r * s.norm() / (1.0 - r);
         let from = self.0.partition_point(|&(im, _, _)| im < s.im - window);
-        let x_sizes = Sizes::of(x);
         self.0[from..].iter().take_while(|&&(im, _, _)| im <= s.im + window).find_map(|&(_, i, sizes)| {
             out[i]
                 .is_some_and(|d| {
