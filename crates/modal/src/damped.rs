@@ -414,14 +414,14 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             vectors.push(Vec::new());
             continue;
         }
-        let mut result = with_sizes(match plain.next().flatten() {
+        let mut result = match plain.next().flatten() {
             Some(result) => result,
             // A pivot beyond the lanes' fast reciprocal: the scalar iteration.
             None => {
                 let (x, s) = start(mode);
-                q.iterate(x, s, &[], isolated(mode), &mut scratch)
+                with_sizes(q.iterate(x, s, &[], isolated(mode), &mut scratch))
             }
-        });
+        };
         // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
         // independent vectors. A start that ran onto an eigenpair an earlier mode already
         // holds runs again, deflated against the accepted modes of its cluster and those near
@@ -495,7 +495,7 @@ impl Scratch {
 struct ByFrequency(Vec<(f64, usize, Sizes)>);
 
 /// A vector's `‖x‖²` and the index of its (first) largest entry, for [`parallel`].
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Sizes {
     norm2: f64,
     peak: usize,
@@ -1005,7 +1005,10 @@ mod tests {
                 let (x, s) = start(mode);
                 let scalar = q.iterate(x, s, &[], isolated[i], &mut scratch);
                 let lanes = many[i].clone().unwrap_or_else(|| panic!("{name}, mode {mode}: not run in the lanes"));
-                assert_eq!(lanes, scalar, "{name}, mode {mode}");
+                if let Some((_, x, sizes)) = &lanes {
+                    assert_eq!(*sizes, Sizes::of(x), "{name}, mode {mode}");
+                }
+                assert_eq!(lanes.map(|(s, x, _)| (s, x)), scalar, "{name}, mode {mode}");
                 converged += usize::from(scalar.is_some());
             }
             assert!(converged * 10 >= jobs.len() * 9, "{name}: {converged} of {} converged", jobs.len());

@@ -15,7 +15,8 @@
 //! beyond SI drivelines; its mode is then handed back for the scalar iteration.
 
 use super::{
-    MAX_ITERATIONS, RESCALE_ABOVE, SAFE_SQUARE_HIGH, SAFE_SQUARE_LOW, TreeQep, acceptable, nearest_root, step_outcome,
+    MAX_ITERATIONS, RESCALE_ABOVE, SAFE_SQUARE_HIGH, SAFE_SQUARE_LOW, Sizes, TreeQep, acceptable, nearest_root,
+    step_outcome,
 };
 use linalg::c64;
 
@@ -110,8 +111,9 @@ struct Running {
 }
 
 /// What the lanes computed for one mode: `None` where the scalar iteration must run it (a
-/// pivot beyond the fast reciprocal's range), else [`TreeQep::iterate`]'s result.
-pub(super) type Outcome = Option<Option<(c64, Vec<c64>)>>;
+/// pivot beyond the fast reciprocal's range), else [`TreeQep::iterate`]'s result with the
+/// vector's [`Sizes`].
+pub(super) type Outcome = Option<Option<(c64, Vec<c64>, Sizes)>>;
 
 /// The work vectors, `n` entries each.
 struct Work {
@@ -250,7 +252,12 @@ fn iterate_many(q: &TreeQep, isolated: &[bool], start: &dyn Fn(usize) -> (Vec<c6
             let sj = s.get(j);
             let small = q.residual_passes(sj, residual[j], x_norm[j]);
             if (try_residual[j] && small) || run.steps == MAX_ITERATIONS {
-                out[run.job] = Some((acceptable(sj) && small).then(|| (sj, work.x.iter().map(|x| x.get(j)).collect())));
+                out[run.job] = Some((acceptable(sj) && small).then(|| {
+                    let x: Vec<c64> = work.x.iter().map(|x| x.get(j)).collect();
+                    // While the vector is in cache (read again later, it is not).
+                    let sizes = Sizes::of(&x);
+                    (sj, x, sizes)
+                }));
                 lanes[j] = None;
             }
         }
