@@ -663,6 +663,19 @@ fn symmetric_eigen(a: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>)> {
 /// Returns the eigenvalues (complex, in the order faer produces them: callers sort)
 /// and the matching eigenvectors as the columns of a complex matrix.
 pub fn general_eigen(a: MatRef<'_, f64>) -> Result<(Vec<c64>, Mat<c64>)> {
+    let (values, vectors) = general_evd(a, true)?;
+    Ok((values, vectors.unwrap_or_else(|| Mat::zeros(0, 0))))
+}
+
+/// The eigenvalues alone of a real, generally non-symmetric matrix, as [`general_eigen`]
+/// gives them (the same QR iteration without the Schur vectors: a third of the cost on the
+/// damped cluster problems).
+pub fn general_eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<c64>> {
+    Ok(general_evd(a, false)?.0)
+}
+
+/// [`general_eigen`] with or without the vectors.
+fn general_evd(a: MatRef<'_, f64>, with_vectors: bool) -> Result<(Vec<c64>, Option<Mat<c64>>)> {
     assert!(a.nrows() == a.ncols(), "matrix must be square");
     check_finite(a, "A")?;
     use faer::linalg::evd::{self, ComputeEigenvectors, EvdParams, SchurParams};
@@ -678,36 +691,42 @@ pub fn general_eigen(a: MatRef<'_, f64>) -> Result<(Vec<c64>, Mat<c64>)> {
         ..Auto::<f64>::auto()
     });
     let par = faer::Par::Seq;
-    let scratch = evd::evd_scratch::<f64>(n, ComputeEigenvectors::No, ComputeEigenvectors::Yes, par, params);
+    let right = if with_vectors { ComputeEigenvectors::Yes } else { ComputeEigenvectors::No };
+    let scratch = evd::evd_scratch::<f64>(n, ComputeEigenvectors::No, right, par, params);
     let mut buffer = faer::dyn_stack::MemBuffer::new(scratch);
-    let (mut re, mut im, mut u) =
-        (faer::diag::Diag::<f64>::zeros(n), faer::diag::Diag::<f64>::zeros(n), Mat::<f64>::zeros(n, n));
+    let (mut re, mut im) = (faer::diag::Diag::<f64>::zeros(n), faer::diag::Diag::<f64>::zeros(n));
+    let mut u = with_vectors.then(|| Mat::<f64>::zeros(n, n));
     evd::evd_real(
         a,
         re.as_mut(),
         im.as_mut(),
         None,
-        Some(u.as_mut()),
+        u.as_mut().map(|u| u.as_mut()),
         par,
         faer::dyn_stack::MemStack::new(&mut buffer),
         params,
     )
     .map_err(|_| Error::NoConvergence)?;
     // Complex pairs come as (re, +im), (re, −im) with vectors u_j ± i u_{j+1}.
-    let (mut values, mut vectors) = (Vec::with_capacity(n), Mat::<c64>::zeros(n, n));
+    let mut values = Vec::with_capacity(n);
+    let mut vectors = u.as_ref().map(|_| Mat::<c64>::zeros(n, n));
     let mut j = 0;
     while j < n {
         if im[j] == 0.0 || j + 1 == n {
             values.push(c64::new(re[j], im[j]));
-            for i in 0..n {
-                vectors[(i, j)] = c64::new(u[(i, j)], 0.0);
+            if let (Some(u), Some(vectors)) = (&u, &mut vectors) {
+                for i in 0..n {
+                    vectors[(i, j)] = c64::new(u[(i, j)], 0.0);
+                }
             }
             j += 1;
         } else {
             values.extend([c64::new(re[j], im[j]), c64::new(re[j], -im[j])]);
-            for i in 0..n {
-                vectors[(i, j)] = c64::new(u[(i, j)], u[(i, j + 1)]);
-                vectors[(i, j + 1)] = c64::new(u[(i, j)], -u[(i, j + 1)]);
+            if let (Some(u), Some(vectors)) = (&u, &mut vectors) {
+                for i in 0..n {
+                    vectors[(i, j)] = c64::new(u[(i, j)], u[(i, j + 1)]);
+                    vectors[(i, j + 1)] = c64::new(u[(i, j)], -u[(i, j + 1)]);
+                }
             }
             j += 2;
         }
@@ -932,6 +951,22 @@ mod tests {
         ims.sort_by(f64::total_cmp);
         assert!((ims[0] + 2.0).abs() < 1e-14 && (ims[1] - 2.0).abs() < 1e-14);
         assert!(vals.iter().all(|v| v.re.abs() < 1e-14));
+    }
+
+    /// The eigenvalues alone are the ones the full solve gives, in the same order, exactly
+    /// (the same QR iteration on the Hessenberg form, without the Schur vectors), on a
+    /// damped-oscillator-like matrix with complex pairs and a real pair.
+    #[test]
+    fn eigenvalues_alone_are_those_of_the_full_solve() {
+        let n = 12;
+        let a = Mat::from_fn(n, n, |i, j| {
+            let r = crate::random::uniform(5, 0, (i * n + j) as u64) - 0.5;
+            r + if j == (i + 1) % n { 3.0 } else { 0.0 } - if i == (j + 1) % n { 2.0 } else { 0.0 }
+        });
+        let (full, _) = general_eigen(a.as_ref()).unwrap();
+        let alone = general_eigenvalues(a.as_ref()).unwrap();
+        assert_eq!(alone, full);
+        assert!(full.iter().any(|v| v.im != 0.0) && full.iter().any(|v| v.im == 0.0));
     }
 
     /// A 4 × 4 complex matrix `Q diag(0, 0, 1 + i, 3) Qᴴ` (a unitary `Q` from a Householder

@@ -759,36 +759,56 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
                 },
                 (false, false) => -cc[(i - c, j - c)],
             });
-            let (values, vectors) = linalg::general_eigen(a.as_ref()).ok()?;
-            let mut upper: Vec<usize> = (0..2 * c).filter(|&i| values[i].im > 0.0).collect();
-            if upper.len() != c {
-                return None; // an overdamped pair in the cluster: the dense route handles it
-            }
-            upper.sort_by(|&x, &y| values[x].im.total_cmp(&values[y].im));
             // A repeated Ritz value (identical teeth of a comb beside a mode that damping mixes
             // with them) has eigenvectors from the Schur form that are close to dependent, and
             // starts from them run onto one eigenvector, or off to another cluster once
             // deflated: its eigenspace is spanned instead by the null space of `A − μI`,
-            // orthonormal.
-            let mut coefficients: Vec<Vec<c64>> =
-                upper.iter().map(|&i| (0..c).map(|m| vectors[(m, i)]).collect()).collect();
-            let mut first = 0;
-            while first < c {
-                let mu = values[upper[first]];
-                let mut last = first + 1;
-                while last < c && (values[upper[last]] - mu).norm() <= REPEATED_RELATIVE_GAP * mu.norm() {
-                    last += 1;
+            // orthonormal. Groups of Ritz values within `REPEATED_RELATIVE_GAP`, in ascending
+            // `Im s`, of the upper half-plane ones (`None`: an overdamped pair in the cluster,
+            // which the dense route handles).
+            let groups = |values: &[c64]| {
+                let mut upper: Vec<usize> = (0..2 * c).filter(|&i| values[i].im > 0.0).collect();
+                if upper.len() != c {
+                    return None;
                 }
-                if last - first > 1 {
-                    let shifted = linalg::Mat::from_fn(2 * c, 2 * c, |i, j| {
-                        c64::new(a[(i, j)], 0.0) - if i == j { mu } else { c64::new(0.0, 0.0) }
-                    });
-                    let basis = linalg::null_space(shifted.as_ref(), last - first).ok()?;
-                    for (p, y) in coefficients[first..last].iter_mut().enumerate() {
-                        y.iter_mut().enumerate().for_each(|(m, v)| *v = basis[(m, p)]);
+                upper.sort_by(|&x, &y| values[x].im.total_cmp(&values[y].im));
+                let mut groups = Vec::new();
+                let mut first = 0;
+                while first < c {
+                    let mu = values[upper[first]];
+                    let mut last = first + 1;
+                    while last < c && (values[upper[last]] - mu).norm() <= REPEATED_RELATIVE_GAP * mu.norm() {
+                        last += 1;
                     }
+                    groups.push(first..last);
+                    first = last;
                 }
-                first = last;
+                Some((upper, groups))
+            };
+            // A tight cluster's Ritz values usually form such groups only (the chain's 28 at
+            // 566 Hz are one): the eigenvalues alone then, a third of the cost with vectors.
+            let alone = if rotated { Some(linalg::general_eigenvalues(a.as_ref()).ok()?) } else { None };
+            let (values, vectors) = match alone {
+                Some(values) if groups(&values)?.1.iter().all(|g| g.len() > 1) => (values, None),
+                _ => {
+                    let (values, vectors) = linalg::general_eigen(a.as_ref()).ok()?;
+                    (values, Some(vectors))
+                }
+            };
+            let (upper, groups) = groups(&values)?;
+            let mut coefficients: Vec<Vec<c64>> = upper
+                .iter()
+                .map(|&i| (0..c).map(|m| vectors.as_ref().map_or(c64::new(0.0, 0.0), |v| v[(m, i)])).collect())
+                .collect();
+            for group in groups.into_iter().filter(|g| g.len() > 1) {
+                let mu = values[upper[group.start]];
+                let shifted = linalg::Mat::from_fn(2 * c, 2 * c, |i, j| {
+                    c64::new(a[(i, j)], 0.0) - if i == j { mu } else { c64::new(0.0, 0.0) }
+                });
+                let basis = linalg::null_space(shifted.as_ref(), group.len()).ok()?;
+                for (p, y) in coefficients[group].iter_mut().enumerate() {
+                    y.iter_mut().enumerate().for_each(|(m, v)| *v = basis[(m, p)]);
+                }
             }
             // The starts `V y` for every Ritz pair at once: two real products `V Re Y`, `V Im Y`
             // (a fold per entry cost the 1000-body chain a sixth of its damped time).
