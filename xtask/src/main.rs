@@ -43,7 +43,7 @@ enum Command {
     ExampleLog,
     /// Run every test of the project (installs headless Chromium for the report check where it
     /// can, then `cargo test --workspace`, then the Python package's pytest suite in a fresh
-    /// venv); further arguments go to `cargo test`.
+    /// venv, then `presets --check` and `reproduce --check`); further arguments go to `cargo test`.
     Test {
         /// Passed on to `cargo test` (e.g. `-- --nocapture`).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]

@@ -3,7 +3,9 @@
 //! check, from Debian's packages when running as root — and then runs `cargo test
 //! --workspace`. A machine where Chromium cannot be installed still runs every test; the
 //! browser check then says it was skipped. Then the Python package's pytest suite
-//! ([`crate::python`]): the wheel built, installed into a fresh venv, tested there.
+//! ([`crate::python`]): the wheel built, installed into a fresh venv, tested there. Last the
+//! generated-data checks: the bundled presets and the committed thesis reproduction report
+//! must be what the code makes (`presets --check`, `reproduce --check`).
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -59,5 +61,7 @@ pub fn run(root: &Path, extra: &[String]) -> Result<()> {
     if !status.success() {
         bail!("cargo test --workspace failed");
     }
-    crate::python::test(root, &crate::python::cli_binary(root)?)
+    crate::python::test(root, &crate::python::cli_binary(root)?)?;
+    crate::presets::run(root, true)?;
+    crate::reproduce::run(root, &[], true, None)
 }

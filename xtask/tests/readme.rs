@@ -18,9 +18,9 @@ fn block_after(text: &str, label: &str) -> Vec<String> {
 fn ci_runs_the_readme_test_command() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
     let quick_start = &readme[..readme.find("## What it is").expect("README has its sections")];
-    let test = block_after(quick_start, "**Test command**");
+    let test = block_after(quick_start, "### Test command");
     assert_eq!(test.len(), 1, "the test command block holds one command: {test:?}");
-    assert!(!block_after(quick_start, "**Main job**").is_empty(), "the main job's block");
+    assert!(!block_after(quick_start, "### Main job").is_empty(), "the main job's block");
     let ci = std::fs::read_to_string(root().join(".ci/run")).unwrap();
     assert!(ci.lines().any(|l| l.trim() == test[0]), ".ci/run does not run {:?}", test[0]);
 }
