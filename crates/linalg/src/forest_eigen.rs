@@ -63,9 +63,11 @@ pub(crate) fn solve(k: MatRef<'_, f64>, scale: &[f64]) -> Option<(Vec<f64>, Mat<
     Some((values, vectors))
 }
 
-/// The eigenvalues only (Householder and QL, no vectors) of `K φ = λ M φ` for `K = Σ` the
-/// `springs` and `M = diag(inertias)` (all positive), and `‖A‖∞`; `None` for a loop. `O(n)`
-/// storage and `O(n²)` time for a chain (numbered along itself it is tridiagonal).
+/// The eigenvalues only (QL, no vectors) of `K φ = λ M φ` for `K = Σ` the `springs` and
+/// `M = diag(inertias)` (all positive), and `‖A‖∞`; `None` for a loop or a tree wider than
+/// [`MAX_REDUCED_BANDWIDTH`] numbered breadth first (no dense reduction: the caller bisects).
+/// `O(n)` storage and `O(n²)` time for a chain (numbered along itself it is tridiagonal),
+/// `O(n b)` and `O(n² b)` for a band of width `b`.
 pub(crate) fn eigenvalues_of_springs(inertias: &[f64], springs: &[SpringTerm]) -> Option<(Vec<f64>, f64)> {
     let n = inertias.len();
     if n == 0 {
@@ -111,7 +113,7 @@ pub(crate) fn eigenvalues_of_springs(inertias: &[f64], springs: &[SpringTerm]) -
 const MAX_REDUCED_BANDWIDTH: usize = 8;
 
 /// How [`ScaledForest::relabelled`] numbers the vertices.
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, Copy)]
 enum Numbering {
     DepthFirst,
     BreadthFirst,
