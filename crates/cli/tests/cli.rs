@@ -434,7 +434,11 @@ fn report_of_a_tyre_preset_has_the_monitor_section() {
     assert_eq!(maps.len(), 5);
     assert!(maps.iter().all(|m| m.len() == 6 * 5), "6 gears × 5 speeds");
     let (reference, none, model, mask) = (&maps[0], &maps[1], &maps[3], &maps[4]);
-    assert!(reference.iter().zip(model).all(|(r, m)| (r - m).abs() <= 0.05), "{reference:?}\n{model:?}");
+    // A cell without an estimate (NaN) is one where the ring is too slow for the band (1st gear
+    // at 1000 rpm: blind windows), in every map alike.
+    let same = |r: &f64, m: &f64| (r.is_nan() && m.is_nan()) || (r - m).abs() <= 0.05;
+    assert!(reference.iter().zip(model).all(|(r, m)| same(r, m)), "{reference:?}\n{model:?}");
+    assert!(reference[0].is_nan(), "1st gear at 1000 rpm is blind: {reference:?}");
     assert!(reference.iter().zip(none).any(|(r, n)| (r - n).abs() > 1.0), "the engine biases somewhere");
     assert!(mask.iter().any(|c| c.is_nan()), "masking leaves cells without an estimate");
 }
@@ -624,6 +628,17 @@ fn tpms_sim_json_and_errors() {
     }
     let e = &rl["estimates"][0];
     assert!(e["time_s"].is_number() && e["frequency_hz"].is_number() && e["quality"].is_number());
+    assert_eq!(e["blind"], false);
+    // The model's predicted reading and the corrected bias (the library's tests check their values).
+    assert!(rl["expected_estimate_hz"].is_number() && rl["corrected_bias_hz"].is_number());
+    // A ring too slow for the band: its windows are blind, said on stderr, and nothing is estimated.
+    let slow = run(&["tpms-sim", "a4-tdi-quattro-tyres", "--gear", "1", "--rpm", "1000", "--duration", "5", "--json"]);
+    assert!(slow.status.success(), "{}", String::from_utf8_lossy(&slow.stderr));
+    let stderr = String::from_utf8_lossy(&slow.stderr);
+    assert!(stderr.contains("windows blind") && stderr.contains("109 teeth per second"), "{stderr}");
+    let slow: serde_json::Value = serde_json::from_slice(&slow.stdout).unwrap();
+    assert!(slow["wheels"]["rear_left"]["bias_hz"].is_null());
+    assert_eq!(slow["wheels"]["rear_left"]["estimates"][0]["blind"], true);
     // A short drive of the tyre preset with `extra` arguments, expected to fail.
     let refused = |vehicle: &str, extra: &[&str]| {
         let base = ["tpms-sim", vehicle, "--gear", "4", "--rpm", "2000", "--duration", "5"];

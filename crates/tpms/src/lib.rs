@@ -12,6 +12,11 @@
 //!   forgetting factor; the resonance comes from the pole's angle, the damping from its
 //!   radius, each estimate with a standard error and a quality (the share of the band's
 //!   variance the AR(2) predicts).
+//! * [`expected_resonance`]: what the estimator converges to on a signal of a given
+//!   spectrum (the Yule–Walker limit of the band-limited AR(2)) — its bias made computable;
+//!   [`predict_readings`] applies it to the model's spectrum at the sensor, for the drive's
+//!   car and as the calibration ([`ReadingPrediction::corrected`]) a monitor that trusts the
+//!   model uses to undo the bias.
 //! * [`RoadExcitation`]: an ISO 8608 road class ([`RoadClass`]) turned into a longitudinal
 //!   torque at each tyre's contact at the vehicle's speed, seeded and reproducible per
 //!   wheel; the transfer is documented in its module.
@@ -19,7 +24,9 @@
 //!   or over a [`DriveProfile`] — engine orders, the driveline sources and the road through
 //!   the model, the tone-ring sensor, the estimator on every wheel, notches, masking or the
 //!   model-based cancellation ([`Suppression`]), and the detection of a pressure loss against
-//!   the other wheels ([`WheelOutcome`]: bias, scatter, time to detect, usable share).
+//!   the other wheels ([`WheelOutcome`]: bias, scatter, time to detect, usable share);
+//!   windows in which the tone ring passes too few teeth to carry the band
+//!   ([`min_tooth_rate_hz`]) are blind and give no estimate.
 //! * [`calibration`]: per gear × speed × order the frequency, alias, sensor gain, the
 //!   amplitude and phase at each wheel and the notch — as JSON data or a C99 header
 //!   ([`Calibration::to_c_header`]) an ECU can load.
@@ -53,8 +60,8 @@ pub use road::{DEFAULT_CONTACT_LENGTH_M, REFERENCE_SPATIAL_FREQUENCY, RoadClass,
 pub use sim::{
     DETECTION_MIN_WINDOWS, DETECTION_SHARE_OF_LOSS_DROP, Drive, DriveProfile, MIN_QUALITY, NONUNIFORMITY_STREAM,
     NOTCH_LIST_RESOLUTION_HZ, NOTCH_MIN_RELATIVE_AMPLITUDE, NOTCH_Q, PROFILE_RPM_STEP, RESPONSE_GRID_HZ,
-    SYNTHESIS_RATE_HZ, SimError, Sources, Suppression, TOOTH_PITCH_STREAM, TYRE_BAND, WheelOutcome, simulate_drive,
-    tyre_band_hz,
+    ReadingPrediction, SYNTHESIS_RATE_HZ, SimError, Sources, Suppression, TOOTH_PITCH_STREAM, TYRE_BAND, WheelOutcome,
+    min_tooth_rate_hz, predict_readings, simulate_drive, tyre_band_hz,
 };
 
 use spectral::Cascade;
@@ -241,4 +248,48 @@ pub fn estimate_resonance(
         });
     }
     Ok(out)
+}
+
+/// Points of the trapezoidal rule over `0 … f_s/2` in [`expected_resonance`] (numerical
+/// choice: 0.005 Hz at 200 Hz, a thousandth of a ζ = 0.05 resonance's half-power width at
+/// 45 Hz; halving the step moves the A4's limits by under 1e-6 Hz).
+pub const EXPECTATION_POINTS: usize = 20_000;
+
+/// What [`estimate_resonance`] converges to on a long stationary record whose one-sided PSD
+/// is `psd` (any scale; a function of frequency on `0 … f_s/2` \[Hz\]): the least-squares
+/// AR(2) of the band-limited signal tends to the solution of the Yule–Walker equations
+/// `[r₀ r₁; r₁ r₀] a = [r₁; r₂]` of its autocovariances `r_k = ∫ S(f) |B(f)|² cos(2πfk/f_s)
+/// df`, `B` the band-pass (the forgetting factor weights windows, not lags, and leaves the
+/// limit alone). Gives `(frequency, damping ratio)` as an [`Estimate`] would, `None` where
+/// the limit has real poles.
+///
+/// This is the estimator's bias made computable: the same band-pass and AR(2), on the
+/// spectrum instead of on a record, so that a model that predicts the signal's spectrum
+/// predicts what the monitor will read.
+pub fn expected_resonance(
+    psd: impl Fn(f64) -> f64,
+    sample_rate_hz: f64,
+    band_hz: [f64; 2],
+) -> Result<Option<(f64, f64)>, Error> {
+    let band = Cascade::butterworth_band(band_hz[0], band_hz[1], sample_rate_hz)?;
+    let step = 0.5 * sample_rate_hz / EXPECTATION_POINTS as f64;
+    let mut r = [0.0; 3];
+    for p in 0..=EXPECTATION_POINTS {
+        let f = p as f64 * step;
+        let weight = if p == 0 || p == EXPECTATION_POINTS { 0.5 } else { 1.0 };
+        let s = psd(f) * band.response(f, sample_rate_hz).norm_sqr() * weight;
+        if !s.is_finite() || s < 0.0 {
+            return Err(Error::Options(format!("the spectrum is {s} at {f} Hz: give finite, non-negative values")));
+        }
+        for (k, rk) in r.iter_mut().enumerate() {
+            *rk += s * (2.0 * PI * f * k as f64 / sample_rate_hz).cos();
+        }
+    }
+    let det = r[0] * r[0] - r[1] * r[1];
+    if det <= 0.0 {
+        return Err(Error::Options("the spectrum has no power in the band".into()));
+    }
+    let a1 = (r[0] * r[1] - r[1] * r[2]) / det;
+    let a2 = (r[0] * r[2] - r[1] * r[1]) / det;
+    Ok(resonance(a1, a2, sample_rate_hz))
 }

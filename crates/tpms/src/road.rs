@@ -105,6 +105,23 @@ impl RoadExcitation {
         if x == 0.0 { 1.0 } else { (x.sin() / x).abs() }
     }
 
+    /// The one-sided PSD of the torque [`Self::torque`] synthesises at `sample_rate_hz`, at
+    /// `frequency_hz` \[(N m)²/Hz\]: [`Self::torque_psd`] times the squared gain of its
+    /// moving average over the contact patch — `W` samples, `|sin(πfW/f_s) / (W sin(πf/f_s))|`
+    /// (the sampled counterpart of [`Self::contact_gain`], with `W` rounded as the synthesis
+    /// rounds it).
+    pub fn synthesised_psd(&self, frequency_hz: f64, sample_rate_hz: f64) -> f64 {
+        let w = self.patch_samples(self.speed_m_s, sample_rate_hz) as f64;
+        let x = PI * frequency_hz / sample_rate_hz;
+        let gain = if x.sin() == 0.0 { 1.0 } else { (w * x).sin() / (w * x.sin()) };
+        self.torque_psd() * gain * gain
+    }
+
+    /// The contact patch's length in samples at speed `v` (at least one).
+    fn patch_samples(&self, v: f64, sample_rate_hz: f64) -> usize {
+        ((self.contact_length_m * sample_rate_hz / v).round() as usize).max(1)
+    }
+
     /// `samples` of the torque at the contact \[N m\] at `sample_rate_hz`, for wheel `stream`
     /// of the run `seed`: white slope samples of variance `G_s/v · f_s/2`, averaged over the
     /// contact patch (`round(a f_s / v)` samples, at least one), times `r₀ F_z`.
@@ -127,11 +144,7 @@ impl RoadExcitation {
         self.check().expect("checked road excitation");
         assert!(speeds_m_s.iter().all(|v| v.is_finite() && *v > 0.0), "positive speeds");
         let samples = speeds_m_s.len();
-        let widest = speeds_m_s
-            .iter()
-            .map(|v| ((self.contact_length_m * sample_rate_hz / v).round() as usize).max(1))
-            .max()
-            .unwrap_or(1);
+        let widest = speeds_m_s.iter().map(|&v| self.patch_samples(v, sample_rate_hz)).max().unwrap_or(1);
         // Running sums of the deviates: the patch average of any width in O(1).
         let mut prefix = Vec::with_capacity(samples + widest + 1);
         prefix.push(0.0);
@@ -144,7 +157,7 @@ impl RoadExcitation {
             .enumerate()
             .map(|(k, &v)| {
                 let sd = (self.class.slope_psd() / v * sample_rate_hz / 2.0).sqrt();
-                let width = ((self.contact_length_m * sample_rate_hz / v).round() as usize).max(1);
+                let width = self.patch_samples(v, sample_rate_hz);
                 self.rolling_radius_m * self.wheel_load_n * sd / width as f64 * (prefix[k + width] - prefix[k])
             })
             .collect()

@@ -55,6 +55,15 @@ pub const DETECTION_MIN_WINDOWS: usize = 5;
 /// A4 with tyres, road only: −5.0 Hz with 20 … 90 Hz, −2.0 with 30 … 70, −1.0 with this band).
 pub const TYRE_BAND: [f64; 2] = [0.84, 1.2];
 
+/// The lowest tooth-passing rate \[teeth/s\] at which a tone ring resolves the estimator's
+/// `band_hz`: twice its upper edge (the edges sample the wheel's angle once per tooth, and
+/// content above half that rate aliases — Nyquist). On a 48-tooth ring and a 38 … 54 Hz band,
+/// 109 teeth/s, a wheel at 14.2 rad/s (≈ 16 km/h on a 0.31 m tyre); below it the monitor
+/// marks its windows blind ([`WheelOutcome::window_blind`]).
+pub fn min_tooth_rate_hz(band_hz: [f64; 2]) -> f64 {
+    2.0 * band_hz[1]
+}
+
 /// [`TYRE_BAND`] around the placard tyre resonance of `car` in `gear` \[Hz\].
 pub fn tyre_band_hz(car: &Car, gear: Option<usize>) -> Result<[f64; 2], SimError> {
     let line = car_line_placard(car)?.unwrap_or_else(|| car.driveline().clone());
@@ -256,6 +265,12 @@ pub struct WheelOutcome {
     /// Per estimate, whether masking skipped its window (a disturbing line inside the band
     /// at any of its reports).
     pub window_masked: Vec<bool>,
+    /// Per estimate, whether the tone ring was too slow to see the band during its window:
+    /// the ring samples the wheel's angle once per tooth, so the speed it reports holds no
+    /// information above half the tooth-passing rate, and a window in which that rate fell
+    /// below twice the band's upper edge (see [`min_tooth_rate_hz`]) gives no usable
+    /// estimate — whatever the AR(2) reads there is the edges' aliasing, not the tyre.
+    pub window_blind: Vec<bool>,
     /// The signal the estimator saw \[rad/s\]: the sensor's reports at its rate from
     /// `t = 1/f_s`, after the notches or the model's cancellation.
     pub signal_rad_s: Vec<f64>,
@@ -313,16 +328,8 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
         Some(p) => p.clone(),
         None => DriveProfile::constant(drive.rpm, drive.gear)?,
     };
-    // The car with its tyres at the drive's pressures.
-    let mut line = car.driveline().clone();
-    for (wheel, loss) in &drive.losses {
-        if !(0.0..1.0).contains(loss) {
-            return Err(settings(format!("pressure loss {loss} at `{wheel}` must lie in 0 … 1 (0.2 for 20 %)")));
-        }
-        let p = line.tyres().expect("checked").pressure_bar(wheel);
-        line = line.with_tyre_pressure(wheel, p * (1.0 - loss))?;
-    }
-    let car = car.with_driveline(line.clone())?;
+    let car = with_losses(car, &drive.losses)?;
+    let line = car.driveline().clone();
     let placard_car = car_line_placard(&car)?.map(|l| car.with_driveline(l)).transpose()?;
     let placard_car = placard_car.as_ref().unwrap_or(&car);
     let fs = SYNTHESIS_RATE_HZ;
@@ -403,7 +410,7 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
             if !ops.iter().any(|o| o.1 == g) {
                 continue;
             }
-            let h = model.road_response(&contacts, wheels.len(), i2)?;
+            let h = model.road_response(&contacts, i2)?;
             for (i, speed) in road_speed.iter_mut().enumerate() {
                 let mut y = vec![c64::new(0.0, 0.0); n];
                 for (k, yk) in y.iter_mut().enumerate() {
@@ -542,28 +549,38 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
         }
         notches_hz.sort_by(f64::total_cmp);
         let estimates = estimate_resonance(&signal, sensor_fs, &drive.estimator)?;
-        // Masking skips a window where a disturbing line was in the band at any report of it.
-        let mut disturbed_before = vec![0usize; reports.len() + 1];
-        for (j, d) in disturbed.iter().enumerate() {
-            disturbed_before[j + 1] = disturbed_before[j] + usize::from(!d.is_empty());
-        }
-        let window_masked: Vec<bool> = estimates
+        // Each window's reports, `from..to`: they lie in (t − window, t]; reports are 1/f_s
+        // apart, so half an interval decides each boundary whatever the times' rounding.
+        let window_reports: Vec<(usize, usize)> = estimates
             .iter()
             .map(|e| {
-                // The window's reports lie in (t − window, t]; reports are 1/f_s apart, so half
-                // an interval decides each boundary whatever the times' rounding.
                 let half = 0.5 / sensor_fs;
                 let from = reports.partition_point(|(r, _)| r.time_s <= e.time_s - drive.estimator.window_s + half);
                 let to = reports.partition_point(|(r, _)| r.time_s <= e.time_s + half);
-                drive.suppression == Suppression::Mask && disturbed_before[to] > disturbed_before[from]
+                (from, to)
             })
             .collect();
+        // Masking skips a window where a disturbing line was in the band at any report of it.
+        let disturbed_before = prefix_counts(disturbed.iter().map(|d| !d.is_empty()));
+        let window_masked: Vec<bool> = window_reports
+            .iter()
+            .map(|&(from, to)| drive.suppression == Suppression::Mask && disturbed_before[to] > disturbed_before[from])
+            .collect();
+        // A window is blind where the ring's tooth rate fell below the band's Nyquist rate at
+        // any of its reports (the same window boundaries as masking's).
+        let blind_at = |t: f64| {
+            let k = ((t * fs).round() as usize).min(n - 1);
+            mean_speed(i, k).abs() * teeth / (2.0 * PI) < min_tooth_rate_hz(band)
+        };
+        let blind_before = prefix_counts(reports.iter().map(|(r, _)| blind_at(r.time_s)));
+        let window_blind: Vec<bool> =
+            window_reports.iter().map(|&(from, to)| blind_before[to] > blind_before[from]).collect();
         let truth_at = |t: f64| gears[op_at(t).1].truth(name);
         let truth = truth_at(0.0).ok_or_else(|| settings(format!("no tyre mode at {name}")))?;
         let usable: Vec<(f64, f64)> = estimates
             .iter()
-            .zip(&window_masked)
-            .filter(|(e, m)| !**m && e.quality >= MIN_QUALITY)
+            .zip(window_masked.iter().zip(&window_blind))
+            .filter(|(e, (m, b))| !**m && !**b && e.quality >= MIN_QUALITY)
             .filter_map(|(e, _)| Some((e.frequency_hz?, truth_at(e.time_s)?.frequency_hz)))
             .collect();
         let (bias, std) = if usable.is_empty() {
@@ -589,6 +606,7 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
             usable_share: usable.len() as f64 / estimates.len().max(1) as f64,
             masked: !window_masked.is_empty() && window_masked.iter().all(|&m| m),
             window_masked,
+            window_blind,
             estimates,
             notches_hz,
             signal_rad_s: signal,
@@ -600,7 +618,7 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
     for k in DETECTION_MIN_WINDOWS.saturating_sub(1)..windows {
         let value = |w: &WheelOutcome| {
             let e = &w.estimates[k];
-            e.frequency_hz.filter(|_| !w.window_masked[k] && e.quality >= MIN_QUALITY)
+            e.frequency_hz.filter(|_| !w.window_masked[k] && !w.window_blind[k] && e.quality >= MIN_QUALITY)
         };
         let values: Vec<Option<f64>> = out.iter().map(value).collect();
         for i in 0..out.len() {
@@ -621,6 +639,147 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
         }
     }
     Ok(out)
+}
+
+/// What the model predicts the estimator reads at one wheel on the road alone, at a steady
+/// operating point ([`predict_readings`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadingPrediction {
+    /// Wheel output name.
+    pub wheel: String,
+    /// The estimator's limit on the drive's car (its pressures, losses included) \[Hz\]:
+    /// [`crate::expected_resonance`] on the spectrum the model gives the sensor's signal.
+    /// The AR(2) in its band reads the band's weighted centroid, not the mode: this is that
+    /// reading, computed.
+    pub expected_hz: f64,
+    /// The calibrated model's (placard pressures: the monitor does not know a loss) limit
+    /// and tyre mode \[Hz\]: `(reading, resonance)`.
+    pub placard: (f64, f64),
+    /// The same with this wheel's tyre [`modal::REPORTED_LOSS_FRACTION`] low \[Hz\].
+    pub lowered: (f64, f64),
+}
+
+impl ReadingPrediction {
+    /// The resonance \[Hz\] behind an estimate, by the calibrated model's line through its
+    /// `(reading, resonance)` pairs at the placard and the lowered pressure — the model-based
+    /// correction of the estimator's bias. The reading's slope against the resonance is not
+    /// 1 (the band stays where it is while the resonance moves in it): a constant offset
+    /// would leave a 20 % loss's estimate 0.4 Hz high on the A4 in 4th at 2000 rpm (measured).
+    pub fn corrected(&self, estimate_hz: f64) -> f64 {
+        let ((r0, f0), (r1, f1)) = (self.placard, self.lowered);
+        f0 + (estimate_hz - r0) * (f0 - f1) / (r0 - r1)
+    }
+}
+
+/// What the estimator reads at each wheel on the road-only signal of `drive` (a steady
+/// operating point), as the model predicts it: for the drive's car, and the calibration a
+/// monitor that trusts the model applies ([`ReadingPrediction::corrected`]).
+///
+/// The signal's spectrum is the rim's `S_T(f) Σ_j |H_ij(f)|²` (`S_T` the torque the
+/// synthesis makes at each contact, [`RoadExcitation::synthesised_psd`], the contacts
+/// independent) through the sensor: its one-interval average ([`ToneRing::averaging_gain`])
+/// and its sampling, which folds the response up to half [`SYNTHESIS_RATE_HZ`] onto `0 …
+/// f_s/2`. That is the sensor only where every report spans at least one tooth interval: a
+/// ring slower than its report rate holds reports, whose images the prediction does not
+/// model, and is refused. Left out, so part of what a simulated drive tests: the edges'
+/// quantisation of the averaging window.
+pub fn predict_readings(car: &Car, drive: &Drive) -> Result<Vec<ReadingPrediction>, SimError> {
+    let settings = |m: String| SimError::Settings(m);
+    if drive.profile.is_some() {
+        return Err(settings("the readings are predicted at a steady operating point, not over a profile".into()));
+    }
+    if !(drive.rpm.is_finite() && drive.rpm > 0.0) {
+        return Err(settings(format!("engine speed {} rpm must be positive", drive.rpm)));
+    }
+    let car = with_losses(car, &drive.losses)?;
+    let Some(placard_line) = car_line_placard(&car)? else {
+        return Err(settings("the vehicle has no tyre model: pick a `-tyres` preset".into()));
+    };
+    let placard_car = car.with_driveline(placard_line.clone())?;
+    let solver = SteadyStateSolver::new(&car, drive.gear, SteadyOptions::default())?;
+    let data = car.data();
+    let wheels: Vec<(String, usize)> = car.wheels().to_vec();
+    let wheel_speed = 2.0 * PI * drive.rpm / 60.0 * solver.wheel_factors()[0] / data.referred_ratio;
+    let tooth_rate = wheel_speed.abs() * drive.ring.teeth() as f64 / (2.0 * PI);
+    if tooth_rate < drive.ring.sample_rate_hz() {
+        return Err(settings(format!(
+            "at {} rpm in gear {} the ring passes {tooth_rate:.0} teeth per second, fewer than its {} reports: \
+             the prediction models a sensor whose every report spans a tooth interval",
+            drive.rpm,
+            drive.gear.map_or("—".to_owned(), |g| g.to_string()),
+            drive.ring.sample_rate_hz()
+        )));
+    }
+    let road = RoadExcitation {
+        class: drive.road,
+        speed_m_s: wheel_speed.abs() * data.rolling_radius_m,
+        wheel_load_n: data.mass_kg * engine::STANDARD_GRAVITY / wheels.len() as f64,
+        rolling_radius_m: data.rolling_radius_m,
+        contact_length_m: crate::DEFAULT_CONTACT_LENGTH_M,
+    };
+    road.check().map_err(settings)?;
+    let line = car.driveline();
+    let contacts: Vec<usize> = wheels
+        .iter()
+        .map(|(_, body)| line.contact_body(&line.topology().bodies[*body].name).unwrap_or(*body))
+        .collect();
+    let bodies: Vec<usize> = wheels.iter().map(|w| w.1).collect();
+    let i2 = data.referred_ratio * data.referred_ratio;
+    let band = drive.estimator.band_hz;
+    // The readings of every wheel on `c`, and the tyre modes.
+    let readings = |c: &Car| -> Result<(Vec<Option<f64>>, Vec<modal::TyreMode>), SimError> {
+        let s = SteadyStateSolver::new(c, drive.gear, SteadyOptions::default())?;
+        let h = road_response(s.system(), &bodies, &contacts, i2)?;
+        Ok((expected_readings(&h, &road, &drive.ring, band)?, modal::tyre_modes(c.driveline(), drive.gear)?))
+    };
+    let (expected, _) = readings(&car)?;
+    let (placard, placard_modes) = readings(&placard_car)?;
+    let tyres = placard_line.tyres().expect("a placard line has tyres");
+    let missing = |what: &str, wheel: &str| settings(format!("no {what} at `{wheel}` to predict the reading from"));
+    wheels
+        .iter()
+        .enumerate()
+        .map(|(i, (name, _))| {
+            let p = tyres.pressure_bar(name) * (1.0 - modal::REPORTED_LOSS_FRACTION);
+            let lowered_car = car.with_driveline(placard_line.with_tyre_pressure(name, p)?)?;
+            let (lowered, lowered_modes) = readings(&lowered_car)?;
+            let mode = |modes: &[modal::TyreMode]| {
+                modes
+                    .iter()
+                    .find(|m| &m.wheel == name)
+                    .map(|m| m.frequency_hz)
+                    .ok_or_else(|| missing("tyre mode", name))
+            };
+            let reading = |r: &[Option<f64>]| r[i].ok_or_else(|| missing("resonance in the band", name));
+            let prediction = ReadingPrediction {
+                wheel: name.clone(),
+                expected_hz: reading(&expected)?,
+                placard: (reading(&placard)?, mode(&placard_modes)?),
+                lowered: (reading(&lowered)?, mode(&lowered_modes)?),
+            };
+            // The correction divides by the reading's drop: it must have one.
+            if prediction.lowered.0 >= prediction.placard.0 {
+                return Err(settings(format!(
+                    "at `{name}` the estimator's predicted reading does not fall with the tyre's pressure ({:.3} → \
+                     {:.3} Hz for a {:.0} % loss): no correction",
+                    prediction.placard.0,
+                    prediction.lowered.0,
+                    100.0 * modal::REPORTED_LOSS_FRACTION
+                )));
+            }
+            Ok(prediction)
+        })
+        .collect()
+}
+
+/// `counts[j]`: how many of the first `j` flags are set (`counts.len()` = flags + 1), so that
+/// `counts[to] > counts[from]` says whether any of `from..to` is.
+fn prefix_counts(flags: impl Iterator<Item = bool>) -> Vec<usize> {
+    let mut counts = vec![0];
+    for f in flags {
+        counts.push(counts.last().copied().unwrap_or(0) + usize::from(f));
+    }
+    counts
 }
 
 /// [`WheelOutcome::notches_hz`] lists the notch frequencies a drive used to this resolution
@@ -755,31 +914,84 @@ impl<'a> GearModel<'a> {
         self.placard.iter().find(|t| t.wheel == wheel)
     }
 
-    /// `H[i][j]` on the grid of [`RESPONSE_GRID_HZ`] up to half [`SYNTHESIS_RATE_HZ`]: rim
-    /// speed (real wheel) per contact torque (real wheel) in this gear.
-    fn road_response(&self, contacts: &[usize], wheels: usize, i2: f64) -> Result<Vec<Vec<Vec<c64>>>, SimError> {
-        let system = self.solver.system();
-        let mut harmonic = HarmonicSolver::new(system);
-        let grid_len = (0.5 * SYNTHESIS_RATE_HZ / RESPONSE_GRID_HZ).ceil() as usize + 2;
-        let bodies = &self.bodies;
-        let mut h = vec![vec![vec![c64::new(0.0, 0.0); grid_len]; wheels]; wheels];
-        for g in 1..grid_len {
-            let omega = 2.0 * PI * g as f64 * RESPONSE_GRID_HZ;
-            for (j, &contact) in contacts.iter().enumerate() {
-                let mut rhs = vec![c64::new(0.0, 0.0); system.len()];
-                rhs[contact] = c64::new(1.0, 0.0);
-                harmonic.solve(omega, &mut rhs)?;
-                for (i, &body) in bodies.iter().enumerate() {
-                    h[i][j][g] = rhs[body] * c64::new(0.0, omega) / i2;
-                }
-            }
-        }
-        Ok(h)
+    /// [`road_response`] of this gear's model.
+    fn road_response(&self, contacts: &[usize], i2: f64) -> Result<Vec<Vec<Vec<c64>>>, SimError> {
+        road_response(self.solver.system(), &self.bodies, contacts, i2)
     }
 }
 
+/// `H[i][j]` on the grid of [`RESPONSE_GRID_HZ`] up to half [`SYNTHESIS_RATE_HZ`]: the speed of
+/// wheel body `bodies[i]` (real wheel) per torque at contact body `contacts[j]` (real wheel),
+/// `i2` the referred ratio squared.
+fn road_response(
+    system: &integrate::LinearSystem,
+    bodies: &[usize],
+    contacts: &[usize],
+    i2: f64,
+) -> Result<Vec<Vec<Vec<c64>>>, SimError> {
+    let mut harmonic = HarmonicSolver::new(system);
+    let grid_len = (0.5 * SYNTHESIS_RATE_HZ / RESPONSE_GRID_HZ).ceil() as usize + 2;
+    let mut h = vec![vec![vec![c64::new(0.0, 0.0); grid_len]; contacts.len()]; bodies.len()];
+    for g in 1..grid_len {
+        let omega = 2.0 * PI * g as f64 * RESPONSE_GRID_HZ;
+        for (j, &contact) in contacts.iter().enumerate() {
+            let mut rhs = vec![c64::new(0.0, 0.0); system.len()];
+            rhs[contact] = c64::new(1.0, 0.0);
+            harmonic.solve(omega, &mut rhs)?;
+            for (i, &body) in bodies.iter().enumerate() {
+                h[i][j][g] = rhs[body] * c64::new(0.0, omega) / i2;
+            }
+        }
+    }
+    Ok(h)
+}
+
+/// What the estimator will read at each wheel on the road-only signal of a steady drive
+/// ([`crate::expected_resonance`]): the rim's PSD `S_T(f) Σ_j |H_ij(f)|²` (`S_T` the torque
+/// the synthesis makes at each contact, the contacts independent), through the sensor — its
+/// one-interval average ([`ToneRing::averaging_gain`]) and its sampling, which folds the
+/// response up to half [`SYNTHESIS_RATE_HZ`] onto `0 … f_s/2`. Left out, so part of what the
+/// comparison with a simulated drive tests: the edges' quantisation of the averaging window.
+fn expected_readings(
+    h: &[Vec<Vec<c64>>],
+    road: &RoadExcitation,
+    ring: &ToneRing,
+    band_hz: [f64; 2],
+) -> Result<Vec<Option<f64>>, SimError> {
+    let fs = ring.sample_rate_hz();
+    let top = 0.5 * SYNTHESIS_RATE_HZ;
+    h.iter()
+        .map(|row| {
+            // The rim's PSD after the sensor's average on the response's grid, interpolated.
+            let on_grid: Vec<f64> = (0..row[0].len())
+                .map(|g| {
+                    let f = g as f64 * RESPONSE_GRID_HZ;
+                    let response: f64 = row.iter().map(|hij| hij[g].norm_sqr()).sum();
+                    road.synthesised_psd(f, SYNTHESIS_RATE_HZ) * response * ring.averaging_gain(f).powi(2)
+                })
+                .collect();
+            let rim = |f: f64| interpolate(&on_grid, f);
+            let folded = |f: f64| -> f64 {
+                let mut total = rim(f);
+                for m in 1.. {
+                    let (below, above) = (m as f64 * fs - f, m as f64 * fs + f);
+                    if below > top {
+                        break;
+                    }
+                    total += rim(below);
+                    if above <= top {
+                        total += rim(above);
+                    }
+                }
+                total
+            };
+            Ok(crate::expected_resonance(folded, fs, band_hz)?.map(|r| r.0))
+        })
+        .collect()
+}
+
 /// `h` (on the grid of [`RESPONSE_GRID_HZ`]) at `f`, linearly.
-fn interpolate(h: &[c64], f: f64) -> c64 {
+fn interpolate<T: Copy + std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T>>(h: &[T], f: f64) -> T {
     let x = f / RESPONSE_GRID_HZ;
     let g = (x.floor() as usize).min(h.len() - 2);
     let t = x - g as f64;
@@ -854,6 +1066,24 @@ fn synthesize(
 /// power's rounding grows by ~ε per factor, 1e-14 here; order 24 is twice the default
 /// highest order).
 const MAX_POWER_HALF_ORDER: f64 = 48.0;
+
+/// `car` with its tyres at the pressures after `losses` (wheel, share lost).
+fn with_losses(car: &Car, losses: &[(String, f64)]) -> Result<Car, SimError> {
+    let mut line = car.driveline().clone();
+    for (wheel, loss) in losses {
+        if !(0.0..1.0).contains(loss) {
+            return Err(SimError::Settings(format!(
+                "pressure loss {loss} at `{wheel}` must lie in 0 … 1 (0.2 for 20 %)"
+            )));
+        }
+        let Some(tyres) = line.tyres() else {
+            return Err(SimError::Settings("a pressure loss needs a vehicle with a tyre model".into()));
+        };
+        let p = tyres.pressure_bar(wheel);
+        line = line.with_tyre_pressure(wheel, p * (1.0 - loss))?;
+    }
+    Ok(car.with_driveline(line)?)
+}
 
 /// The car's driveline with every tyre at its placard pressure, if any tyre is not.
 fn car_line_placard(car: &Car) -> Result<Option<driveline::Driveline>, SimError> {

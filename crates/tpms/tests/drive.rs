@@ -52,18 +52,85 @@ fn a_loss_is_detected_on_its_wheel_and_nowhere_else() {
     assert!(healthy.iter().all(|w| w.usable_share == 1.0));
 }
 
-/// With every disturbance but the road off, the estimate sits *below* the model's tyre mode
-/// by far more than its own scatter: measured −1.05 Hz against a 0.07 Hz standard deviation
-/// at the rear left (the AR(2) fits the band's spectral centroid, and the rim's response to
-/// the road has a background that rises below the resonance: the issue's "within its own
-/// statistical error" is not met, see the note). Asserted: the bias lies in −1.6 … −0.5 Hz
-/// at every wheel and the scatter below 0.3 Hz.
+/// The standard error of a wheel's mean estimate: with the forgetting factor `λ` the
+/// windows' estimates are correlated about as an AR(1) sequence of coefficient `λ`, whose
+/// mean over `N` has the variance `σ² (1 + λ) / ((1 − λ) N)`.
+fn standard_error(w: &tpms::WheelOutcome) -> f64 {
+    let lambda = EstimatorOptions::default().forgetting;
+    let n = w.usable_share * w.estimates.len() as f64;
+    w.std_hz.unwrap() * ((1.0 + lambda) / ((1.0 - lambda) * n)).sqrt()
+}
+
+/// Issue 14's must-show, road only (every other disturbance off), 120 s drives in 2nd, 4th
+/// and 6th, the rear left 10 % low (between the calibration's two pressures): the AR(2)
+/// reads well below each wheel's tyre mode (measured −0.5 … −2.9 Hz: it fits the band's
+/// weighted centroid, and the rim's response to the road rises below the resonance), and
+/// that reading is the one the model predicts from its spectrum (`predict_readings`: the
+/// time-domain synthesis, the edge sensor and the windowed least squares on one side, the
+/// Yule–Walker limit of the model's spectrum on the other). With the calibrated model's
+/// correction (placard pressures: it does not know the loss) every wheel's estimate
+/// recovers its tyre mode within three standard errors — the lowered tyre too.
 #[test]
-fn the_road_only_estimate_is_biased_low() {
-    for w in monitored(2000.0, 60.0, &[], false, Suppression::None) {
-        let (bias, std) = (w.bias_hz.unwrap(), w.std_hz.unwrap());
-        assert!((-1.6..-0.5).contains(&bias) && std < 0.3, "{w:?}");
+fn the_road_only_estimate_recovers_the_tyre_mode_with_the_model_correction() {
+    let car = car();
+    for gear in [2, 4, 6] {
+        let mut d = drive(
+            2500.0,
+            120.0,
+            &[("rear_left", 0.1)],
+            Sources { engine: false, road: true, driveline: vec![] },
+            Suppression::None,
+        );
+        d.gear = Some(gear);
+        d.estimator.band_hz = tpms::tyre_band_hz(&car, Some(gear)).unwrap();
+        let out = simulate_drive(&car, &d).unwrap();
+        let predicted = tpms::predict_readings(&car, &d).unwrap();
+        for (w, p) in out.iter().zip(&predicted) {
+            assert_eq!(w.wheel, p.wheel);
+            let (bias, se) = (w.bias_hz.unwrap(), standard_error(w));
+            let read = w.true_resonance_hz + bias;
+            let corrected = p.corrected(read) - w.true_resonance_hz;
+            eprintln!(
+                "gear {gear} {}: bias {bias:+.3} ± {se:.3}, predicted {:+.3}, corrected {corrected:+.3}",
+                w.wheel,
+                p.expected_hz - w.true_resonance_hz
+            );
+            assert!(bias < -0.3 && bias.abs() > 5.0 * se, "gear {gear} {}: the raw bias {bias}", w.wheel);
+            assert!(
+                (read - p.expected_hz).abs() <= 3.0 * se,
+                "gear {gear} {}: read {read}, predicted {}",
+                w.wheel,
+                p.expected_hz
+            );
+            assert!(corrected.abs() <= 3.0 * se, "gear {gear} {}: corrected bias {corrected} ± {se}", w.wheel);
+        }
     }
+}
+
+/// Where the ring passes fewer teeth per second than twice the band's upper edge (1st gear at
+/// 1000 rpm: 61 teeth/s against 109) its edges cannot carry the band: every window is blind,
+/// no estimate is usable, nothing is detected and no bias is reported — where the AR(2)
+/// would read the edges' aliasing (+5.5 Hz before this rule). The prediction refuses a ring
+/// slower than its report rate.
+#[test]
+fn a_ring_too_slow_for_the_band_gives_no_estimate() {
+    let car = car();
+    let mut d = drive(
+        1000.0,
+        20.0,
+        &[("rear_left", 0.2)],
+        Sources { engine: false, road: true, driveline: vec![] },
+        Suppression::None,
+    );
+    d.gear = Some(1);
+    d.estimator.band_hz = tpms::tyre_band_hz(&car, Some(1)).unwrap();
+    for w in simulate_drive(&car, &d).unwrap() {
+        assert!(w.window_blind.iter().all(|&b| b) && !w.window_blind.is_empty(), "{}", w.wheel);
+        assert_eq!(w.usable_share, 0.0);
+        assert!(w.bias_hz.is_none() && w.detected_at_s.is_none());
+    }
+    let err = tpms::predict_readings(&car, &d).unwrap_err().to_string();
+    assert!(err.contains("61 teeth per second") && err.contains("200 reports"), "{err}");
 }
 
 /// The firing order inside the band captures the estimator: at 1500 rpm (order 2 at 50 Hz)

@@ -99,3 +99,43 @@ fn unusable_inputs_are_refused() {
     nan[500] = f64::NAN;
     assert!(err(EstimatorOptions::default(), &nan).contains("NaN"));
 }
+
+/// The estimator's limit computed from the spectrum (`expected_resonance`) is what it reads
+/// on a record: on the 45 Hz, ζ = 0.05 AR(2) process (PSD `1/|1 − a₁e^{−iω} − a₂e^{−2iω}|²`)
+/// the default band's documented +0.38 Hz bias is predicted, and the mean of 20 independent
+/// 60 s estimates lies within three standard errors of the mean (σ/√20, σ their scatter) of
+/// the prediction — at 45 and at 43 Hz, and in a narrow band (30 … 70 Hz, a larger bias).
+#[test]
+fn the_estimators_limit_is_predicted_by_the_spectrum() {
+    for (f0, band) in [(45.0, [20.0, 90.0]), (43.0, [20.0, 90.0]), (45.0, [30.0, 70.0])] {
+        let (r, theta) = pole(f0, 0.05, FS);
+        let (a1, a2) = (2.0 * r * theta.cos(), -r * r);
+        let psd = |f: f64| {
+            let w = 2.0 * std::f64::consts::PI * f / FS;
+            let re = 1.0 - a1 * w.cos() - a2 * (2.0 * w).cos();
+            let im = a1 * w.sin() + a2 * (2.0 * w).sin();
+            1.0 / (re * re + im * im)
+        };
+        let (expected, zeta) = tpms::expected_resonance(psd, FS, band).unwrap().unwrap();
+        let options = EstimatorOptions { forgetting: 1.0, band_hz: band, ..Default::default() };
+        let f: Vec<f64> = (0..20)
+            .map(|seed| {
+                let y = process(|_| f0, 0.05, 60.0, 200 + seed);
+                estimate_resonance(&y, FS, &options).unwrap().pop().unwrap().frequency_hz.unwrap()
+            })
+            .collect();
+        let mean = f.iter().sum::<f64>() / f.len() as f64;
+        let sd = (f.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (f.len() - 1) as f64).sqrt();
+        let standard_error = sd / (f.len() as f64).sqrt();
+        assert!(
+            (mean - expected).abs() <= 3.0 * standard_error,
+            "{f0} Hz in {band:?}: read {mean} ± {standard_error}, predicted {expected}"
+        );
+        assert!(expected - f0 > 0.2 && zeta > 0.0 && zeta < 0.05, "{f0}: {expected}, ζ {zeta}");
+        eprintln!("{f0} Hz {band:?}: predicted {expected:.4} (ζ {zeta:.4}), read {mean:.4} ± {standard_error:.4}");
+    }
+    // A spectrum that cannot be one is refused, not turned into a number.
+    for bad in [-1.0, 0.0, f64::NAN] {
+        assert!(tpms::expected_resonance(|_| bad, FS, [20.0, 90.0]).is_err(), "{bad}");
+    }
+}

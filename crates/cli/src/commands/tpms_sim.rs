@@ -112,6 +112,8 @@ pub struct Estimate {
     time_s: f64,
     /// Skipped by masking (a disturbing line in the band during the window).
     masked: bool,
+    /// No usable estimate: the ring passed too few teeth per second to carry the band.
+    blind: bool,
     frequency_hz: Option<f64>,
     frequency_std_hz: Option<f64>,
     damping_ratio: Option<f64>,
@@ -125,6 +127,10 @@ pub struct Wheel {
     true_resonance_hz: f64,
     bias_hz: Option<f64>,
     std_hz: Option<f64>,
+    /// The estimator's reading on the road alone as the model predicts it (steady drives).
+    expected_estimate_hz: Option<f64>,
+    /// The bias left after the calibrated model's correction (steady drives).
+    corrected_bias_hz: Option<f64>,
     detected_at_s: Option<f64>,
     usable_share: f64,
     notches_hz: Vec<f64>,
@@ -188,6 +194,35 @@ impl Args {
             profile,
         };
         let out = tpms::simulate_drive(&l.car, &drive).with_context(|| l.origins())?;
+        let blind: Vec<String> = out
+            .iter()
+            .filter_map(|w| {
+                let n = w.window_blind.iter().filter(|&&b| b).count();
+                (n > 0).then(|| format!("{} {n} of {}", w.wheel, w.window_blind.len()))
+            })
+            .collect();
+        if !blind.is_empty() {
+            eprintln!(
+                "warning: windows blind ({}): the {}-tooth ring passed fewer than {:.0} teeth per second, too few \
+                 to carry the {:.1}–{:.1} Hz band — no estimate there",
+                blind.join(", "),
+                drive.ring.teeth(),
+                tpms::min_tooth_rate_hz(band),
+                band[0],
+                band[1]
+            );
+        }
+        // The model's prediction of the road-only reading and its correction, at a steady point.
+        let predicted = match drive.profile {
+            Some(_) => None,
+            None => match tpms::predict_readings(&l.car, &drive) {
+                Ok(p) => Some(p),
+                Err(e) => {
+                    eprintln!("warning: no model-based correction of the estimates: {e}");
+                    None
+                }
+            },
+        };
         let mut files = Files::default();
         files.add(self.svg.as_deref(), || {
             let fs = drive.ring.sample_rate_hz();
@@ -259,7 +294,9 @@ impl Args {
             detection_threshold_share: tpms::DETECTION_SHARE_OF_LOSS_DROP,
             wheels: NamedValues(
                 out.into_iter()
-                    .map(|w| {
+                    .enumerate()
+                    .map(|(i, w)| {
+                        let p = predicted.as_ref().map(|p| &p[i]);
                         (
                             w.wheel,
                             Wheel {
@@ -267,6 +304,10 @@ impl Args {
                                 true_resonance_hz: w.true_resonance_hz,
                                 bias_hz: w.bias_hz,
                                 std_hz: w.std_hz,
+                                expected_estimate_hz: p.map(|p| p.expected_hz),
+                                corrected_bias_hz: p
+                                    .zip(w.bias_hz)
+                                    .map(|(p, b)| p.corrected(w.true_resonance_hz + b) - w.true_resonance_hz),
                                 detected_at_s: w.detected_at_s,
                                 usable_share: w.usable_share,
                                 notches_hz: w.notches_hz,
@@ -274,10 +315,11 @@ impl Args {
                                 estimates: w
                                     .estimates
                                     .into_iter()
-                                    .zip(w.window_masked)
-                                    .map(|(e, masked)| Estimate {
+                                    .zip(w.window_masked.into_iter().zip(w.window_blind))
+                                    .map(|(e, (masked, blind))| Estimate {
                                         time_s: e.time_s,
                                         masked,
+                                        blind,
                                         frequency_hz: e.frequency_hz,
                                         frequency_std_hz: e.frequency_std_hz,
                                         damping_ratio: e.damping_ratio,
@@ -315,8 +357,18 @@ impl Report for TpmsSim {
         );
         let opt = |v: Option<f64>, digits: usize| v.map_or("—".to_owned(), |x| format!("{x:.digits$}"));
         out += &render::table(
-            &["wheel", "p [bar]", "true [Hz]", "bias [Hz]", "std [Hz]", "usable", "detected at [s]", "notches [Hz]"],
-            &[&[Align::Left][..], &[Align::Right; 6], &[Align::Left]].concat(),
+            &[
+                "wheel",
+                "p [bar]",
+                "true [Hz]",
+                "bias [Hz]",
+                "std [Hz]",
+                "corrected bias [Hz]",
+                "usable",
+                "detected at [s]",
+                "notches [Hz]",
+            ],
+            &[&[Align::Left][..], &[Align::Right; 7], &[Align::Left]].concat(),
             self.wheels.0.iter().map(|(name, w)| {
                 [
                     name.clone(),
@@ -324,6 +376,7 @@ impl Report for TpmsSim {
                     format!("{:.3}", w.true_resonance_hz),
                     opt(w.bias_hz, 3),
                     opt(w.std_hz, 3),
+                    opt(w.corrected_bias_hz, 3),
                     format!("{:.0} %", 100.0 * w.usable_share),
                     opt(w.detected_at_s, 1),
                     match w.notches_hz.as_slice() {
@@ -334,6 +387,10 @@ impl Report for TpmsSim {
                 ]
             }),
         );
+        if self.wheels.0.iter().any(|(_, w)| w.corrected_bias_hz.is_some()) {
+            out += "\ncorrected bias: after the calibrated model's correction (its predicted reading of the road-only \
+                    signal at the placard pressure and 20 % low, each against its tyre mode)\n";
+        }
         Ok(out)
     }
 }
