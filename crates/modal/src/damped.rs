@@ -741,6 +741,12 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
             let rotated =
                 eigenvalues[start..end].windows(2).any(|w| w[1] != w[0] && w[1] / w[0] - 1.0 <= REPEATED_RELATIVE_GAP);
             let kk = rotated.then(|| projected(&q.springs));
+            // The projected stiffness, `VᵀKV`.
+            let stiffness = |i: usize, j: usize| match &kk {
+                Some(kk) => kk[(i, j)],
+                None if i == j => eigenvalues[start + i],
+                None => 0.0,
+            };
             // First-order form in `(y, s y / ω̄)`, `ω̄` the cluster's mean undamped frequency:
             // `[[0, ω̄ I], [−Λ/ω̄, −VᵀCV]]`, balanced. In `(y, s y)` the blocks are 1 and ω²
             // apart, so the QR iteration's backward error, `ε ω²`, swamps the damping terms
@@ -752,11 +758,7 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
             let a = linalg::Mat::from_fn(2 * c, 2 * c, |i, j| match (i < c, j < c) {
                 (true, true) => 0.0,
                 (true, false) => omega * f64::from(u8::from(j - c == i)),
-                (false, true) => match &kk {
-                    Some(kk) => -kk[(i - c, j)] / omega,
-                    None if i - c == j => -eigenvalues[start + j] / omega,
-                    None => 0.0,
-                },
+                (false, true) => -stiffness(i - c, j) / omega,
                 (false, false) => -cc[(i - c, j - c)],
             });
             // A repeated Ritz value (identical teeth of a comb beside a mode that damping mixes
@@ -800,12 +802,16 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
                 .iter()
                 .map(|&i| (0..c).map(|m| vectors.as_ref().map_or(c64::new(0.0, 0.0), |v| v[(m, i)])).collect())
                 .collect();
+            // `(A − μI)(y, z) = 0` says `z = μ y / ω̄` (first block row) and `(μ² I + μ VᵀCV +
+            // VᵀKV) y = 0` (second): the null space is that of the `c × c` quadratic, whose SVD
+            // costs an eighth of the `2c × 2c` one's, and its orthonormal `y` are the same
+            // starts up to one common scale.
             for group in groups.into_iter().filter(|g| g.len() > 1) {
                 let mu = values[upper[group.start]];
-                let shifted = linalg::Mat::from_fn(2 * c, 2 * c, |i, j| {
-                    c64::new(a[(i, j)], 0.0) - if i == j { mu } else { c64::new(0.0, 0.0) }
+                let quadratic = linalg::Mat::from_fn(c, c, |i, j| {
+                    mu * cc[(i, j)] + stiffness(i, j) + if i == j { mu * mu } else { c64::new(0.0, 0.0) }
                 });
-                let basis = linalg::null_space(shifted.as_ref(), group.len()).ok()?;
+                let basis = linalg::null_space(quadratic.as_ref(), group.len()).ok()?;
                 for (p, y) in coefficients[group].iter_mut().enumerate() {
                     y.iter_mut().enumerate().for_each(|(m, v)| *v = basis[(m, p)]);
                 }
