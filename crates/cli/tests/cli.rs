@@ -419,7 +419,8 @@ fn report_of_a_tyre_preset_has_the_monitor_section() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let html = std::fs::read_to_string(dir.path().join("a4-tdi-quattro-tyres-report.html")).unwrap();
     assert!(html.contains("The tyre-pressure monitor") && html.contains("tyre pressure [bar]"));
-    // The maps, in order: reference, none, notch, model, mask; cells by `<td class="num">`.
+    // The maps, in order: reference, reference corrected by the model, none, notch, model,
+    // mask; cells by `<td class="num">`.
     let maps: Vec<Vec<f64>> = html
         .split("<table class=\"bias\">")
         .skip(1)
@@ -431,9 +432,15 @@ fn report_of_a_tyre_preset_has_the_monitor_section() {
                 .collect()
         })
         .collect();
-    assert_eq!(maps.len(), 5);
+    assert_eq!(maps.len(), 6);
     assert!(maps.iter().all(|m| m.len() == 6 * 5), "6 gears × 5 speeds");
-    let (reference, none, model, mask) = (&maps[0], &maps[1], &maps[3], &maps[4]);
+    let (reference, corrected, none, model, mask) = (&maps[0], &maps[1], &maps[2], &maps[4], &maps[5]);
+    // The correction leaves a fraction of the reference's bias wherever it applies (12 s
+    // drives: a cell's standard error is ≈ 0.1 Hz), and is absent where the ring holds reports.
+    let pairs: Vec<(f64, f64)> =
+        reference.iter().zip(corrected).filter(|(_, c)| !c.is_nan()).map(|(r, c)| (*r, *c)).collect();
+    assert!(pairs.len() >= 20 && pairs.iter().all(|(_, c)| c.abs() < 0.4), "{corrected:?}");
+    assert!(pairs.iter().map(|p| p.1.abs()).sum::<f64>() < 0.25 * pairs.iter().map(|p| p.0.abs()).sum::<f64>());
     // A cell without an estimate (NaN) is one where the ring is too slow for the band (1st gear
     // at 1000 rpm: blind windows), in every map alike.
     let same = |r: &f64, m: &f64| (r.is_nan() && m.is_nan()) || (r - m).abs() <= 0.05;

@@ -179,6 +179,13 @@ const TPMS_SUPPRESSIONS: [(tpms::Suppression, &str); 4] = [
     (tpms::Suppression::Mask, "mask"),
 ];
 
+/// The name of the map that corrects the reference by the calibrated model's predicted
+/// reading (`tpms::predict_readings`): what is left of the estimator's road-only bias.
+const TPMS_CORRECTED_MAP: &str = "none, road only, corrected by the calibrated model's predicted reading";
+
+/// One bias-map drive's cell, and for the reference its model-corrected cell.
+type MapCell = (String, Option<String>);
+
 /// One suppression's bias map: per gear a row of cells over [`TPMS_MAP_RPM`].
 #[derive(Serialize)]
 struct BiasMap {
@@ -578,29 +585,48 @@ fn tpms_page(
                 ring: ring.clone(),
                 profile: None,
             };
-            let biases: Vec<f64> = tpms::simulate_drive(car, &drive)?.iter().filter_map(|w| w.bias_hz).collect();
-            Ok(if biases.is_empty() {
-                "—".to_owned()
-            } else {
-                format!("{:+.2}", biases.iter().sum::<f64>() / biases.len() as f64)
-            })
+            let outcome = tpms::simulate_drive(car, &drive)?;
+            let cell = |biases: Vec<f64>| {
+                if biases.is_empty() {
+                    "—".to_owned()
+                } else {
+                    format!("{:+.2}", biases.iter().sum::<f64>() / biases.len() as f64)
+                }
+            };
+            // The reference also with the calibrated model's correction, where it has one
+            // (not where the ring holds reports: `predict_readings` says why).
+            let corrected = (m == 0).then(|| match tpms::predict_readings(car, &drive) {
+                Ok(p) => cell(
+                    outcome
+                        .iter()
+                        .zip(&p)
+                        .filter_map(|(w, p)| {
+                            w.bias_hz.map(|b| p.corrected(w.true_resonance_hz + b) - w.true_resonance_hz)
+                        })
+                        .collect(),
+                ),
+                Err(_) => "—".to_owned(),
+            });
+            Ok((cell(outcome.iter().filter_map(|w| w.bias_hz).collect()), corrected))
         })
-        .collect::<Result<Vec<String>>>()?;
+        .collect::<Result<Vec<MapCell>>>()?;
     let per_map = gears.len() * TPMS_MAP_RPM.len();
-    let maps = maps_spec
-        .iter()
-        .enumerate()
-        .map(|(m, &(_, _, name))| BiasMap {
-            suppression: name,
-            rows: gears
-                .iter()
-                .enumerate()
-                .map(|(g, gear)| {
-                    let from = m * per_map + g * TPMS_MAP_RPM.len();
-                    (gear.map_or("—".to_owned(), |g| g.to_string()), cells[from..from + TPMS_MAP_RPM.len()].to_vec())
-                })
-                .collect(),
-        })
-        .collect();
+    let map = |name: &'static str, m: usize, cell: &dyn Fn(&MapCell) -> String| BiasMap {
+        suppression: name,
+        rows: gears
+            .iter()
+            .enumerate()
+            .map(|(g, gear)| {
+                let from = m * per_map + g * TPMS_MAP_RPM.len();
+                (
+                    gear.map_or("—".to_owned(), |g| g.to_string()),
+                    cells[from..from + TPMS_MAP_RPM.len()].iter().map(cell).collect(),
+                )
+            })
+            .collect(),
+    };
+    let mut maps: Vec<BiasMap> =
+        maps_spec.iter().enumerate().map(|(m, &(_, _, name))| map(name, m, &|c| c.0.clone())).collect();
+    maps.insert(1, map(TPMS_CORRECTED_MAP, 0, &|c| c.1.clone().unwrap_or_else(|| "—".to_owned())));
     Ok(Some(TpmsPage { modes_svg, band_hz: band, rpm: TPMS_MAP_RPM.to_vec(), maps, road: "B".into() }))
 }
