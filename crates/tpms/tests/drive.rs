@@ -52,6 +52,15 @@ fn a_loss_is_detected_on_its_wheel_and_nowhere_else() {
     assert!(healthy.iter().all(|w| w.usable_share == 1.0));
 }
 
+/// A road-only drive in `gear` with its own tyre band.
+fn road_only(car: &wheelspeed::Car, gear: usize, rpm: f64, seconds: f64, losses: &[(&str, f64)]) -> Drive {
+    let mut d =
+        drive(rpm, seconds, losses, Sources { engine: false, road: true, driveline: vec![] }, Suppression::None);
+    d.gear = Some(gear);
+    d.estimator.band_hz = tpms::tyre_band_hz(car, Some(gear)).unwrap();
+    d
+}
+
 /// The standard error of a wheel's mean estimate: with the forgetting factor `λ` the
 /// windows' estimates are correlated about as an AR(1) sequence of coefficient `λ`, whose
 /// mean over `N` has the variance `σ² (1 + λ) / ((1 − λ) N)`.
@@ -74,15 +83,7 @@ fn standard_error(w: &tpms::WheelOutcome) -> f64 {
 fn the_road_only_estimate_recovers_the_tyre_mode_with_the_model_correction() {
     let car = car();
     for gear in [2, 4, 6] {
-        let mut d = drive(
-            2500.0,
-            120.0,
-            &[("rear_left", 0.1)],
-            Sources { engine: false, road: true, driveline: vec![] },
-            Suppression::None,
-        );
-        d.gear = Some(gear);
-        d.estimator.band_hz = tpms::tyre_band_hz(&car, Some(gear)).unwrap();
+        let d = road_only(&car, gear, 2500.0, 120.0, &[("rear_left", 0.1)]);
         let out = simulate_drive(&car, &d).unwrap();
         let predicted = tpms::predict_readings(&car, &d).unwrap();
         for (w, p) in out.iter().zip(&predicted) {
@@ -115,15 +116,7 @@ fn the_road_only_estimate_recovers_the_tyre_mode_with_the_model_correction() {
 #[test]
 fn a_ring_too_slow_for_the_band_gives_no_estimate() {
     let car = car();
-    let mut d = drive(
-        1000.0,
-        20.0,
-        &[("rear_left", 0.2)],
-        Sources { engine: false, road: true, driveline: vec![] },
-        Suppression::None,
-    );
-    d.gear = Some(1);
-    d.estimator.band_hz = tpms::tyre_band_hz(&car, Some(1)).unwrap();
+    let d = road_only(&car, 1, 1000.0, 20.0, &[("rear_left", 0.2)]);
     for w in simulate_drive(&car, &d).unwrap() {
         assert!(w.window_blind.iter().all(|&b| b) && !w.window_blind.is_empty(), "{}", w.wheel);
         assert_eq!(w.usable_share, 0.0);
