@@ -381,20 +381,10 @@ pub fn simulate_drive(car: &Car, drive: &Drive) -> Result<Vec<WheelOutcome>, Sim
     let mut band_rms = vec![0.0; wheels.len()];
     if drive.sources.road && n > 0 {
         let vehicle_speed: Vec<f64> = (0..n).map(|k| mean_speed(0, k) * data.rolling_radius_m).collect();
-        let road = RoadExcitation {
-            class: drive.road,
-            speed_m_s: vehicle_speed.iter().copied().fold(f64::INFINITY, f64::min),
-            wheel_load_n: data.mass_kg * engine::STANDARD_GRAVITY / wheels.len() as f64,
-            rolling_radius_m: data.rolling_radius_m,
-            contact_length_m: crate::DEFAULT_CONTACT_LENGTH_M,
-        };
-        road.check().map_err(settings)?;
+        let road = road_at(&car, drive.road, vehicle_speed.iter().copied().fold(f64::INFINITY, f64::min))?;
         let mut planner = FftPlanner::<f64>::new();
         let (forward, inverse) = (planner.plan_fft_forward(n), planner.plan_fft_inverse(n));
-        let contacts: Vec<usize> = wheels
-            .iter()
-            .map(|(_, body)| line.contact_body(&line.topology().bodies[*body].name).unwrap_or(*body))
-            .collect();
+        let contacts = contacts_of(&car);
         let spectra: Vec<Vec<c64>> = (0..wheels.len())
             .map(|j| {
                 let mut x: Vec<c64> = road
@@ -710,19 +700,8 @@ pub fn predict_readings(car: &Car, drive: &Drive) -> Result<Vec<ReadingPredictio
             drive.ring.sample_rate_hz()
         )));
     }
-    let road = RoadExcitation {
-        class: drive.road,
-        speed_m_s: wheel_speed.abs() * data.rolling_radius_m,
-        wheel_load_n: data.mass_kg * engine::STANDARD_GRAVITY / wheels.len() as f64,
-        rolling_radius_m: data.rolling_radius_m,
-        contact_length_m: crate::DEFAULT_CONTACT_LENGTH_M,
-    };
-    road.check().map_err(settings)?;
-    let line = car.driveline();
-    let contacts: Vec<usize> = wheels
-        .iter()
-        .map(|(_, body)| line.contact_body(&line.topology().bodies[*body].name).unwrap_or(*body))
-        .collect();
+    let road = road_at(&car, drive.road, wheel_speed.abs() * data.rolling_radius_m)?;
+    let contacts = contacts_of(&car);
     let bodies: Vec<usize> = wheels.iter().map(|w| w.1).collect();
     let i2 = data.referred_ratio * data.referred_ratio;
     let band = drive.estimator.band_hz;
@@ -732,8 +711,9 @@ pub fn predict_readings(car: &Car, drive: &Drive) -> Result<Vec<ReadingPredictio
         let h = road_response(s.system(), &bodies, &contacts, i2)?;
         Ok((expected_readings(&h, &road, &drive.ring, band)?, modal::tyre_modes(c.driveline(), drive.gear)?))
     };
-    let (expected, _) = readings(&car)?;
     let (placard, placard_modes) = readings(&placard_car)?;
+    // Without losses the drive's car is the calibrated one.
+    let expected = if drive.losses.is_empty() { placard.clone() } else { readings(&car)?.0 };
     let tyres = placard_line.tyres().expect("a placard line has tyres");
     let missing = |what: &str, wheel: &str| settings(format!("no {what} at `{wheel}` to predict the reading from"));
     wheels
@@ -1066,6 +1046,30 @@ fn synthesize(
 /// power's rounding grows by ~ε per factor, 1e-14 here; order 24 is twice the default
 /// highest order).
 const MAX_POWER_HALF_ORDER: f64 = 48.0;
+
+/// How the road reaches each of `car`'s tyres at vehicle speed `speed_m_s`: the static load
+/// shared equally, the contact patch of [`crate::DEFAULT_CONTACT_LENGTH_M`].
+fn road_at(car: &Car, class: crate::RoadClass, speed_m_s: f64) -> Result<RoadExcitation, SimError> {
+    let data = car.data();
+    let road = RoadExcitation {
+        class,
+        speed_m_s,
+        wheel_load_n: data.mass_kg * engine::STANDARD_GRAVITY / car.wheels().len() as f64,
+        rolling_radius_m: data.rolling_radius_m,
+        contact_length_m: crate::DEFAULT_CONTACT_LENGTH_M,
+    };
+    road.check().map_err(SimError::Settings)?;
+    Ok(road)
+}
+
+/// The body each wheel's road torque acts on: its tyre's belt, or the wheel body itself.
+fn contacts_of(car: &Car) -> Vec<usize> {
+    let line = car.driveline();
+    car.wheels()
+        .iter()
+        .map(|(_, body)| line.contact_body(&line.topology().bodies[*body].name).unwrap_or(*body))
+        .collect()
+}
 
 /// `car` with its tyres at the pressures after `losses` (wheel, share lost).
 fn with_losses(car: &Car, losses: &[(String, f64)]) -> Result<Car, SimError> {
