@@ -24,7 +24,7 @@ fn ci_runs_the_readme_test_command() {
     let test = &block[1];
     assert!(test.split_whitespace().any(|w| w == "test"), "the second command is the test command: {test:?}");
     let heading = &quick_start[quick_start.find("### Test command").expect("a Test command heading")..];
-    assert_eq!(first_block(heading), [test.clone()], "the Test command heading's block is the same line");
+    assert_eq!(first_block(heading), std::slice::from_ref(test), "the Test command heading's block is the same line");
     let ci = std::fs::read_to_string(root().join(".ci/run")).unwrap();
     assert!(ci.lines().any(|l| l.trim() == test), ".ci/run does not run {test:?}");
 }
