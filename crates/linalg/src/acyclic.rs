@@ -29,7 +29,8 @@ use crate::tree::Forest;
 pub const RELATIVE_ACCURACY_FACTOR: f64 = 12.0;
 
 /// Shifts counted together in one pass along the forest (numerical choice: enough to keep the
-/// divisions pipelined, few enough that `lanes × (m + n)` values stay in cache).
+/// divisions pipelined, few enough that `lanes ×` [`AcyclicCount`]`::slots` values stay in
+/// cache).
 const COUNT_BLOCK: usize = 64;
 
 /// One spring of `K = Σ k g gᵀ`: stiffness and the strain coefficients `(body, coefficient)`
@@ -79,9 +80,28 @@ pub(crate) struct AcyclicCount {
     n: usize,
     /// Number of (merged) springs.
     m: usize,
-    /// `(vertex, parent, g²)` in elimination order over `m + n` vertices (springs first,
-    /// then bodies); a root has itself as parent and `g² = 0`.
-    steps: Vec<(usize, usize, f64)>,
+    /// The elimination over the `m + n` vertices (springs, then bodies), leaves first.
+    steps: Vec<CountStep>,
+    /// Rows of pivots alive at once during the elimination: a vertex's row is opened when it
+    /// is first touched (as a leaf or as a parent) and reused once it is eliminated, so the
+    /// sweep's work is `slots × lanes` — two rows for a chain, a level's width for a tree —
+    /// instead of `(m + n) × lanes`, and stays in the first-level cache.
+    slots: usize,
+}
+
+/// One step of [`AcyclicCount`]'s elimination, on the compact rows ([`AcyclicCount::slots`]).
+#[derive(Debug, Clone, Copy)]
+struct CountStep {
+    /// The row of the vertex eliminated.
+    row: usize,
+    /// Its parent's row; `row` itself for a root.
+    parent: usize,
+    /// `g²` of the edge to the parent (0 for a root).
+    weight: f64,
+    /// The vertex is a leaf: its row starts at `−σ` here.
+    open_row: bool,
+    /// The parent is touched for the first time: its row starts at `−σ` here.
+    open_parent: bool,
 }
 
 impl AcyclicCount {
@@ -130,15 +150,35 @@ impl AcyclicCount {
             let c = merged[e].coefficient_at(body);
             merged[e].stiffness * c * c / inertias[body]
         };
-        let steps = forest
-            .order()
-            .iter()
-            .map(|&v| match forest.parent(v) {
-                None => (v, v, 0.0),
-                Some(p) => (v, p, weight(v, p)),
-            })
-            .collect();
-        Some(Self { n, m, steps })
+        // Compact rows: a vertex holds one from its first touch until it is eliminated.
+        let mut row_of: Vec<Option<usize>> = vec![None; m + n];
+        let (mut free, mut slots) = (Vec::new(), 0);
+        // `v`'s row, and whether it is opened now.
+        let mut open = |v: usize, free: &mut Vec<usize>| match row_of[v] {
+            Some(r) => (r, false),
+            None => {
+                let r = free.pop().unwrap_or_else(|| {
+                    slots += 1;
+                    slots - 1
+                });
+                row_of[v] = Some(r);
+                (r, true)
+            }
+        };
+        let mut steps = Vec::with_capacity(m + n);
+        for &v in forest.order() {
+            let (row, open_row) = open(v, &mut free);
+            let (parent, open_parent, weight) = match forest.parent(v) {
+                None => (row, false, 0.0),
+                Some(p) => {
+                    let (parent, opened) = open(p, &mut free);
+                    (parent, opened, weight(v, p))
+                }
+            };
+            steps.push(CountStep { row, parent, weight, open_row, open_parent });
+            free.push(row);
+        }
+        Some(Self { n, m, steps, slots })
     }
 
     /// For every shift `λ ≥ 0` in `lambdas`, the number of eigenvalues below it, written to
@@ -177,17 +217,18 @@ impl AcyclicCount {
         if lanes == 0 {
             return;
         }
-        let size = self.m + self.n;
+        let size = self.slots;
         work.clear();
         work.resize(size * lanes * if NEWTON { 2 } else { 1 }, 0.0);
         let (work, slopes) = work.split_at_mut(size * lanes);
         let sigma: Vec<f64> = lambdas.iter().map(|l| l.max(0.0).sqrt()).collect();
-        for row in work.chunks_exact_mut(lanes) {
-            for (d, s) in row.iter_mut().zip(&sigma) {
-                *d = -s;
+        // A row opened: pivots at `−σ`, their slopes `d/dσ` at `−1`.
+        let open = |work: &mut [f64], slopes: &mut [f64], r: usize| {
+            work[r * lanes..(r + 1) * lanes].iter_mut().zip(&sigma).for_each(|(d, s)| *d = -s);
+            if NEWTON {
+                slopes[r * lanes..(r + 1) * lanes].iter_mut().for_each(|d| *d = -1.0);
             }
-        }
-        slopes.iter_mut().for_each(|d| *d = -1.0);
+        };
         let mut negative = vec![0u64; lanes];
         let mut log_slope = vec![0.0f64; if NEWTON { lanes } else { 0 }];
         // `rows(a)` is vertex `v`'s lanes and its parent's in `a` (`None` for a root).
@@ -204,7 +245,14 @@ impl AcyclicCount {
         // (Selected, not branched on, so that the lanes vectorise.)
         let nudge: Vec<f64> = sigma.iter().map(|s| -f64::EPSILON * s.max(f64::MIN_POSITIVE)).collect();
         let off_zero = |d: f64, nudge: f64| if d == 0.0 { nudge } else { d };
-        for &(v, p, w) in &self.steps {
+        for step in &self.steps {
+            let (v, p, w) = (step.row, step.parent, step.weight);
+            if step.open_row {
+                open(work, slopes, v);
+            }
+            if step.open_parent {
+                open(work, slopes, p);
+            }
             let (row, parent) = rows(work, v, p, lanes);
             let lanes_of = row.iter_mut().zip(&nudge).zip(negative.iter_mut());
             match (NEWTON, parent) {
