@@ -133,6 +133,18 @@ struct Work {
     norms: Vec<f64>,
     scale: Vec<f64>,
     accepted: Vec<bool>,
+    /// The Rayleigh–Ritz step's `c × n` matrices, reused from cluster to cluster (a fresh
+    /// allocation of this size is fresh pages from the system, and on the 1000-body chain
+    /// their first-touch faults were a third of the faults of the whole solve).
+    ritz: RitzWork,
+}
+
+/// Scratch of [`rayleigh_ritz`]: `Qᵀ`, `Qᵀ M^{1/2}` and the strains `Qᵀ Gᵀ diag(√k)`.
+#[derive(Default)]
+struct RitzWork {
+    q: Vec<f64>,
+    weighted: Vec<f64>,
+    strains: Vec<f64>,
 }
 
 /// [`block`] as a `pulp` operation, compiled for the widest vector registers the CPU offers
@@ -184,7 +196,7 @@ fn block(
     }
     work.x.clear();
     work.x.resize(size, 0.0);
-    let Work { inverse_pivot, multiplier, x, rhs, norms, scale, accepted } = work;
+    let Work { inverse_pivot, multiplier, x, rhs, norms, scale, accepted, ritz } = work;
     series.factor_lanes(values, inverse_pivot, multiplier, rhs);
     let peaks = inverse_diagonal_peaks(series.steps(), inverse_pivot, multiplier, lanes, rhs);
     // The pseudo-random starts row by row (contiguous writes; the same values as lane by lane).
@@ -220,7 +232,7 @@ fn block(
                 continue;
             }
             if l - start > 1 {
-                rayleigh_ritz(inertias, springs, x, lanes, start..l)?;
+                rayleigh_ritz(inertias, springs, x, lanes, start..l, ritz)?;
                 clusters = true;
             }
             start = l;
@@ -251,6 +263,7 @@ fn rayleigh_ritz(
     x: &mut [f64],
     lanes: usize,
     cluster: std::ops::Range<usize>,
+    work: &mut RitzWork,
 ) -> Option<()> {
     use faer::linalg::matmul::matmul;
     use faer::{Accum, MatMut, MatRef, Par};
@@ -258,15 +271,16 @@ fn rayleigh_ritz(
     // The cluster's lanes as `c × n` column-major matrices (vertex `v` a column): `Qᵀ`, the
     // weighted `Qᵀ M^{1/2}` and the strains `Qᵀ Gᵀ diag(√k)`, every column one contiguous
     // run of a row of `x` (no transposition, no strided gather).
-    let mut q = Vec::with_capacity(c * n);
-    let mut weighted = Vec::with_capacity(c * n);
+    let RitzWork { q, weighted, strains } = work;
+    q.clear();
+    weighted.clear();
+    strains.clear();
     for (row, m) in x.chunks_exact(lanes).zip(inertias) {
         let lanes = &row[cluster.clone()];
         q.extend_from_slice(lanes);
         let root = m.sqrt();
         weighted.extend(lanes.iter().map(|v| root * v));
     }
-    let mut strains = Vec::with_capacity(c * springs.len());
     for spring in springs {
         let root = spring.stiffness.sqrt();
         let (i, a) = spring.first;
@@ -279,11 +293,11 @@ fn rayleigh_ritz(
             }
         }
     }
-    let q = MatRef::from_column_major_slice(&q, c, n);
-    let weighted = MatRef::from_column_major_slice(&weighted, c, n);
-    let strains = MatRef::from_column_major_slice(&strains, c, springs.len());
-    let h = strains * strains.transpose();
-    let gram = weighted * weighted.transpose();
+    let q = MatRef::from_column_major_slice(q, c, n);
+    let weighted = MatRef::from_column_major_slice(weighted, c, n);
+    let strains = MatRef::from_column_major_slice(strains, c, springs.len());
+    let h = crate::gram(strains);
+    let gram = crate::gram(weighted);
     let eig = crate::SymmetricDefiniteEigen::new(h.as_ref(), gram.as_ref()).ok()?;
     // The Ritz vectors `(Q V)ᵀ = Vᵀ Qᵀ`, written straight into the lanes (a `c × n` view of
     // `x` with column stride `lanes`).
