@@ -296,8 +296,8 @@ fn rayleigh_ritz(
     let q = MatRef::from_column_major_slice(q, c, n);
     let weighted = MatRef::from_column_major_slice(weighted, c, n);
     let strains = MatRef::from_column_major_slice(strains, c, springs.len());
-    let h = crate::gram(strains);
-    let gram = crate::gram(weighted);
+    let h = strains * strains.transpose();
+    let gram = weighted * weighted.transpose();
     let eig = crate::SymmetricDefiniteEigen::new(h.as_ref(), gram.as_ref()).ok()?;
     // The Ritz vectors `(Q V)ᵀ = Vᵀ Qᵀ`, written straight into the lanes (a `c × n` view of
     // `x` with column stride `lanes`).

@@ -804,31 +804,6 @@ pub fn least_squares(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<(Mat<f64>
     Ok((llt.solve(&rhs), llt.inverse()))
 }
 
-/// The Gram matrix `A Aᵀ` (both triangles): the lower one by faer's triangular product, half
-/// the multiplications of a full product, then mirrored (so the result is exactly symmetric).
-pub fn gram(a: MatRef<'_, f64>) -> Mat<f64> {
-    use faer::linalg::matmul::triangular::{BlockStructure, matmul};
-    let r = a.nrows();
-    let mut g = Mat::zeros(r, r);
-    matmul(
-        g.as_mut(),
-        BlockStructure::TriangularLower,
-        faer::Accum::Replace,
-        a,
-        BlockStructure::Rectangular,
-        a.transpose(),
-        BlockStructure::Rectangular,
-        1.0,
-        faer::Par::Seq,
-    );
-    for j in 1..r {
-        for i in 0..j {
-            g[(i, j)] = g[(j, i)];
-        }
-    }
-    g
-}
-
 /// The solution of `A x = b` for a symmetric positive definite `A` (Cholesky; only the lower
 /// triangle is read): for normal equations the caller has accumulated itself, e.g. in
 /// chunks of a long record. `Singular` when `A` is not positive definite to working
@@ -865,20 +840,6 @@ mod tests {
         let y = solve_positive_definite((a.transpose() * &a).as_ref(), (a.transpose() * &b).as_ref()).unwrap();
         assert!((&x - &y).norm_max() <= 1e-12 * x.norm_max(), "{x:?} {y:?}");
         assert!(solve_positive_definite(Mat::<f64>::zeros(2, 2).as_ref(), Mat::<f64>::zeros(2, 1).as_ref()).is_err());
-    }
-
-    /// The half product equals the full one to rounding and is exactly symmetric. (Both sum
-    /// the same 1000 terms per entry in blocks of their own; the a-priori bound on their
-    /// difference, `2 n ε Σ|aᵢ||bᵢ|`, is ~4e3 ε of the largest entry here, and rounding
-    /// errors that add like a random walk stay near `√n ε`: 1e3 ε is between the two.)
-    #[test]
-    fn gram_is_the_full_product_and_symmetric() {
-        let a = Mat::from_fn(37, 1000, |i, j| ((i * 31 + j * 17) as f64 * 0.37).sin());
-        let full = &a * a.transpose();
-        let g = gram(a.as_ref());
-        let scale = full.norm_max();
-        assert!((&g - &full).norm_max() <= 1e3 * f64::EPSILON * scale, "{}", (&g - &full).norm_max() / scale);
-        assert!((&g - g.transpose()).norm_max() == 0.0);
     }
 
     /// K φ = λ M φ residuals and M-orthonormality, scaled by ε·n·‖·‖ (faer's own test habit).

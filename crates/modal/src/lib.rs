@@ -424,7 +424,7 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
     values[..rigid].iter_mut().for_each(|v| *v = 0.0);
     // Clusters of repeated eigenvalues: rotate the basis to diagonalise Φcᵀ M W Φc with
     // W = diag(1, 2, …, n), which separates vectors living in different parts of the chain.
-    let root_weight: Vec<f64> = m.iter().enumerate().map(|(r, m)| (m * (r + 1) as f64).sqrt()).collect();
+    let position_weight: Vec<f64> = m.iter().enumerate().map(|(r, m)| m * (r + 1) as f64).collect();
     let mut start = 0;
     while start < n {
         let mut end = start + 1;
@@ -437,14 +437,13 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
             // Two products of faer's: this runs on every cluster of a large model's spectrum
             // (up to 29 modes of 1000 on the 1000-body chain).
             let cluster = vectors.subcols(start, size);
-            // `(M W)^{1/2} Φc` column by column (a `from_fn` indexing entry by entry cost twice
-            // as much), and its Gram matrix `Φcᵀ M W Φc` at half a product's cost.
+            // `M W Φc` column by column (a `from_fn` indexing entry by entry cost twice as much).
             let mut weighted = Mat::zeros(rows, size);
             for c in 0..size {
                 let column = weighted.col_as_slice_mut(c);
-                column.iter_mut().zip(cluster.col(c).iter()).zip(&root_weight).for_each(|((w, x), r)| *w = r * x);
+                column.iter_mut().zip(cluster.col(c).iter()).zip(&position_weight).for_each(|((w, x), m)| *w = m * x);
             }
-            let b = linalg::gram(weighted.transpose());
+            let b = cluster.transpose() * &weighted;
             let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
             let block = cluster * eig.vectors();
             vectors.subcols_mut(start, size).copy_from(&block);
