@@ -20,7 +20,15 @@ pub trait Report: Serialize {
 
 /// What a command prints: its report as pretty JSON (with a final newline) or as text.
 pub fn print<R: Report>(report: &R, json: bool) -> Result<String> {
-    if json { Ok(format!("{}\n", serde_json::to_string_pretty(report)?)) } else { report.text() }
+    if json {
+        // The newline pushed, not formatted in: a second copy of a large document (the 89 MB
+        // of a 1000-body model's every mode) is not made.
+        let mut document = serde_json::to_string_pretty(report)?;
+        document.push('\n');
+        Ok(document)
+    } else {
+        report.text()
+    }
 }
 
 /// The files a command writes, staged until [`Files::persist`].
@@ -134,6 +142,24 @@ impl<T> FromIterator<(String, T)> for NamedValues<T> {
     }
 }
 
+/// Values under names shared by many rows (one `Arc` of the names for a whole table, where
+/// a [`NamedValues`] per row would copy every name into every row: the energy shares of the
+/// 1000 modes of a 1000-body model took 2 million strings and ~330 MB that way), serialised
+/// as [`NamedValues`] is: one JSON object `{name: value, …}` in the names' order.
+#[derive(Debug, Clone)]
+pub struct SharedNames<T> {
+    /// The names, one list for the whole table.
+    pub names: std::sync::Arc<[String]>,
+    /// One value per name, in the names' order.
+    pub values: Vec<T>,
+}
+
+impl<T: Serialize> Serialize for SharedNames<T> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        serializer.collect_map(self.names.iter().zip(&self.values))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,5 +202,15 @@ mod tests {
     fn named_values_keep_their_order() {
         let v = NamedValues(vec![("b".to_owned(), 1.0), ("a".to_owned(), 2.0)]);
         assert_eq!(serde_json::to_string(&v).unwrap(), r#"{"b":1.0,"a":2.0}"#);
+    }
+
+    /// Shared names serialise exactly as the same pairs in a [`NamedValues`] (the `modes`
+    /// JSON keeps its form).
+    #[test]
+    fn shared_names_serialise_as_named_values() {
+        let names: std::sync::Arc<[String]> = vec!["b".to_owned(), "a".to_owned()].into();
+        let shared = SharedNames { names: names.clone(), values: vec![1.0, 2.0] };
+        let named: NamedValues<f64> = names.iter().cloned().zip([1.0, 2.0]).collect();
+        assert_eq!(serde_json::to_string(&shared).unwrap(), serde_json::to_string(&named).unwrap());
     }
 }

@@ -1,7 +1,7 @@
 //! `wheelspeed modes VEHICLE [--gear N] [--modes K|all | --max-frequency HZ] [--json]`
 
 use crate::args::{self, ModeCount};
-use crate::render::{self, Align, NamedValues, Report};
+use crate::render::{self, Align, Report, SharedNames};
 use crate::vehicle::{self, Vehicle};
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -45,8 +45,8 @@ pub struct Mode {
     damped_frequency_hz: f64,
     damping_ratio: Option<f64>,
     frequency_relative_accuracy: f64,
-    kinetic_energy_share: NamedValues<f64>,
-    strain_energy_share: NamedValues<f64>,
+    kinetic_energy_share: SharedNames<f64>,
+    strain_energy_share: SharedNames<f64>,
     /// For the table: the body and the spring holding most energy, with their notes.
     #[serde(skip)]
     dominant: (String, String),
@@ -133,7 +133,8 @@ impl Args {
         for w in &warnings {
             eprintln!("warning: {}: {w}", v.origin);
         }
-        let shares = |names: &[String], values: Vec<f64>| names.iter().cloned().zip(values).collect();
+        let (body_names, spring_names) = (asm.shared_body_names(), asm.shared_spring_names());
+        let shares = |names: &std::sync::Arc<[String]>, values: Vec<f64>| SharedNames { names: names.clone(), values };
         let list = (0..modes.len())
             .map(|i| {
                 let m = modes.mode(i);
@@ -147,8 +148,8 @@ impl Args {
                     damped_frequency_hz: m.damped.frequency_hz,
                     damping_ratio: m.damped.damping_ratio,
                     frequency_relative_accuracy: m.relative_accuracy,
-                    kinetic_energy_share: shares(modes.body_names(), modes.kinetic_energy_shares(i)),
-                    strain_energy_share: shares(modes.spring_names(), modes.strain_energy_shares(i)),
+                    kinetic_energy_share: shares(&body_names, modes.kinetic_energy_shares(i)),
+                    strain_energy_share: shares(&spring_names, modes.strain_energy_shares(i)),
                     dominant: (labelled(&v, &m.dominant_body.0, m.dominant_body.1), spring),
                 }
             })
