@@ -29,8 +29,8 @@ use crate::tree::Forest;
 pub const RELATIVE_ACCURACY_FACTOR: f64 = 12.0;
 
 /// Shifts counted together in one pass along the forest (numerical choice: enough to keep the
-/// divisions pipelined, few enough that `lanes ×` [`AcyclicCount`]`::slots` values stay in
-/// cache).
+/// divisions pipelined, few enough that the `lanes × slots` pivots of a narrow tree stay in
+/// cache, see `AcyclicCount::slots`).
 const COUNT_BLOCK: usize = 64;
 
 /// One spring of `K = Σ k g gᵀ`: stiffness and the strain coefficients `(body, coefficient)`
@@ -84,8 +84,9 @@ pub(crate) struct AcyclicCount {
     steps: Vec<CountStep>,
     /// Rows of pivots alive at once during the elimination: a vertex's row is opened when it
     /// is first touched (as a leaf or as a parent) and reused once it is eliminated, so the
-    /// sweep's work is `slots × lanes` — two rows for a chain, a level's width for a tree —
-    /// instead of `(m + n) × lanes`, and stays in the first-level cache.
+    /// sweep's memory is `slots × lanes` instead of `(m + n) × lanes` — three rows for a
+    /// chain, four for the comb, the springs of a level for a wider tree (a star's every
+    /// spring); test `the_count_rows_are_the_vertices_alive_at_once`.
     slots: usize,
 }
 
@@ -806,6 +807,22 @@ mod tests {
             let exact = 4.0 * k / j * angle.sin().powi(2);
             assert!((v - exact).abs() <= tol * exact, "λ_{i}: {v} against {exact}");
         }
+    }
+
+    /// The sweep's rows are the vertices alive at once, not all `m + n`: a chain of 200 bodies
+    /// (its 200 springs the other vertices) needs three, a comb (every fourth body hanging
+    /// off the body two before) four, and a star, whose springs all wait for the hub, one
+    /// per spring and one for the hub.
+    #[test]
+    fn the_count_rows_are_the_vertices_alive_at_once() {
+        let n = 200;
+        let tree = |parent: &dyn Fn(usize) -> usize| -> Vec<SpringTerm> {
+            (0..n).map(|i| spring(1e4, i, (i > 0).then(|| parent(i)))).collect()
+        };
+        let slots = |springs: Vec<SpringTerm>| AcyclicCount::new(&vec![1.0; n], &springs).unwrap().slots;
+        assert_eq!(slots(tree(&|i| i - 1)), 3);
+        assert_eq!(slots(tree(&|i| if i % 4 == 3 { i - 2 } else { i - 1 })), 4);
+        assert_eq!(slots(tree(&|_| 0)), n + 1);
     }
 
     /// A grounded hub carrying `g` identical pendants: `k/J` is an eigenvalue `g − 1` times
