@@ -187,6 +187,21 @@ impl TreeQep {
         (m, energy(&self.dampers), energy(&self.springs))
     }
 
+    /// [`Self::forms`] of a real vector (an undamped shape): the same sums in the same order,
+    /// so bit for bit the complex forms' real parts (their imaginary parts are zero), at a
+    /// quarter of the arithmetic. (Every isolated mode's start takes them: on the 1000-body
+    /// chain the complex forms of the starts were 5 % of its damped modes.)
+    fn forms_real(&self, x: &[f64]) -> (f64, f64, f64) {
+        let m = self.mass.iter().zip(x).fold(0.0, |acc, (&j, &xi)| acc + xi * xi * j);
+        let energy = |list: &[Term]| {
+            list.iter().fold(0.0, |acc, &(k, (i, a), (j, b))| {
+                let strain = x[i] * a + x[j] * b;
+                acc + strain * strain * k
+            })
+        };
+        (m, energy(&self.dampers), energy(&self.springs))
+    }
+
     /// The residual test: `‖Q(s) x‖₁ ≤ RESIDUAL_FACTOR · n ε (|s|²‖M‖ + |s|‖C‖ + ‖K‖) ‖x‖₁`
     /// (`r` is scratch).
     fn residual_small(&self, s: c64, x: &[c64], r: &mut [c64]) -> bool {
@@ -378,7 +393,6 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     let q = TreeQep::new(asm)?;
     let n = q.n;
     let mut out: Vec<Option<DampedMode>> = Vec::with_capacity(n);
-    let mut vectors: Vec<Vec<c64>> = Vec::with_capacity(n);
     let mut scratch = Scratch::new(n);
     let starts = cluster_starts(&q, eigenvalues, shapes)?;
     let mut deflators: Vec<Option<Deflator>> = Vec::with_capacity(n);
@@ -396,7 +410,8 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     // below stay one by one.
     let jobs: Vec<usize> = (0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0).collect();
     let job_isolated: Vec<bool> = jobs.iter().map(|&m| isolated(m)).collect();
-    let mut plain = q.iterate_many(&job_isolated, &|i| start(jobs[i])).into_iter();
+    let mut vectors = Vectors::new(n, eigenvalues.len());
+    let mut plain = q.iterate_many(&job_isolated, &|i| start(jobs[i]), &mut vectors.store).into_iter();
     // Each vector's sizes once, for the repeat check and the index.
     let with_sizes = |r: Option<(c64, Vec<c64>)>| {
         r.map(|(s, x)| {
@@ -404,6 +419,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             (s, x, sizes)
         })
     };
+    let mut job = 0;
     let mut cluster_first = 0;
     for (mode, &lambda) in eigenvalues.iter().enumerate() {
         if mode > 0 && lambda - eigenvalues[mode - 1] > DEFLATION_RELATIVE_GAP * lambda {
@@ -411,15 +427,18 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
         }
         if lambda == 0.0 {
             out.push(Some(DampedMode { frequency_hz: 0.0, damping_ratio: None, eigenvalue: c64::new(0.0, 0.0) }));
-            vectors.push(Vec::new());
             continue;
         }
+        // This mode's slot in the store: where the lanes left its vector.
+        let slot = job;
+        job += 1;
         let mut result = match plain.next().flatten() {
-            Some(result) => result,
+            Some(result) => result.map(|(s, sizes)| (s, Candidate::Stored(slot), sizes)),
             // A pivot beyond the lanes' fast reciprocal: the scalar iteration.
             None => {
                 let (x, s) = start(mode);
                 with_sizes(q.iterate(x, s, &[], isolated(mode), &mut scratch))
+                    .map(|(s, x, sizes)| (s, Candidate::Owned(x), sizes))
             }
         };
         // No two modes on one eigenvector: equal eigenvalues (two identical wheels) need
@@ -428,7 +447,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
         // that eigenvalue; if it still repeats one, the mode is refused.
         if let Some(s1) = result
             .as_ref()
-            .filter(|(s, x, sizes)| by_frequency.duplicate_of(&out, &vectors, *s, x, *sizes).is_some())
+            .filter(|(s, x, sizes)| by_frequency.duplicate_of(&out, &vectors, *s, vectors.of(x), *sizes).is_some())
             .map(|r| r.0)
         {
             // The repeated mode, within `SAME_EIGENVALUE_RELATIVE` of `s1`, is among these.
@@ -438,7 +457,8 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             let accepted = q.accepted(&out, &vectors, &mut deflators, (cluster_first..mode).chain(near));
             let (x, s) = start(mode);
             result = with_sizes(q.iterate(x, s, &accepted, false, &mut scratch))
-                .filter(|(s2, x2, sizes)| by_frequency.duplicate_of(&out, &vectors, *s2, x2, *sizes).is_none());
+                .filter(|(s2, x2, sizes)| by_frequency.duplicate_of(&out, &vectors, *s2, x2, *sizes).is_none())
+                .map(|(s, x, sizes)| (s, Candidate::Owned(x), sizes));
         }
         match result {
             Some((s, x, sizes)) => {
@@ -448,12 +468,9 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
                     damping_ratio: Some(-s.re / s.norm()),
                     eigenvalue: s,
                 }));
-                vectors.push(x);
+                vectors.keep(mode, slot, x);
             }
-            None => {
-                out.push(None);
-                vectors.push(Vec::new());
-            }
+            None => out.push(None),
         }
     }
     Some(out)
@@ -465,10 +482,71 @@ fn start_of(q: &TreeQep, starts: &[Option<Start>], eigenvalues: &[f64], shapes: 
     match &starts[mode] {
         Some((x, s)) => (x.clone(), *s),
         None => {
-            let x: Vec<c64> = shapes.col(mode).iter().map(|&p| c64::new(p, 0.0)).collect();
-            let (m, c, k) = q.forms(&x);
-            (x, nearest_root(m, c, k, c64::new(0.0, eigenvalues[mode].sqrt())))
+            let column = shapes.col(mode);
+            let gathered: Vec<f64>;
+            let shape = match column.try_as_col_major() {
+                Some(contiguous) => contiguous.as_slice(),
+                None => {
+                    gathered = column.iter().copied().collect();
+                    &gathered
+                }
+            };
+            let (m, c, k) = q.forms_real(shape);
+            let x: Vec<c64> = shape.iter().map(|&p| c64::new(p, 0.0)).collect();
+            let real = |v: f64| c64::new(v, 0.0);
+            (x, nearest_root(real(m), real(c), real(k), c64::new(0.0, eigenvalues[mode].sqrt())))
         }
+    }
+}
+
+/// The refined modes' vectors, `n` entries each in one contiguous store with a slot per
+/// non-rigid mode (in mode order), where the lanes write them and a rerun's vector replaces
+/// its mode's. One allocation instead of one per mode: on the 1000-body chain the thousand
+/// 16 KB vectors were fresh heap pages on every solve (glibc returns the freed top of the
+/// heap to the system), ~4600 page faults and 13 ms of its 104 ms.
+struct Vectors {
+    n: usize,
+    store: Vec<c64>,
+    /// Per mode, the slot of its accepted vector (`None`: rigid, or refused).
+    slot: Vec<Option<usize>>,
+}
+
+/// A refined vector before it is accepted: in its slot of the store (the lanes'), or owned (a
+/// scalar run or a deflated rerun).
+enum Candidate {
+    Stored(usize),
+    Owned(Vec<c64>),
+}
+
+impl Vectors {
+    fn new(n: usize, modes: usize) -> Self {
+        Self { n, store: vec![c64::new(0.0, 0.0); n * modes], slot: Vec::with_capacity(modes) }
+    }
+
+    /// The accepted vector of `mode`, if it has one.
+    fn get(&self, mode: usize) -> Option<&[c64]> {
+        self.slot.get(mode).copied().flatten().map(|slot| self.at(slot))
+    }
+
+    fn at(&self, slot: usize) -> &[c64] {
+        &self.store[slot * self.n..(slot + 1) * self.n]
+    }
+
+    /// The vector of a candidate.
+    fn of<'a>(&'a self, candidate: &'a Candidate) -> &'a [c64] {
+        match candidate {
+            Candidate::Stored(slot) => self.at(*slot),
+            Candidate::Owned(x) => x,
+        }
+    }
+
+    /// Accepts `x` as the vector of `mode` (whose slot is `slot`).
+    fn keep(&mut self, mode: usize, slot: usize, x: Candidate) {
+        if let Candidate::Owned(x) = x {
+            self.store[slot * self.n..(slot + 1) * self.n].copy_from_slice(&x);
+        }
+        self.slot.resize(mode, None);
+        self.slot.push(Some(slot));
     }
 }
 
@@ -550,7 +628,7 @@ impl ByFrequency {
     fn duplicate_of(
         &self,
         out: &[Option<DampedMode>],
-        vectors: &[Vec<c64>],
+        vectors: &Vectors,
         s: c64,
         x: &[c64],
         x_sizes: Sizes,
@@ -565,7 +643,7 @@ impl ByFrequency {
                     let a = d.eigenvalue;
                     a.norm_sqr() > 0.0
                         && (a - s).norm_sqr() <= r.powi(2) * a.norm_sqr()
-                        && parallel(x, &vectors[i], (x_sizes, sizes), SAME_VECTOR_MAC)
+                        && vectors.get(i).is_some_and(|y| parallel(x, y, (x_sizes, sizes), SAME_VECTOR_MAC))
                 })
                 .then_some(i)
         })
@@ -578,23 +656,23 @@ impl TreeQep {
     fn accepted<'a>(
         &self,
         out: &[Option<DampedMode>],
-        vectors: &'a [Vec<c64>],
+        vectors: &'a Vectors,
         deflators: &'a mut Vec<Option<Deflator>>,
         indices: impl Iterator<Item = usize> + Clone,
     ) -> Vec<Accepted<'a>> {
-        deflators.resize(vectors.len(), None);
+        deflators.resize(out.len(), None);
         for k in indices.clone() {
             if deflators[k].is_none()
-                && let Some(sk) = out[k].map(|d| d.eigenvalue).filter(|_| !vectors[k].is_empty())
+                && let (Some(sk), Some(x)) = (out[k].map(|d| d.eigenvalue), vectors.get(k))
             {
-                deflators[k] = Some(self.deflator(sk, &vectors[k]));
+                deflators[k] = Some(self.deflator(sk, x));
             }
         }
         let deflators: &'a [Option<Deflator>] = deflators;
         indices
             .filter_map(|k| {
                 let (a, b) = deflators[k].as_ref()?.as_ref()?;
-                Some((vectors[k].as_slice(), a.as_slice(), b.as_slice()))
+                Some((vectors.get(k)?, a.as_slice(), b.as_slice()))
             })
             .collect()
     }
@@ -1023,18 +1101,20 @@ mod tests {
             let start = |mode: usize| start_of(&q, &starts, &eigenvalues, shapes.as_ref(), mode);
             // Alternate the flag so that both kinds of stopping rule run in the lanes.
             let isolated: Vec<bool> = (0..jobs.len()).map(|i| i % 3 != 0).collect();
-            let many = q.iterate_many(&isolated, &|i| start(jobs[i]));
+            let mut store = vec![c64::new(0.0, 0.0); jobs.len() * q.n];
+            let many = q.iterate_many(&isolated, &|i| start(jobs[i]), &mut store);
             assert_eq!(many.len(), jobs.len());
             let mut scratch = Scratch::new(q.n);
             let mut converged = 0;
             for (i, &mode) in jobs.iter().enumerate() {
                 let (x, s) = start(mode);
                 let scalar = q.iterate(x, s, &[], isolated[i], &mut scratch);
-                let lanes = many[i].clone().unwrap_or_else(|| panic!("{name}, mode {mode}: not run in the lanes"));
-                if let Some((_, x, sizes)) = &lanes {
+                let lanes = many[i].unwrap_or_else(|| panic!("{name}, mode {mode}: not run in the lanes"));
+                let x = &store[i * q.n..(i + 1) * q.n];
+                if let Some((_, sizes)) = &lanes {
                     assert_eq!(*sizes, Sizes::of(x), "{name}, mode {mode}");
                 }
-                assert_eq!(lanes.map(|(s, x, _)| (s, x)), scalar, "{name}, mode {mode}");
+                assert_eq!(lanes.map(|(s, _)| (s, x.to_vec())), scalar, "{name}, mode {mode}");
                 converged += usize::from(scalar.is_some());
             }
             assert!(converged * 10 >= jobs.len() * 9, "{name}: {converged} of {} converged", jobs.len());

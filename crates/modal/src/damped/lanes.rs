@@ -111,9 +111,9 @@ struct Running {
 }
 
 /// What the lanes computed for one mode: `None` where the scalar iteration must run it (a
-/// pivot beyond the fast reciprocal's range), else [`TreeQep::iterate`]'s result with the
-/// vector's [`Sizes`].
-pub(super) type Outcome = Option<Option<(c64, Vec<c64>, Sizes)>>;
+/// pivot beyond the fast reciprocal's range), else [`TreeQep::iterate`]'s result — its
+/// eigenvalue, with its vector in the job's slot of the store — and the vector's [`Sizes`].
+pub(super) type Outcome = Option<Option<(c64, Sizes)>>;
 
 /// The work vectors, `n` entries each.
 struct Work {
@@ -124,9 +124,15 @@ struct Work {
 }
 
 impl TreeQep {
-    /// Runs `iterate(start(job), &[], isolated[job])` for every job, [`LANES`] at a time.
-    pub(super) fn iterate_many(&self, isolated: &[bool], start: &dyn Fn(usize) -> (Vec<c64>, c64)) -> Vec<Outcome> {
-        pulp::Arch::new().dispatch(Many { q: self, isolated, start })
+    /// Runs `iterate(start(job), &[], isolated[job])` for every job, [`LANES`] at a time; the
+    /// vector of job `i` goes to `store[i n .. (i + 1) n]`.
+    pub(super) fn iterate_many(
+        &self,
+        isolated: &[bool],
+        start: &dyn Fn(usize) -> (Vec<c64>, c64),
+        store: &mut [c64],
+    ) -> Vec<Outcome> {
+        pulp::Arch::new().dispatch(Many { q: self, isolated, start, store })
     }
 }
 
@@ -136,6 +142,7 @@ struct Many<'a> {
     q: &'a TreeQep,
     isolated: &'a [bool],
     start: &'a dyn Fn(usize) -> (Vec<c64>, c64),
+    store: &'a mut [c64],
 }
 
 impl pulp::WithSimd for Many<'_> {
@@ -143,14 +150,20 @@ impl pulp::WithSimd for Many<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) -> Vec<Outcome> {
-        iterate_many(self.q, self.isolated, self.start)
+        iterate_many(self.q, self.isolated, self.start, self.store)
     }
 }
 
 #[inline(always)]
-fn iterate_many(q: &TreeQep, isolated: &[bool], start: &dyn Fn(usize) -> (Vec<c64>, c64)) -> Vec<Outcome> {
+fn iterate_many(
+    q: &TreeQep,
+    isolated: &[bool],
+    start: &dyn Fn(usize) -> (Vec<c64>, c64),
+    store: &mut [c64],
+) -> Vec<Outcome> {
     let n = q.n;
     let jobs = isolated.len();
+    assert!(store.len() >= jobs * n, "a slot of n entries per job");
     let mut out: Vec<Outcome> = vec![None; jobs];
     let mut work = Work {
         x: vec![Cl::default(); n],
@@ -253,10 +266,10 @@ fn iterate_many(q: &TreeQep, isolated: &[bool], start: &dyn Fn(usize) -> (Vec<c6
             let small = q.residual_passes(sj, residual[j], x_norm[j]);
             if (try_residual[j] && small) || run.steps == MAX_ITERATIONS {
                 out[run.job] = Some((acceptable(sj) && small).then(|| {
-                    let x: Vec<c64> = work.x.iter().map(|x| x.get(j)).collect();
+                    let x = &mut store[run.job * n..(run.job + 1) * n];
+                    x.iter_mut().zip(&work.x).for_each(|(v, w)| *v = w.get(j));
                     // While the vector is in cache (read again later, it is not).
-                    let sizes = Sizes::of(&x);
-                    (sj, x, sizes)
+                    (sj, Sizes::of(x))
                 }));
                 lanes[j] = None;
             }
