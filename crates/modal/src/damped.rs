@@ -68,6 +68,18 @@ const SAFE_SQUARE_LOW: f64 = 1e-290;
 /// See [`SAFE_SQUARE_LOW`].
 const SAFE_SQUARE_HIGH: f64 = 1e290;
 
+/// The modulus `|z|` as `√(re² + im²)` where neither square can overflow or lose the larger
+/// part to underflow (the larger of `|re|`, `|im|` within [`MODULUS_RANGE`]: a rounding of the
+/// same few ulp as `hypot`), else `hypot`. `num_complex`'s `norm` is `hypot` everywhere, a
+/// library call that was 5 % of `damped_19` (the iteration takes moduli per mode per step).
+fn modulus(z: c64) -> f64 {
+    let larger = z.re.abs().max(z.im.abs());
+    if larger > MODULUS_RANGE.0 && larger < MODULUS_RANGE.1 { z.norm_sqr().sqrt() } else { z.re.hypot(z.im) }
+}
+
+/// See [`modulus`]: squares of these are normal numbers far from overflow.
+const MODULUS_RANGE: (f64, f64) = (1e-150, 1e150);
+
 /// Magnitude `|re| + |im|`: within a factor √2 of the modulus and free of square roots, for
 /// norms that only scale and compare.
 fn l1(z: c64) -> f64 {
@@ -213,7 +225,7 @@ impl TreeQep {
 
     /// The bound of [`Self::residual_small`] for `‖Q(s) x‖₁ = residual`, `‖x‖₁ = x_norm`.
     fn residual_passes(&self, s: c64, residual: f64, x_norm: f64) -> bool {
-        let scale = s.norm_sqr() * self.norms.0 + s.norm() * self.norms.1 + self.norms.2;
+        let scale = s.norm_sqr() * self.norms.0 + modulus(s) * self.norms.1 + self.norms.2;
         residual <= RESIDUAL_FACTOR * self.n as f64 * f64::EPSILON * scale * x_norm
     }
 
@@ -360,7 +372,7 @@ fn nearest_root(m: c64, c: c64, k: c64, near: c64) -> c64 {
 /// [`SQRT_RANGE`] the polar form, which cannot overflow, is used.
 fn principal_sqrt(z: c64) -> c64 {
     let (a, b) = (z.re, z.im);
-    let size = a.hypot(b);
+    let size = modulus(z);
     if !(size > SQRT_RANGE.0 && size < SQRT_RANGE.1) {
         return if size == 0.0 { c64::new(0.0, b) } else { z.sqrt() };
     }
@@ -709,7 +721,7 @@ impl TreeQep {
             // A fixed phase: the entry of largest magnitude real and positive.
             let big =
                 w.y.iter().copied().fold(c64::new(0.0, 0.0), |a, v| if v.norm_sqr() > a.norm_sqr() { v } else { a });
-            let phase = big.conj() / (big.norm() * norm);
+            let phase = big.conj() / (modulus(big) * norm);
             x.iter_mut().zip(&w.y).for_each(|(xi, yi)| *xi = yi * phase);
             let (m, c, k) = self.forms(&x);
             let next = nearest_root(m, c, k, s);
@@ -752,7 +764,7 @@ fn step_outcome(s: c64, next: c64, previous_step: &mut f64, isolated: bool) -> (
 /// passive driveline (C positive semi-definite) having no growing mode, `Re s ≤ 0` to the
 /// iteration's accuracy.
 fn acceptable(s: c64) -> bool {
-    s.im > 0.0 && s.re <= CONVERGENCE_RELATIVE * s.norm()
+    s.im > 0.0 && s.re <= CONVERGENCE_RELATIVE * modulus(s)
 }
 
 /// Modes whose undamped eigenvalues are closer than this (relative) are deflated against each
@@ -1065,6 +1077,27 @@ mod tests {
             assert!((ours - polar).norm() <= tolerance, "{z}: {ours} against {polar}");
             if z.im == 0.0 && z.re < 0.0 {
                 assert_eq!(ours.im.is_sign_negative(), z.im.is_sign_negative(), "{z}: the side of the cut");
+            }
+        }
+    }
+
+    /// `modulus` is `hypot` to a couple of ulp inside its fast range (`√(a² + b²)` rounds
+    /// three times, each half an ulp) and exactly `hypot` outside it, where the squares would
+    /// overflow or underflow (1e±200, subnormals, zero).
+    #[test]
+    fn the_modulus_is_hypot_to_rounding() {
+        let parts = [0.0, 5e-324, 1e-200, 1e-151, 3e-8, 0.7, 1.0, 4.2e3, 1e149, 1e151, 1e200, f64::MAX];
+        for &a in &parts {
+            for &b in &parts {
+                for (re, im) in [(a, b), (-a, b), (a, -b)] {
+                    let (ours, reference) = (modulus(c64::new(re, im)), re.hypot(im));
+                    let larger = re.abs().max(im.abs());
+                    if larger > MODULUS_RANGE.0 && larger < MODULUS_RANGE.1 {
+                        assert!((ours - reference).abs() <= 2.0 * f64::EPSILON * reference, "{re}, {im}");
+                    } else {
+                        assert_eq!(ours, reference, "{re}, {im}");
+                    }
+                }
             }
         }
     }

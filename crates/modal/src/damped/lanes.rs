@@ -15,8 +15,8 @@
 //! beyond SI drivelines; its mode is then handed back for the scalar iteration.
 
 use super::{
-    MAX_ITERATIONS, RESCALE_ABOVE, SAFE_SQUARE_HIGH, SAFE_SQUARE_LOW, Sizes, TreeQep, acceptable, nearest_root,
-    step_outcome,
+    MAX_ITERATIONS, RESCALE_ABOVE, SAFE_SQUARE_HIGH, SAFE_SQUARE_LOW, Sizes, TreeQep, acceptable, modulus,
+    nearest_root, step_outcome,
 };
 use linalg::c64;
 
@@ -226,7 +226,7 @@ fn iterate_many(
                 lanes[j] = None;
             } else {
                 let b = big.get(j);
-                phase.set(j, b.conj() / (b.norm() * norm[j]));
+                phase.set(j, b.conj() / (modulus(b) * norm[j]));
             }
         }
         for (x, y) in work.x.iter_mut().zip(&work.y) {
