@@ -341,14 +341,20 @@ fn inverse_guarded(d: Cl, size: Lane, out_of_range: &mut [bool; LANES]) -> Cl {
     inverse
 }
 
-/// Scales down the `live` lanes of `r` whose entry `p` exceeds [`RESCALE_ABOVE`].
+/// Scales down the lanes of `r` whose entry `p` exceeds [`RESCALE_ABOVE`], of those `live`
+/// and not `out_of_range`. (The common case, no lane above, is one maximum and one compare:
+/// the per-lane masks, built on every step, were 3 % of `damped_19`.)
 #[inline(always)]
-fn rescale(r: &mut [Cl], p: usize, live: [bool; LANES]) {
+fn rescale(r: &mut [Cl], p: usize, live: [bool; LANES], out_of_range: &[bool; LANES]) {
     let size = r[p].l1();
+    // `max` skips a NaN, which no lane's test would take either (`NaN > x` is false).
+    if size.iter().fold(0.0f64, |m, &x| m.max(x)) <= RESCALE_ABOVE {
+        return;
+    }
     let mut over = [false; LANES];
     let mut any = false;
     for j in 0..LANES {
-        over[j] = live[j] && size[j] > RESCALE_ABOVE;
+        over[j] = live[j] && !out_of_range[j] && size[j] > RESCALE_ABOVE;
         any |= over[j];
     }
     if any {
@@ -397,8 +403,7 @@ fn solve(q: &TreeQep, s: Cl, r: &mut [Cl], pivots: &mut [Cl], z: &mut [Cl], live
         let wi = w.mul(inverse);
         z[p] = z[p].add(wi.scale(b * b).mul(z[v]));
         r[p] = r[p].sub(wi.scale(a * b).mul(r[v]));
-        let live: [bool; LANES] = std::array::from_fn(|j| live[j] && !out_of_range[j]);
-        rescale(r, p, live);
+        rescale(r, p, live, &out_of_range);
     }
     for &(v, p) in q.steps.iter().rev() {
         if v == p {
@@ -411,8 +416,7 @@ fn solve(q: &TreeQep, s: Cl, r: &mut [Cl], pivots: &mut [Cl], z: &mut [Cl], live
             }
             r[v] = r[v].sub(w.scale(a * b).mul(r[p])).mul(pivots[v]);
         }
-        let live: [bool; LANES] = std::array::from_fn(|j| live[j] && !out_of_range[j]);
-        rescale(r, v, live);
+        rescale(r, v, live, &out_of_range);
     }
     out_of_range
 }
