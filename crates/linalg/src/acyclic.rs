@@ -33,6 +33,11 @@ pub const RELATIVE_ACCURACY_FACTOR: f64 = 12.0;
 /// cache, see `AcyclicCount::slots`).
 const COUNT_BLOCK: usize = 64;
 
+/// Elimination steps × shifts from which the blocks of a count run in parallel (numerical
+/// choice: ~10⁵ divisions, some 50 µs, far more than handing a block to another thread; the
+/// 19-body drivelines' counts, ~40 × 40, stay on one thread).
+const PARALLEL_MIN_COUNT_STEPS: usize = 200_000;
+
 /// One spring of `K = Σ k g gᵀ`: stiffness and the strain coefficients `(body, coefficient)`
 /// of its one or two ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -208,6 +213,23 @@ impl AcyclicCount {
         // Blocks of lanes: the work array stays small (cache-resident for a driveline, and
         // bounded for a model of thousands of bodies with thousands of wanted modes).
         if lambdas.len() > COUNT_BLOCK {
+            // The blocks are independent: on every core for a large model (each block counts
+            // the same on any thread), each with its own small work array.
+            if self.steps.len() * lambdas.len() >= PARALLEL_MIN_COUNT_STEPS {
+                use rayon::prelude::*;
+                let blocks = lambdas.len().div_ceil(COUNT_BLOCK);
+                let newton_blocks: Vec<&mut [f64]> = if NEWTON {
+                    newton.chunks_mut(COUNT_BLOCK).collect()
+                } else {
+                    (0..blocks).map(|_| &mut [][..]).collect()
+                };
+                lambdas
+                    .par_chunks(COUNT_BLOCK)
+                    .zip(counts.par_chunks_mut(COUNT_BLOCK))
+                    .zip(newton_blocks)
+                    .for_each(|((l, c), newton)| self.sweep::<NEWTON>(l, c, newton, &mut Vec::new()));
+                return;
+            }
             for (i, (l, c)) in lambdas.chunks(COUNT_BLOCK).zip(counts.chunks_mut(COUNT_BLOCK)).enumerate() {
                 let newton = if NEWTON { &mut newton[i * COUNT_BLOCK..i * COUNT_BLOCK + l.len()] } else { &mut [][..] };
                 self.sweep::<NEWTON>(l, c, newton, work);

@@ -53,37 +53,77 @@ pub(crate) fn band_vectors(
     values: &[f64],
     norm_bound: f64,
 ) -> Option<Mat<f64>> {
+    use rayon::prelude::*;
     let n = inertias.len();
     let k = values.len();
     let mut vectors = Mat::zeros(n, k);
     let joined = cluster_links(values);
-    let mut work = Work::default();
+    // The blocks, each its own columns of `vectors`.
+    let mut blocks = Vec::new();
+    let mut rest = vectors.as_mut();
     let mut from = 0;
     while from < k {
         let mut to = from + 1;
         while to < k && (to - from < LANES || joined[to]) {
             to += 1;
         }
-        let (values, joined) = (&values[from..to], &joined[from..to]);
-        let op = Block { series, inertias, springs, values, first: from, joined, norm_bound, work: &mut work };
+        let (columns, right) = rest.split_at_col_mut(to - from);
+        blocks.push((from..to, columns));
+        rest = right;
+        from = to;
+    }
+    let solve = |work: &mut Work, (range, mut columns): (std::ops::Range<usize>, faer::MatMut<'_, f64>)| {
+        let (values, joined) = (&values[range.clone()], &joined[range.clone()]);
+        let op = Block { series, inertias, springs, values, first: range.start, joined, norm_bound, work };
         pulp::Arch::new().dispatch(op)?;
-        let lanes = to - from;
         // Node-major `x` is the column-major `lanes × n` matrix: transposed in one copy.
-        let block_vectors = faer::MatRef::from_column_major_slice(&work.x, lanes, n).transpose();
-        vectors.subcols_mut(from, lanes).copy_from(block_vectors);
-        for l in from..to {
-            let column = vectors.col_as_slice_mut(l);
+        columns.copy_from(faer::MatRef::from_column_major_slice(&work.x, range.len(), n).transpose());
+        for l in 0..range.len() {
+            let column = columns.as_mut().col_mut(l);
             // The first entry of largest magnitude (the maximum first: two passes that
             // vectorise instead of one that branches).
-            let largest = column.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if column.iter().find(|v| v.abs() == largest).is_some_and(|&v| v < 0.0) {
+            let largest = column.as_ref().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if column.as_ref().iter().find(|v| v.abs() == largest).is_some_and(|&v| v < 0.0) {
                 column.iter_mut().for_each(|phi| *phi = -*phi);
             }
         }
-        from = to;
+        Some(())
+    };
+    // Blocks are independent: a large model's run on every core (each block computes the same
+    // numbers on any thread, so the result does not depend on the thread count).
+    if n * k >= PARALLEL_MIN_ENTRIES && blocks.len() > 1 {
+        // A few runs of consecutive blocks per thread, of about equal lanes, each with its
+        // own work arrays (one set per block would be fresh pages every time).
+        let runs = (PARALLEL_RUNS_PER_THREAD * rayon::current_num_threads()).min(blocks.len());
+        let mut groups: Vec<Vec<_>> = (0..runs).map(|_| Vec::new()).collect();
+        for block in blocks {
+            let group = (block.0.start * runs / k).min(runs - 1);
+            groups[group].push(block);
+        }
+        groups
+            .into_par_iter()
+            .map(|group| {
+                let mut work = Work::default();
+                group.into_iter().try_for_each(|block| solve(&mut work, block))
+            })
+            .collect::<Option<Vec<()>>>()?;
+    } else {
+        let mut work = Work::default();
+        for block in blocks {
+            solve(&mut work, block)?;
+        }
     }
     Some(vectors)
 }
+
+/// Vectors (`n × k` entries) from which the blocks run in parallel (numerical choice: a
+/// block's work, `O(n · LANES)`, then outweighs handing it to another thread many times over;
+/// the bundled drivelines, 19 bodies, stay on one thread).
+const PARALLEL_MIN_ENTRIES: usize = 100_000;
+
+/// Runs of blocks per thread (numerical choice: more than one, so that a thread whose run
+/// holds the large clusters' Rayleigh–Ritz steps does not hold up the others for long).
+const PARALLEL_RUNS_PER_THREAD: usize = 2;
 
 /// Per value whether it joins the cluster of the one before: a relative gap of at most
 /// [`BAND_CLUSTER_RELATIVE_GAP`], except that a run longer than [`BAND_MAX_CLUSTER`] is split
@@ -401,6 +441,34 @@ fn residuals_accept(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The blocks run in parallel on a large model, and the modes do not depend on how many
+    /// threads share them: a 600-body periodic chain (clusters of near-equal modes, so
+    /// Rayleigh–Ritz blocks too) on one thread and on two gives the same values and vectors,
+    /// bit for bit; its counts (the confirmation of every value) run in parallel as well.
+    #[test]
+    fn the_modes_do_not_depend_on_the_thread_count() {
+        let n = 600;
+        let inertias: Vec<f64> = (0..n).map(|i| 0.01 * (1.0 + (i % 7) as f64 * 15.0)).collect();
+        let mut springs = vec![SpringTerm { stiffness: 1e3, first: (0, 1.0), second: None }];
+        springs.extend((1..n).map(|i| SpringTerm {
+            stiffness: 1e4 * (1.0 + (i % 5) as f64 * 25.0),
+            first: (i - 1, -1.0),
+            second: Some((i, 1.0)),
+        }));
+        let solve = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                crate::SymmetricDefiniteEigen::of_springs_selected(&inertias, &springs, crate::Selection::All)
+            })
+            .unwrap()
+        };
+        let (one, two) = (solve(1), solve(2));
+        assert_eq!(one.method(), crate::EigenMethod::ForestBand);
+        assert!(n * n >= PARALLEL_MIN_ENTRIES, "the blocks run in parallel");
+        assert_eq!(one.values(), two.values());
+        assert!(one.vectors() == two.vectors(), "the vectors differ between one and two threads");
+    }
 
     /// A run of 200 values 1e-4 apart (relative) is split into pieces of at most
     /// [`BAND_MAX_CLUSTER`], at its largest gaps: the one gap of 5e-4 first.
