@@ -1102,6 +1102,23 @@ mod tests {
         }
     }
 
+    /// A large model's refinements run in parallel, and its damped modes do not depend on how
+    /// many threads share them: a 400-body chain on one thread and on two gives the same
+    /// eigenvalues bit for bit (the jobs are split into runs by the thread count).
+    #[test]
+    fn the_damped_modes_do_not_depend_on_the_thread_count() {
+        use driveline::{Driveline, samples};
+        let asm = Driveline::new(samples::lumped_chain(400, false)).unwrap().assemble(None).unwrap();
+        assert!(asm.len() * asm.len() >= lanes::PARALLEL_MIN_ENTRIES, "the jobs run in parallel");
+        let solve = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let modes = pool.install(|| crate::Modes::new(&asm)).unwrap();
+            assert_eq!(modes.damped_route(), crate::DampedRoute::TreeRefined);
+            (0..modes.len()).map(|i| modes.damped(i).eigenvalue).collect::<Vec<_>>()
+        };
+        assert_eq!(solve(1), solve(2));
+    }
+
     /// The lanes run each mode's plain iteration exactly as the scalar one: the same
     /// eigenvalue and vector bit for bit (`assert_eq!`, no tolerance), on the 2WD car, the A4
     /// with and without its tyre model (repeated wheel modes), on a chain and a comb of 150

@@ -26,6 +26,15 @@ pub(super) const LANES: usize = 8;
 
 type Lane = [f64; LANES];
 
+/// Jobs × entries from which the jobs run in parallel (numerical choice: ~10⁵ entries are
+/// some 50 iterations' worth of a 1000-body solve, far more than handing a run to another
+/// thread; the 19-body drivelines stay on one thread).
+pub(super) const PARALLEL_MIN_ENTRIES: usize = 100_000;
+
+/// Runs of jobs per thread (numerical choice: more than one, so that a run of slow modes, a
+/// tight cluster's, does not hold up the other threads for long).
+const PARALLEL_RUNS_PER_THREAD: usize = 2;
+
 /// One complex number per lane.
 #[derive(Clone, Copy, Default)]
 struct Cl {
@@ -126,13 +135,32 @@ struct Work {
 impl TreeQep {
     /// Runs `iterate(start(job), &[], isolated[job])` for every job, [`LANES`] at a time; the
     /// vector of job `i` goes to `store[i n .. (i + 1) n]`.
+    ///
+    /// Every job's iteration is the same whichever lane and thread runs it, so a large model's
+    /// jobs run as a few contiguous runs per thread (each with its own lanes).
     pub(super) fn iterate_many(
         &self,
         isolated: &[bool],
-        start: &dyn Fn(usize) -> (Vec<c64>, c64),
+        start: &(dyn Fn(usize) -> (Vec<c64>, c64) + Sync),
         store: &mut [c64],
     ) -> Vec<Outcome> {
-        pulp::Arch::new().dispatch(Many { q: self, isolated, start, store })
+        use rayon::prelude::*;
+        let (n, jobs) = (self.n, isolated.len());
+        let runs = (PARALLEL_RUNS_PER_THREAD * rayon::current_num_threads()).min(jobs.div_ceil(LANES));
+        if n * jobs < PARALLEL_MIN_ENTRIES || runs < 2 {
+            return pulp::Arch::new().dispatch(Many { q: self, isolated, start, store });
+        }
+        let per_run = jobs.div_ceil(runs);
+        store[..jobs * n]
+            .par_chunks_mut(per_run * n)
+            .enumerate()
+            .flat_map_iter(|(run, store)| {
+                let first = run * per_run;
+                let isolated = &isolated[first..(first + per_run).min(jobs)];
+                let start = |i: usize| start(first + i);
+                pulp::Arch::new().dispatch(Many { q: self, isolated, start: &start, store })
+            })
+            .collect()
     }
 }
 
