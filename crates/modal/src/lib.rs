@@ -425,6 +425,7 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
     // Clusters of repeated eigenvalues: rotate the basis to diagonalise Φcᵀ M W Φc with
     // W = diag(1, 2, …, n), which separates vectors living in different parts of the chain.
     let position_weight: Vec<f64> = m.iter().enumerate().map(|(r, m)| m * (r + 1) as f64).collect();
+    let mut clusters = Vec::new();
     let mut start = 0;
     while start < n {
         let mut end = start + 1;
@@ -432,32 +433,58 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
         while end < n && (values[end] - values[start]).abs() <= REPEATED_EIGENVALUE_RELATIVE_GAP * scale {
             end += 1;
         }
-        let size = end - start;
-        if size > 1 {
-            // Two products of faer's: this runs on every cluster of a large model's spectrum
-            // (up to 29 modes of 1000 on the 1000-body chain).
-            let cluster = vectors.subcols(start, size);
-            // `M W Φc` column by column (a `from_fn` indexing entry by entry cost twice as much).
-            let mut weighted = Mat::zeros(rows, size);
-            for c in 0..size {
-                let column = weighted.col_as_slice_mut(c);
-                column.iter_mut().zip(cluster.col(c).iter()).zip(&position_weight).for_each(|((w, x), m)| *w = m * x);
-            }
-            let b = cluster.transpose() * &weighted;
-            let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
-            let block = cluster * eig.vectors();
-            vectors.subcols_mut(start, size).copy_from(&block);
-            // A cluster within the values' own accuracy is one repeated eigenvalue (identical
-            // wheels): one value for all. A wider one keeps its accurate values (the rotated
-            // vectors span the same invariant subspace to the cluster's width).
-            let (low, high) = (values[start], values[end - 1]);
-            let bound = accuracy[start..end].iter().copied().fold(0.0, f64::max);
-            if high - low <= bound * high.abs() {
-                let mean = values[start..end].iter().sum::<f64>() / size as f64;
-                values[start..end].iter_mut().for_each(|v| *v = mean);
-            }
+        if end - start > 1 {
+            clusters.push(start..end);
         }
         start = end;
+    }
+    // Each cluster its own columns.
+    let mut parts = Vec::with_capacity(clusters.len());
+    let mut rest = vectors.subcols_mut(0, n);
+    let mut offset = 0;
+    for range in &clusters {
+        let (_, right) = rest.split_at_col_mut(range.start - offset);
+        let (columns, right) = right.split_at_col_mut(range.len());
+        parts.push(columns);
+        rest = right;
+        offset = range.end;
+    }
+    let rotate = |mut columns: linalg::MatMut<'_, f64>| -> Result<()> {
+        // Two products of faer's: this runs on every cluster of a large model's spectrum
+        // (up to 29 modes of 1000 on the 1000-body chain).
+        let size = columns.ncols();
+        let cluster = columns.as_ref();
+        // `M W Φc` column by column (a `from_fn` indexing entry by entry cost twice as much).
+        let mut weighted = Mat::zeros(rows, size);
+        for c in 0..size {
+            let column = weighted.col_as_slice_mut(c);
+            column.iter_mut().zip(cluster.col(c).iter()).zip(&position_weight).for_each(|((w, x), m)| *w = m * x);
+        }
+        let b = cluster.transpose() * &weighted;
+        let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
+        let block = cluster * eig.vectors();
+        columns.copy_from(&block);
+        Ok(())
+    };
+    // The clusters are independent: a large model's on every core (each the same on any
+    // thread).
+    let entries: usize = clusters.iter().map(|c| c.len() * rows).sum();
+    if entries >= PARALLEL_MIN_CLUSTER_ENTRIES {
+        use rayon::prelude::*;
+        parts.into_par_iter().try_for_each(rotate)?;
+    } else {
+        parts.into_iter().try_for_each(rotate)?;
+    }
+    for range in clusters {
+        // A cluster within the values' own accuracy is one repeated eigenvalue (identical
+        // wheels): one value for all. A wider one keeps its accurate values (the rotated
+        // vectors span the same invariant subspace to the cluster's width).
+        let (low, high) = (values[range.start], values[range.end - 1]);
+        let bound = accuracy[range.clone()].iter().copied().fold(0.0, f64::max);
+        if high - low <= bound * high.abs() {
+            let mean = values[range.clone()].iter().sum::<f64>() / range.len() as f64;
+            values[range].iter_mut().for_each(|v| *v = mean);
+        }
     }
     // The largest entry positive; among entries within SIGN_TIE_RELATIVE of the largest
     // magnitude (a symmetric mode's two ends), the first. (The maximum first, then the first
@@ -473,6 +500,11 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
     }
     Ok((values, vectors, accuracy))
 }
+
+/// Cluster vector entries (modes in clusters × bodies) from which the clusters of repeated
+/// eigenvalues are rotated in parallel (numerical choice: a 1000-body chain has ~400 such
+/// modes, 4e5 entries; the 19-body drivelines' few pairs stay on one thread).
+const PARALLEL_MIN_CLUSTER_ENTRIES: usize = 50_000;
 
 /// Modal assurance criterion between two real shapes: `(aᵀb)² / ((aᵀa)(bᵀb))` ∈ [0, 1].
 pub fn mac(a: &[f64], b: &[f64]) -> f64 {
