@@ -362,7 +362,7 @@ impl Band {
         if y == 0.0 {
             return;
         }
-        let rho = safe_hypot(x, y);
+        let rho = crate::hypot(x, y);
         let (cs, sn) = (x / rho, y / rho);
         let (p, q) = (r - 1, r);
         // Every other index the two rows reach: the band around them and the bulge.
@@ -390,18 +390,6 @@ impl Band {
         self.set(q, p, new_qp);
     }
 }
-
-/// `√(x² + y²)` as `hypot`, but by the plain formula where neither square can overflow or
-/// lose the larger part to underflow (the larger of `|x|`, `|y|` within [`SAFE_HYPOT_RANGE`]:
-/// within a couple of ulp of `hypot`), and `hypot` outside. The library call was 8 % of the
-/// 1000-body comb's modes, one per Givens rotation of its band reduction.
-fn safe_hypot(x: f64, y: f64) -> f64 {
-    let larger = x.abs().max(y.abs());
-    if larger > SAFE_HYPOT_RANGE.0 && larger < SAFE_HYPOT_RANGE.1 { (x * x + y * y).sqrt() } else { x.hypot(y) }
-}
-
-/// See [`safe_hypot`]: squares of these are normal numbers far from overflow.
-const SAFE_HYPOT_RANGE: (f64, f64) = (1e-150, 1e150);
 
 /// Reduces the symmetric matrix `a` (full storage, column-major, overwritten) to tridiagonal
 /// form by Householder reflections, without keeping them. On return `d` is the diagonal and
@@ -1043,17 +1031,17 @@ mod tests {
     /// dense solve of the same matrix: a comb (side bodies on every fourth, as
     /// `samples::lumped_chain(n, true)`, bandwidth 2) and a caterpillar with side branches of
     /// two bodies and of two in series (bandwidth 4).
-    /// `safe_hypot` is `hypot` to a couple of ulp inside its fast range (`√(x² + y²)` rounds
+    /// [`crate::hypot`] is `f64::hypot` to a couple of ulp inside its fast range (`√(x² + y²)` rounds
     /// three times, each half an ulp) and exactly `hypot` outside it (1e±200, subnormals, zero).
     #[test]
-    fn the_safe_hypot_is_hypot_to_rounding() {
+    fn hypot_is_the_library_hypot_to_rounding() {
         let parts = [0.0, 5e-324, 1e-200, 1e-151, 3e-8, 0.7, 1.0, 4.2e3, 1e149, 1e151, 1e200, f64::MAX];
         for &a in &parts {
             for &b in &parts {
                 for (x, y) in [(a, b), (-a, b), (a, -b)] {
-                    let (ours, reference) = (super::safe_hypot(x, y), x.hypot(y));
+                    let (ours, reference) = (crate::hypot(x, y), x.hypot(y));
                     let larger = x.abs().max(y.abs());
-                    if larger > super::SAFE_HYPOT_RANGE.0 && larger < super::SAFE_HYPOT_RANGE.1 {
+                    if larger > crate::HYPOT_RANGE.0 && larger < crate::HYPOT_RANGE.1 {
                         assert!((ours - reference).abs() <= 2.0 * f64::EPSILON * reference, "{x}, {y}");
                     } else {
                         assert_eq!(ours, reference, "{x}, {y}");

@@ -574,6 +574,19 @@ pub const BAND_ROUTE_BODIES: usize = 200;
 /// units per term (numerical choice), which a graded model passes as easily as a plain one.
 pub const BAND_RESIDUAL_FACTOR: f64 = 16.0;
 
+/// `√(x² + y²)` as [`f64::hypot`], but by the plain formula where neither square can overflow
+/// or lose the larger part to underflow (the larger of `|x|`, `|y|` within [`HYPOT_RANGE`]:
+/// within a couple of ulp of `hypot`), and `f64::hypot` outside. The library call is several
+/// times dearer: it was 8 % of a 1000-body comb's modes (one per Givens rotation of the band
+/// reduction) and 5 % of the damped modes of a 19-body car (moduli per mode and step).
+pub fn hypot(x: f64, y: f64) -> f64 {
+    let larger = x.abs().max(y.abs());
+    if larger > HYPOT_RANGE.0 && larger < HYPOT_RANGE.1 { (x * x + y * y).sqrt() } else { x.hypot(y) }
+}
+
+/// See [`hypot`]: squares of these are normal numbers far from overflow.
+pub const HYPOT_RANGE: (f64, f64) = (1e-150, 1e150);
+
 /// `‖S K S‖∞` of the lower triangle of `k`.
 fn scaled_norm(k: MatRef<'_, f64>, scale: &[f64]) -> f64 {
     let n = k.nrows();

@@ -68,17 +68,12 @@ const SAFE_SQUARE_LOW: f64 = 1e-290;
 /// See [`SAFE_SQUARE_LOW`].
 const SAFE_SQUARE_HIGH: f64 = 1e290;
 
-/// The modulus `|z|` as `√(re² + im²)` where neither square can overflow or lose the larger
-/// part to underflow (the larger of `|re|`, `|im|` within [`MODULUS_RANGE`]: a rounding of the
-/// same few ulp as `hypot`), else `hypot`. `num_complex`'s `norm` is `hypot` everywhere, a
-/// library call that was 5 % of `damped_19` (the iteration takes moduli per mode per step).
+/// The modulus `|z|` by [`linalg::hypot`]: `num_complex`'s `norm` is the library `hypot`
+/// everywhere, a call that was 5 % of `damped_19` (the iteration takes moduli per mode per
+/// step).
 fn modulus(z: c64) -> f64 {
-    let larger = z.re.abs().max(z.im.abs());
-    if larger > MODULUS_RANGE.0 && larger < MODULUS_RANGE.1 { z.norm_sqr().sqrt() } else { z.re.hypot(z.im) }
+    linalg::hypot(z.re, z.im)
 }
-
-/// See [`modulus`]: squares of these are normal numbers far from overflow.
-const MODULUS_RANGE: (f64, f64) = (1e-150, 1e150);
 
 /// Magnitude `|re| + |im|`: within a factor √2 of the modulus and free of square roots, for
 /// norms that only scale and compare.
@@ -1077,27 +1072,6 @@ mod tests {
             assert!((ours - polar).norm() <= tolerance, "{z}: {ours} against {polar}");
             if z.im == 0.0 && z.re < 0.0 {
                 assert_eq!(ours.im.is_sign_negative(), z.im.is_sign_negative(), "{z}: the side of the cut");
-            }
-        }
-    }
-
-    /// `modulus` is `hypot` to a couple of ulp inside its fast range (`√(a² + b²)` rounds
-    /// three times, each half an ulp) and exactly `hypot` outside it, where the squares would
-    /// overflow or underflow (1e±200, subnormals, zero).
-    #[test]
-    fn the_modulus_is_hypot_to_rounding() {
-        let parts = [0.0, 5e-324, 1e-200, 1e-151, 3e-8, 0.7, 1.0, 4.2e3, 1e149, 1e151, 1e200, f64::MAX];
-        for &a in &parts {
-            for &b in &parts {
-                for (re, im) in [(a, b), (-a, b), (a, -b)] {
-                    let (ours, reference) = (modulus(c64::new(re, im)), re.hypot(im));
-                    let larger = re.abs().max(im.abs());
-                    if larger > MODULUS_RANGE.0 && larger < MODULUS_RANGE.1 {
-                        assert!((ours - reference).abs() <= 2.0 * f64::EPSILON * reference, "{re}, {im}");
-                    } else {
-                        assert_eq!(ours, reference, "{re}, {im}");
-                    }
-                }
             }
         }
     }
