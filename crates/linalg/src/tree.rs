@@ -38,87 +38,86 @@ impl Forest {
     /// If an edge names a vertex `≥ n`.
     #[track_caller]
     pub fn from_edges(n: usize, edges: &[(usize, usize)]) -> Option<Self> {
-        let mut union = (0..n).collect::<Vec<_>>();
-        fn find(u: &mut [usize], mut x: usize) -> usize {
-            while u[x] != x {
-                u[x] = u[u[x]];
-                x = u[x];
-            }
-            x
-        }
-        let mut degree = vec![0usize; n + 1];
+        // Compressed adjacency, each vertex's neighbours in edge order: the neighbours of `v`
+        // end up at `neighbours[start[v]..start[v + 1]]` (counted two places up, summed, then
+        // filled by advancing each vertex's cursor `start[v + 1]` to its end).
+        let mut start = vec![0usize; n + 2];
+        let mut links = 0;
         for &(a, b) in edges {
             assert!(a < n && b < n, "edge ({a}, {b}) out of range for {n} vertices");
-            if a == b {
-                continue;
+            if a != b {
+                start[a + 2] += 1;
+                start[b + 2] += 1;
+                links += 1;
             }
-            let (ra, rb) = (find(&mut union, a), find(&mut union, b));
-            if ra == rb {
-                return None;
-            }
-            union[ra] = rb;
-            degree[a] += 1;
-            degree[b] += 1;
         }
-        // Compressed adjacency, each vertex's neighbours in edge order.
-        let mut start = vec![0usize; n + 1];
-        for v in 0..n {
-            start[v + 1] = start[v] + degree[v];
+        // A forest on n vertices has fewer than n edges.
+        if links >= n.max(1) {
+            return None;
         }
-        let mut next = start.clone();
-        let mut neighbours = vec![0usize; start[n]];
+        for v in 2..n + 2 {
+            start[v] += start[v - 1];
+        }
+        let mut neighbours = vec![0usize; 2 * links];
         for &(a, b) in edges.iter().filter(|(a, b)| a != b) {
-            neighbours[next[a]] = b;
-            next[a] += 1;
-            neighbours[next[b]] = a;
-            next[b] += 1;
+            neighbours[start[a + 1]] = b;
+            start[a + 1] += 1;
+            neighbours[start[b + 1]] = a;
+            start[b + 1] += 1;
         }
         let adjacency = |v: usize| &neighbours[start[v]..start[v + 1]];
-        // Breadth-first search from `root` over vertices not yet `seen`, appending to `out`.
-        let bfs_from = |root: usize, seen: &mut [bool], parent: &mut [Option<usize>], out: &mut Vec<usize>| {
-            seen[root] = true;
-            parent[root] = None;
-            let mut head = out.len();
-            out.push(root);
-            while head < out.len() {
-                let v = out[head];
-                head += 1;
-                for &w in adjacency(v) {
-                    if !seen[w] {
-                        seen[w] = true;
-                        parent[w] = Some(v);
-                        out.push(w);
+        // Breadth-first search from `root` over the vertices whose `mark` is not `pass`,
+        // marking them and appending them to `queue`.
+        let bfs_from =
+            |root: usize, pass: usize, mark: &mut [usize], parent: &mut [Option<usize>], queue: &mut Vec<usize>| {
+                mark[root] = pass;
+                parent[root] = None;
+                let mut head = queue.len();
+                queue.push(root);
+                while head < queue.len() {
+                    let v = queue[head];
+                    head += 1;
+                    for &w in adjacency(v) {
+                        if mark[w] != pass {
+                            mark[w] = pass;
+                            parent[w] = Some(v);
+                            queue.push(w);
+                        }
                     }
                 }
-            }
-        };
+            };
+        // Each search marks with its own pass number; the final one, which roots a
+        // component, with `DONE`. (The two searches that find a component's centre leave
+        // parents that the final one overwrites, and their queue is the tail of `bfs`.)
+        const DONE: usize = usize::MAX;
+        let mut mark = vec![0usize; n];
         let mut parent = vec![None; n];
-        let mut visited = vec![false; n];
         let mut bfs = Vec::with_capacity(n);
-        // Scratch for the two searches that find a component's centre, reset after each.
-        let mut seen = vec![false; n];
-        let mut path_parent = vec![None; n];
-        let mut component = Vec::with_capacity(n);
+        let mut components = 0;
         for seed in (0..n).rev() {
-            if visited[seed] {
+            if mark[seed] == DONE {
                 continue;
             }
             // Root each component at its centre (the middle of a longest path), which
             // minimises the tree's height: the eliminations along independent branches then
             // overlap and the dependent chain of a solve is as short as it can be.
-            component.clear();
-            bfs_from(seed, &mut seen, &mut path_parent, &mut component);
-            let far = *component.last().expect("component has its seed");
-            component.iter().for_each(|&v| seen[v] = false);
-            component.clear();
-            bfs_from(far, &mut seen, &mut path_parent, &mut component);
-            component.iter().for_each(|&v| seen[v] = false);
-            let mut path = vec![*component.last().expect("component has a vertex")];
-            while let Some(p) = path_parent[*path.last().expect("non-empty")] {
-                path.push(p);
-            }
-            let centre = path[path.len() / 2];
-            bfs_from(centre, &mut visited, &mut parent, &mut bfs);
+            let base = bfs.len();
+            bfs_from(seed, 2 * components + 1, &mut mark, &mut parent, &mut bfs);
+            let far = *bfs.last().expect("component has its seed");
+            bfs.truncate(base);
+            bfs_from(far, 2 * components + 2, &mut mark, &mut parent, &mut bfs);
+            let end = *bfs.last().expect("component has a vertex");
+            bfs.truncate(base);
+            // The longest path runs from `end` back to `far`: its middle vertex.
+            let length = std::iter::successors(Some(end), |&v| parent[v]).count();
+            let centre = std::iter::successors(Some(end), |&v| parent[v]).nth(length / 2).expect("on the path");
+            bfs_from(centre, DONE, &mut mark, &mut parent, &mut bfs);
+            components += 1;
+        }
+        // Connected components of a graph without loops (or repeated edges) have one edge
+        // fewer than vertices each.
+        if links != n - components {
+            return None;
         }
         bfs.reverse();
         Some(Self { parent, order: bfs })
@@ -379,6 +378,86 @@ mod tests {
         let f = Forest::from_edges(5, &[(0, 1), (1, 2), (2, 3), (3, 4)]).unwrap();
         assert_eq!(f.parent(2), None);
         assert_eq!(*f.order().last().unwrap(), 2);
+    }
+
+    /// Random forests (random parents, vertices shuffled, a few components): the order is a
+    /// permutation with every vertex before its parent, each parent is a neighbour, each
+    /// component has one root, and its height is the component's radius — ⌈d / 2⌉ for
+    /// diameter `d`, the least any root gives (diameters by brute-force searches from every
+    /// vertex). Adding any edge between two vertices of one component makes a loop.
+    #[test]
+    fn random_forests_are_rooted_at_their_centres() {
+        use crate::random::uniform;
+        for case in 0..40u64 {
+            let n = 1 + (uniform(7, case, 0) * 60.0) as usize;
+            let label: Vec<usize> = {
+                let mut l: Vec<usize> = (0..n).collect();
+                l.sort_by(|&a, &b| uniform(7, case, 100 + a as u64).total_cmp(&uniform(7, case, 100 + b as u64)));
+                l
+            };
+            // Vertex i > 0 hangs from a random earlier one, except where a new component starts.
+            let mut edges = Vec::new();
+            for i in 1..n {
+                if uniform(7, case, 1000 + i as u64) > 0.1 {
+                    let p = (uniform(7, case, 2000 + i as u64) * i as f64) as usize;
+                    edges.push((label[i], label[p]));
+                }
+            }
+            let f = Forest::from_edges(n, &edges).unwrap();
+            let mut adjacency = vec![Vec::new(); n];
+            for &(a, b) in &edges {
+                adjacency[a].push(b);
+                adjacency[b].push(a);
+            }
+            let mut sorted = f.order().to_vec();
+            sorted.sort_unstable();
+            assert_eq!(sorted, (0..n).collect::<Vec<_>>(), "case {case}: not a permutation");
+            let position: Vec<usize> = {
+                let mut p = vec![0; n];
+                f.order().iter().enumerate().for_each(|(k, &v)| p[v] = k);
+                p
+            };
+            let distances = |from: usize| {
+                let mut d = vec![usize::MAX; n];
+                let mut queue = std::collections::VecDeque::from([from]);
+                d[from] = 0;
+                while let Some(v) = queue.pop_front() {
+                    for &w in &adjacency[v] {
+                        if d[w] == usize::MAX {
+                            d[w] = d[v] + 1;
+                            queue.push_back(w);
+                        }
+                    }
+                }
+                d
+            };
+            for v in 0..n {
+                match f.parent(v) {
+                    Some(p) => {
+                        assert!(adjacency[v].contains(&p), "case {case}: parent not a neighbour");
+                        assert!(position[v] < position[p], "case {case}: parent before child");
+                    }
+                    None => {
+                        let d = distances(v);
+                        let component: Vec<usize> = (0..n).filter(|&w| d[w] != usize::MAX).collect();
+                        assert_eq!(component.iter().filter(|&&w| f.parent(w).is_none()).count(), 1);
+                        let height = component.iter().map(|&w| d[w]).max().unwrap();
+                        let diameter = component
+                            .iter()
+                            .map(|&w| *distances(w).iter().filter(|&&x| x != usize::MAX).max().unwrap())
+                            .max()
+                            .unwrap();
+                        assert_eq!(height, diameter.div_ceil(2), "case {case}: root {v} is not a centre");
+                        if component.len() > 1 {
+                            let (a, b) = (component[0], component[component.len() - 1]);
+                            let mut looped = edges.clone();
+                            looped.push((a, b));
+                            assert!(Forest::from_edges(n, &looped).is_none(), "case {case}: loop not found");
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
