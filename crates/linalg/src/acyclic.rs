@@ -342,23 +342,64 @@ impl AcyclicCount {
         self.counts_below(&[f64::MIN_POSITIVE.sqrt()], &mut zero, &mut work);
         let rigid = zero[0].min(n);
         values[..rigid].iter_mut().for_each(|v| *v = 0.0);
-        // Confirm all at once: N(λ(1 − δ)) ≤ j < N(λ(1 + δ)).
+        // Confirm all at once: N(λ(1 − δ)) ≤ j < N(λ(1 + δ)) for the value j, or for a group
+        // of consecutive values j … j + c − 1 whose intervals [λ(1 − δ), λ(1 + δ)] share the
+        // stretch [lo, hi] = [λ_{j+c−1}(1 − δ), λ_j(1 + δ)] (a tight cluster: the localised
+        // modes of a long periodic chain agree to 1e-16), N(lo) ≤ j and N(hi) ≥ j + c: the
+        // exact eigenvalues j … j + c − 1 then all lie in [lo, hi], inside every member's own
+        // interval. Two counts per group instead of two per value (the 1000-body chain's
+        // 1000 values form 382 groups); the members of a group the counts do not confirm are
+        // tried one by one.
         let rest = &values[rigid..];
-        let shifts: Vec<f64> =
-            rest.iter().flat_map(|&l| [l.max(0.0) * (1.0 - delta), l.max(0.0) * (1.0 + delta)]).collect();
-        let mut counts = vec![0usize; shifts.len()];
-        self.counts_below(&shifts, &mut counts, &mut work);
+        let low = |l: f64| l.max(0.0) * (1.0 - delta);
+        let high = |l: f64| l.max(0.0) * (1.0 + delta);
+        let confirm = |groups: &[std::ops::Range<usize>], work: &mut Vec<f64>| -> Vec<bool> {
+            let shifts: Vec<f64> = groups.iter().flat_map(|g| [low(rest[g.end - 1]), high(rest[g.start])]).collect();
+            let mut counts = vec![0usize; shifts.len()];
+            self.counts_below(&shifts, &mut counts, work);
+            groups
+                .iter()
+                .enumerate()
+                .map(|(i, g)| {
+                    counts[2 * i] <= rigid + g.start && counts[2 * i + 1] >= rigid + g.end && rest[g.start] > 0.0
+                })
+                .collect()
+        };
+        let mut groups = Vec::new();
+        let mut from = 0;
+        while from < rest.len() {
+            let mut to = from + 1;
+            while to < rest.len() && low(rest[to]) < high(rest[from]) {
+                to += 1;
+            }
+            groups.push(from..to);
+            from = to;
+        }
+        let confirmed = confirm(&groups, &mut work);
+        let mut failing = Vec::new();
+        let mut retry = Vec::new();
+        for (g, ok) in groups.into_iter().zip(confirmed) {
+            match (ok, g.len()) {
+                (true, _) => {}
+                (false, 1) => failing.push(g.start),
+                (false, _) => retry.extend(g.map(|k| k..k + 1)),
+            }
+        }
+        if !retry.is_empty() {
+            let confirmed = confirm(&retry, &mut work);
+            failing.extend(retry.into_iter().zip(confirmed).filter(|(_, ok)| !ok).map(|(k, _)| k.start));
+            failing.sort_unstable();
+        }
         let mut refined: Vec<f64> = rest.to_vec();
-        // The values the counts do not confirm: brackets [lo, hi] with N(lo) ≤ j < N(hi),
-        // widened from the a-priori bound, then bisection — every failing value in the same
+        // The values the counts do not confirm (the lowest modes of a long chain, whose
+        // absolute error from QL is a large part of them): brackets [lo, hi] with
+        // N(lo) ≤ j < N(hi), widened from the a-priori bound, every failing value in the same
         // interleaved sweeps.
-        let failing: Vec<usize> = (0..rest.len())
-            .filter(|&k| !(counts[2 * k] <= rigid + k && counts[2 * k + 1] > rigid + k && rest[k] > 0.0))
-            .collect();
         if !failing.is_empty() {
             let f = failing.len();
             let mut e = vec![bound.max(f64::MIN_POSITIVE); f];
             let (mut lo, mut hi) = (vec![0.0; f], vec![0.0; f]);
+            let (mut lo_counts, mut hi_counts) = (vec![0usize; f], vec![0usize; f]);
             let mut open: Vec<usize> = (0..f).collect();
             let mut bracket_counts = Vec::new();
             for _ in 0..400 {
@@ -378,7 +419,9 @@ impl AcyclicCount {
                 let mut still = Vec::new();
                 for (a, &i) in open.iter().enumerate() {
                     let j = rigid + failing[i];
-                    if !(bracket_counts[2 * a] <= j && bracket_counts[2 * a + 1] > j) {
+                    if bracket_counts[2 * a] <= j && bracket_counts[2 * a + 1] > j {
+                        (lo_counts[i], hi_counts[i]) = (bracket_counts[2 * a], bracket_counts[2 * a + 1]);
+                    } else {
                         e[i] *= 8.0;
                         if !e[i].is_finite() {
                             return None;
@@ -391,36 +434,30 @@ impl AcyclicCount {
             if !open.is_empty() {
                 return None;
             }
-            // Bisection to relative width δ: geometric midpoints while the bracket spans more
-            // than a factor 4, so the relative width halves in the exponent first.
-            let mut mid_counts = Vec::new();
-            for _ in 0..2200 {
-                let active: Vec<usize> = (0..f).filter(|&i| hi[i] - lo[i] > delta * hi[i]).collect();
-                if active.is_empty() {
-                    break;
-                }
-                let mids: Vec<f64> = active
-                    .iter()
-                    .map(|&i| {
-                        if lo[i] > 0.0 && hi[i] / lo[i] > 4.0 { (lo[i] * hi[i]).sqrt() } else { 0.5 * (lo[i] + hi[i]) }
-                    })
-                    .collect();
-                mid_counts.clear();
-                mid_counts.resize(mids.len(), 0);
-                self.counts_below(&mids, &mut mid_counts, &mut work);
-                for (a, &i) in active.iter().enumerate() {
-                    let j = rigid + failing[i];
-                    if mids[a] <= lo[i] || mids[a] >= hi[i] {
-                        lo[i] = hi[i];
-                    } else if mid_counts[a] > j {
-                        hi[i] = mids[a];
-                    } else {
-                        lo[i] = mids[a];
+            // Then the searches of `Self::eigenvalues` from those brackets (Newton steps from
+            // the approximation where the bracket holds one eigenvalue, else bisection), every
+            // failing value in the same interleaved sweeps.
+            let lanes: Vec<Lane> = failing
+                .iter()
+                .enumerate()
+                .map(|(i, &k)| {
+                    let (index, x) = (rigid + k, rest[k]);
+                    let mut lane = Lane {
+                        index,
+                        lo: lo[i],
+                        hi: hi[i],
+                        lo_count: lo_counts[i],
+                        hi_count: hi_counts[i],
+                        phase: Phase::Bisect,
+                    };
+                    if x > lane.lo && x < lane.hi {
+                        lane.phase = lane.next_search(x, delta);
                     }
-                }
-            }
-            for (i, &k) in failing.iter().enumerate() {
-                refined[k] = 0.5 * (lo[i] + hi[i]);
+                    lane
+                })
+                .collect();
+            for (&k, value) in failing.iter().zip(self.search(lanes, &mut work)) {
+                refined[k] = value;
             }
         }
         values[rigid..].copy_from_slice(&refined);
@@ -677,15 +714,26 @@ impl AcyclicCount {
     /// one lane-interleaved sweep per step. `upper` bounds the spectrum from above. Indices
     /// below the number of zero eigenvalues come out exactly 0.
     pub(crate) fn eigenvalues(&self, from: usize, to: usize, upper: f64) -> Option<Vec<f64>> {
-        let delta = self.relative_accuracy();
         let mut work = Vec::new();
         let mut zero = [0usize];
         self.counts_below(&[f64::MIN_POSITIVE.sqrt()], &mut zero, &mut work);
         let rigid = zero[0];
-        let mut lanes: Vec<Lane> = (from..to)
+        let lanes: Vec<Lane> = (from..to)
             .filter(|&j| j >= rigid)
             .map(|j| Lane { index: j, lo: 0.0, hi: upper, lo_count: rigid, hi_count: self.n, phase: Phase::Bisect })
             .collect();
+        let mut out = vec![0.0; to - from];
+        for (lane, value) in lanes.iter().zip(self.search(lanes.clone(), &mut work)) {
+            out[lane.index - from] = value;
+        }
+        out.iter().all(|v| v.is_finite()).then_some(out)
+    }
+
+    /// Runs the searches `lanes` (ascending in their index, each bracket holding its
+    /// eigenvalue) to relative width [`Self::relative_accuracy`], all in the same interleaved
+    /// sweeps; the midpoint of each final bracket, in the order of `lanes`.
+    fn search(&self, mut lanes: Vec<Lane>, work: &mut Vec<f64>) -> Vec<f64> {
+        let delta = self.relative_accuracy();
         // Per lane the index of its first shift in `bisect` (counts only: bisection and the two
         // of a certificate) or `newton`.
         let mut slot = vec![0usize; lanes.len()];
@@ -725,10 +773,10 @@ impl AcyclicCount {
                 break;
             }
             bisect_counts.resize(bisect.len(), 0);
-            self.counts_below(&bisect, &mut bisect_counts, &mut work);
+            self.counts_below(&bisect, &mut bisect_counts, work);
             newton_counts.resize(newton.len(), 0);
             steps.resize(newton.len(), 0.0);
-            self.counts_and_newton(&newton, &mut newton_counts, &mut steps, &mut work);
+            self.counts_and_newton(&newton, &mut newton_counts, &mut steps, work);
             for (lane, &a) in lanes.iter_mut().zip(&slot) {
                 lane.phase = match lane.phase {
                     Phase::Done => Phase::Done,
@@ -773,11 +821,7 @@ impl AcyclicCount {
                 };
             }
         }
-        let mut out = vec![0.0; to - from];
-        for lane in &lanes {
-            out[lane.index - from] = 0.5 * (lane.lo + lane.hi);
-        }
-        out.iter().all(|v| v.is_finite()).then_some(out)
+        lanes.iter().map(|lane| 0.5 * (lane.lo + lane.hi)).collect()
     }
 
     /// The number of eigenvalues below `lambda`.
@@ -829,6 +873,41 @@ mod tests {
             let exact = 4.0 * k / j * angle.sin().powi(2);
             assert!((v - exact).abs() <= tol * exact, "λ_{i}: {v} against {exact}");
         }
+    }
+
+    /// `refine` keeps what the counts confirm and finds the rest again: on the fixed-free
+    /// chain above (closed form), exact values come back unchanged; a value moved onto its
+    /// neighbour's interval (a group whose common stretch does not hold both eigenvalues,
+    /// so its members are tried one by one), a value 1e-6 off (a Newton search from the
+    /// bracket) and one 1e-3 off (brackets widened from the bound) come back to the stated
+    /// relative accuracy. Tolerance as above.
+    #[test]
+    fn refine_confirms_groups_and_finds_the_values_it_cannot_confirm() {
+        let (n, j, k) = (50, 2.0, 3e4);
+        let inertias = vec![j; n];
+        let springs: Vec<SpringTerm> = (0..n).map(|i| spring(k, i, i.checked_sub(1))).collect();
+        let count = AcyclicCount::new(&inertias, &springs).unwrap();
+        let exact: Vec<f64> = (0..n)
+            .map(|i| {
+                let angle = (2 * i + 1) as f64 * std::f64::consts::PI / (2 * (2 * n + 1)) as f64;
+                4.0 * k / j * angle.sin().powi(2)
+            })
+            .collect();
+        let delta = count.relative_accuracy();
+        let tol = delta + 16.0 * f64::EPSILON;
+        let bound = 1e-3 * exact[n - 1];
+        let mut values = exact.clone();
+        count.refine(&mut values, bound).unwrap();
+        assert_eq!(values, exact, "confirmed values are kept");
+        let mut values = exact.clone();
+        values[10] = values[9] * (1.0 + 0.5 * delta);
+        values[0] *= 1.0 + 1e-6;
+        values[30] *= 1.0 - 1e-3;
+        count.refine(&mut values, bound).unwrap();
+        for (i, (v, e)) in values.iter().zip(&exact).enumerate() {
+            assert!((v - e).abs() <= tol * e, "λ_{i}: {v} against {e}");
+        }
+        assert_eq!(values[9], exact[9], "the group's confirmed member is kept");
     }
 
     /// The sweep's rows are the vertices alive at once, not all `m + n`: a chain of 200 bodies
