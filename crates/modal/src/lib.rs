@@ -464,6 +464,10 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
         let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
         let block = cluster * eig.vectors();
         columns.copy_from(&block);
+        // The signs while the columns are in cache.
+        for mut column in columns.col_iter_mut() {
+            fix_sign(column.as_mut().try_as_col_major_mut().expect("faer's columns are contiguous").as_slice_mut());
+        }
         Ok(())
     };
     // The clusters are independent: a large model's on every core (each the same on any
@@ -475,6 +479,8 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
     } else {
         parts.into_iter().try_for_each(rotate)?;
     }
+    let mut rotated = vec![false; n];
+    clusters.iter().for_each(|range| rotated[range.clone()].iter_mut().for_each(|r| *r = true));
     for range in clusters {
         // A cluster within the values' own accuracy is one repeated eigenvalue (identical
         // wheels): one value for all. A wider one keeps its accurate values (the rotated
@@ -486,19 +492,23 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
             values[range].iter_mut().for_each(|v| *v = mean);
         }
     }
-    // The largest entry positive; among entries within SIGN_TIE_RELATIVE of the largest
-    // magnitude (a symmetric mode's two ends), the first. (The maximum first, then the first
-    // entry that reaches it: two passes that vectorise, where one branchy pass cost the
-    // 1000-body chain 5%.)
-    for c in 0..n {
-        let column = vectors.col_as_slice_mut(c);
-        let largest = column.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let threshold = largest / (1.0 + SIGN_TIE_RELATIVE);
-        if column.iter().find(|x| x.abs() >= threshold).is_some_and(|&x| x < 0.0) {
-            column.iter_mut().for_each(|x| *x = -*x);
-        }
+    // Every other shape's sign (a cluster's were fixed as it was rotated).
+    for c in (0..n).filter(|&c| !rotated[c]) {
+        fix_sign(vectors.col_as_slice_mut(c));
     }
     Ok((values, vectors, accuracy))
+}
+
+/// Makes the largest entry of `column` positive; among entries within [`SIGN_TIE_RELATIVE`]
+/// of the largest magnitude (a symmetric mode's two ends), the first. (The maximum first,
+/// then the first entry that reaches it: two passes that vectorise, where one branchy pass
+/// cost the 1000-body chain 5%.)
+fn fix_sign(column: &mut [f64]) {
+    let largest = column.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let threshold = largest / (1.0 + SIGN_TIE_RELATIVE);
+    if column.iter().find(|x| x.abs() >= threshold).is_some_and(|&x| x < 0.0) {
+        column.iter_mut().for_each(|x| *x = -*x);
+    }
 }
 
 /// Cluster vector entries (modes in clusters × bodies) from which the clusters of repeated
