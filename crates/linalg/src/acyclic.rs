@@ -329,9 +329,10 @@ impl AcyclicCount {
 
     /// Makes the ascending approximations `values` (absolute error below `bound` each, e.g.
     /// QL's `O(n ε ‖A‖)`) accurate to relative [`Self::relative_accuracy`]: every value the
-    /// counts confirm is kept, every other one is found again by bisection. The exactly zero
-    /// eigenvalues (rigid-body modes: as many as the count finds below the smallest normal
-    /// shift) are set to 0. Returns `None` if the counts contradict themselves (non-finite
+    /// counts confirm is kept, every other one is found again by the Newton/bisection search of
+    /// [`Self::eigenvalues`] from a bracket widened from `bound`. The exactly zero eigenvalues
+    /// (rigid-body modes: as many as the count finds below the smallest normal shift) are set
+    /// to 0. Returns `None` if the counts contradict themselves (non-finite
     /// input).
     pub(crate) fn refine(&self, values: &mut [f64], bound: f64) -> Option<()> {
         let n = values.len();

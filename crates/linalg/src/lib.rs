@@ -252,11 +252,11 @@ impl SymmetricDefiniteEigen {
     /// to high relative accuracy where the structure allows it:
     ///
     /// * springs between bodies forming a forest (every bundled driveline): the forest route
-    ///   of [`Self::new`], every eigenvalue then confirmed or re-found by bisection on
-    ///   Demmel–Gragg counts computed from the springs themselves, so that each is accurate
-    ///   to [`RELATIVE_ACCURACY_FACTOR`]` · n · ε` relative whatever the spread of inertias
-    ///   and stiffnesses ([`EigenMethod::ForestAccurate`]); rigid-body eigenvalues come out
-    ///   exactly 0;
+    ///   of [`Self::new`], every eigenvalue then confirmed or re-found by bisection and
+    ///   Newton steps on Demmel–Gragg counts computed from the springs themselves, so that
+    ///   each is accurate to [`RELATIVE_ACCURACY_FACTOR`]` · n · ε` relative whatever the
+    ///   spread of inertias and stiffnesses ([`EigenMethod::ForestAccurate`]); rigid-body
+    ///   eigenvalues come out exactly 0;
     /// * otherwise the dense route, and where its a-priori bound `n ε ‖A‖ / λ` is poor and
     ///   `K` is positive definite, the inverted problem `M φ = μ K φ` as well, each mode
     ///   taken from the one whose bound is smaller ([`EigenMethod::DenseInverted`]).
@@ -290,8 +290,9 @@ impl SymmetricDefiniteEigen {
             && let Some((ql, mut vectors)) = forest_eigen::solve(k.as_ref(), &scale)
         {
             // The Rayleigh quotient of each vector from the springs themselves is accurate to
-            // the square of the vector's error; the counts then confirm it, or bisection finds
-            // the eigenvalue again (a graded model, whose vectors the scaled route gets wrong).
+            // the square of the vector's error; the counts then confirm it, or bisection and
+            // Newton steps find the eigenvalue again (a graded model, whose vectors the scaled
+            // route gets wrong).
             let norm = scaled_norm(k.as_ref(), &scale);
             let mut values = rayleigh_quotients(inertias, springs, vectors.as_ref(), &ql);
             let bound = forest_eigen::QL_ERROR_FACTOR * n as f64 * f64::EPSILON * norm;
