@@ -1,6 +1,7 @@
 //! `cargo xtask <command>`: project automation (matklad's xtask convention; the alias is in
 //! `.cargo/config.toml`). One module per subcommand.
 
+mod bench_scaling;
 mod example_log;
 mod presets;
 mod python;
@@ -51,6 +52,13 @@ enum Command {
     },
     /// Only the Python package's tests: build the wheel, install it into a fresh venv, pytest.
     PythonTest,
+    /// Print the large-model modal benchmarks (`cargo bench -p wheelspeed-modal --bench large`,
+    /// run first) as a table by size, with each benchmark's fitted growth exponent.
+    BenchScaling {
+        /// Criterion's output directory (default: the target directory's `criterion`).
+        #[arg(long)]
+        criterion_dir: Option<PathBuf>,
+    },
 }
 
 /// The workspace root (the parent of this crate's folder).
@@ -66,6 +74,7 @@ fn main() -> ExitCode {
         Command::Test { args } => test::run(&workspace_root(), &args),
         Command::PythonTest => python::cli_binary(&workspace_root()).and_then(|b| python::test(&workspace_root(), &b)),
         Command::ExampleLog => example_log::run(&workspace_root()),
+        Command::BenchScaling { criterion_dir } => bench_scaling::run(&workspace_root(), criterion_dir),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
