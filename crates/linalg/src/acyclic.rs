@@ -332,8 +332,7 @@ impl AcyclicCount {
     /// counts confirm is kept, every other one is found again by the Newton/bisection search of
     /// [`Self::eigenvalues`] from a bracket widened from `bound`. The exactly zero eigenvalues
     /// (rigid-body modes: as many as the count finds below the smallest normal shift) are set
-    /// to 0. Returns `None` if the counts contradict themselves (non-finite
-    /// input).
+    /// to 0. Returns `None` if the counts contradict themselves (non-finite input).
     pub(crate) fn refine(&self, values: &mut [f64], bound: f64) -> Option<()> {
         let n = values.len();
         debug_assert_eq!(n, self.n);
@@ -399,8 +398,10 @@ impl AcyclicCount {
         if !failing.is_empty() {
             let f = failing.len();
             let mut e = vec![bound.max(f64::MIN_POSITIVE); f];
-            let (mut lo, mut hi) = (vec![0.0; f], vec![0.0; f]);
-            let (mut lo_counts, mut hi_counts) = (vec![0usize; f], vec![0usize; f]);
+            let mut lanes: Vec<Lane> = failing
+                .iter()
+                .map(|&k| Lane { index: rigid + k, lo: 0.0, hi: 0.0, lo_count: 0, hi_count: 0, phase: Phase::Bisect })
+                .collect();
             let mut open: Vec<usize> = (0..f).collect();
             let mut bracket_counts = Vec::new();
             for _ in 0..400 {
@@ -410,18 +411,17 @@ impl AcyclicCount {
                 let mut ends = Vec::with_capacity(2 * open.len());
                 for &i in &open {
                     let l = rest[failing[i]];
-                    lo[i] = (l - e[i]).max(0.0);
-                    hi[i] = l.max(0.0) + e[i];
-                    ends.extend([lo[i], hi[i]]);
+                    (lanes[i].lo, lanes[i].hi) = ((l - e[i]).max(0.0), l.max(0.0) + e[i]);
+                    ends.extend([lanes[i].lo, lanes[i].hi]);
                 }
                 bracket_counts.clear();
                 bracket_counts.resize(ends.len(), 0);
                 self.counts_below(&ends, &mut bracket_counts, &mut work);
                 let mut still = Vec::new();
                 for (a, &i) in open.iter().enumerate() {
-                    let j = rigid + failing[i];
-                    if bracket_counts[2 * a] <= j && bracket_counts[2 * a + 1] > j {
-                        (lo_counts[i], hi_counts[i]) = (bracket_counts[2 * a], bracket_counts[2 * a + 1]);
+                    let (below, above) = (bracket_counts[2 * a], bracket_counts[2 * a + 1]);
+                    if below <= lanes[i].index && above > lanes[i].index {
+                        (lanes[i].lo_count, lanes[i].hi_count) = (below, above);
                     } else {
                         e[i] *= 8.0;
                         if !e[i].is_finite() {
@@ -438,25 +438,12 @@ impl AcyclicCount {
             // Then the searches of `Self::eigenvalues` from those brackets (Newton steps from
             // the approximation where the bracket holds one eigenvalue, else bisection), every
             // failing value in the same interleaved sweeps.
-            let lanes: Vec<Lane> = failing
-                .iter()
-                .enumerate()
-                .map(|(i, &k)| {
-                    let (index, x) = (rigid + k, rest[k]);
-                    let mut lane = Lane {
-                        index,
-                        lo: lo[i],
-                        hi: hi[i],
-                        lo_count: lo_counts[i],
-                        hi_count: hi_counts[i],
-                        phase: Phase::Bisect,
-                    };
-                    if x > lane.lo && x < lane.hi {
-                        lane.phase = lane.next_search(x, delta);
-                    }
-                    lane
-                })
-                .collect();
+            for (lane, &k) in lanes.iter_mut().zip(&failing) {
+                let x = rest[k];
+                if x > lane.lo && x < lane.hi {
+                    lane.phase = lane.next_search(x, delta);
+                }
+            }
             for (&k, value) in failing.iter().zip(self.search(lanes, &mut work)) {
                 refined[k] = value;
             }

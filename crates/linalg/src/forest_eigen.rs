@@ -1031,26 +1031,6 @@ mod tests {
     /// dense solve of the same matrix: a comb (side bodies on every fourth, as
     /// `samples::lumped_chain(n, true)`, bandwidth 2) and a caterpillar with side branches of
     /// two bodies and of two in series (bandwidth 4).
-    /// [`crate::hypot`] is `f64::hypot` to a couple of ulp inside its fast range (`√(x² + y²)` rounds
-    /// three times, each half an ulp) and exactly `hypot` outside it (1e±200, subnormals, zero).
-    #[test]
-    fn hypot_is_the_library_hypot_to_rounding() {
-        let parts = [0.0, 5e-324, 1e-200, 1e-151, 3e-8, 0.7, 1.0, 4.2e3, 1e149, 1e151, 1e200, f64::MAX];
-        for &a in &parts {
-            for &b in &parts {
-                for (x, y) in [(a, b), (-a, b), (a, -b)] {
-                    let (ours, reference) = (crate::hypot(x, y), x.hypot(y));
-                    let larger = x.abs().max(y.abs());
-                    if larger > crate::HYPOT_RANGE.0 && larger < crate::HYPOT_RANGE.1 {
-                        assert!((ours - reference).abs() <= 2.0 * f64::EPSILON * reference, "{x}, {y}");
-                    } else {
-                        assert_eq!(ours, reference, "{x}, {y}");
-                    }
-                }
-            }
-        }
-    }
-
     #[test]
     fn the_band_reduction_keeps_every_eigenvalue() {
         let comb: Vec<(usize, usize)> = (1..300).map(|i| (i, if i % 4 == 3 { i - 2 } else { i - 1 })).collect();

@@ -831,6 +831,26 @@ pub fn solve_positive_definite(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result
 mod tests {
     use super::*;
 
+    /// [`hypot`] is `f64::hypot` to a couple of ulp inside its fast range (`√(x² + y²)` rounds
+    /// three times, each half an ulp) and exactly `hypot` outside it (1e±200, subnormals, zero).
+    #[test]
+    fn hypot_is_the_library_hypot_to_rounding() {
+        let parts = [0.0, 5e-324, 1e-200, 1e-151, 3e-8, 0.7, 1.0, 4.2e3, 1e149, 1e151, 1e200, f64::MAX];
+        for &a in &parts {
+            for &b in &parts {
+                for (x, y) in [(a, b), (-a, b), (a, -b)] {
+                    let (ours, reference) = (hypot(x, y), x.hypot(y));
+                    let larger = x.abs().max(y.abs());
+                    if larger > HYPOT_RANGE.0 && larger < HYPOT_RANGE.1 {
+                        assert!((ours - reference).abs() <= 2.0 * f64::EPSILON * reference, "{x}, {y}");
+                    } else {
+                        assert_eq!(ours, reference, "{x}, {y}");
+                    }
+                }
+            }
+        }
+    }
+
     /// A straight line through exact points comes back exactly, and the covariance is
     /// `(AᵀA)⁻¹`: for x = 0, 1, 2, 3 the slope's variance factor is 1/5.
     #[test]

@@ -480,8 +480,8 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
         parts.into_iter().try_for_each(rotate)?;
     }
     let mut rotated = vec![false; n];
-    clusters.iter().for_each(|range| rotated[range.clone()].iter_mut().for_each(|r| *r = true));
     for range in clusters {
+        rotated[range.clone()].fill(true);
         // A cluster within the values' own accuracy is one repeated eigenvalue (identical
         // wheels): one value for all. A wider one keeps its accurate values (the rotated
         // vectors span the same invariant subspace to the cluster's width).
