@@ -109,7 +109,7 @@ pub(crate) fn eigenvalues_of_springs(inertias: &[f64], springs: &[SpringTerm]) -
 
 /// The widest band [`eigenvalues_of_springs`] reduces (numerical choice: the reduction costs
 /// `O(n² b)` against bisection's `O(n²)` times the ~7 counts each eigenvalue takes; measured
-/// on the 1000-body comb, bandwidth 2, 4 ms against bisection's 19).
+/// on the 1000-body comb, bandwidth 2, 4 ms against bisection's 19; 2.5 ms now).
 const MAX_REDUCED_BANDWIDTH: usize = 8;
 
 /// How [`ScaledForest::relabelled`] numbers the vertices.
@@ -238,8 +238,15 @@ impl ScaledForest {
     /// by column the entries below the subdiagonal are rotated away from the bottom up, and
     /// the bulge each rotation puts `b + 1` below the diagonal is chased off the end. `O(n² b)`
     /// for bandwidth `b` (the largest label difference of a coupling); `None` above
-    /// [`MAX_REDUCED_BANDWIDTH`]. Backward stable, as the Householder route.
+    /// [`MAX_REDUCED_BANDWIDTH`]. Backward stable, as the Householder route. The chases run
+    /// pipelined, [`CHASE_LAG`] steps apart ([`Band::reduce`]).
     fn band_tridiagonal(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        self.band_tridiagonal_with_lag(CHASE_LAG)
+    }
+
+    /// [`Self::band_tridiagonal`] with the chases `lag` steps apart (`usize::MAX`: one after
+    /// the other).
+    fn band_tridiagonal_with_lag(&self, lag: usize) -> Option<(Vec<f64>, Vec<f64>)> {
         let n = self.n;
         let b = self.steps.iter().map(|&(v, p)| v.abs_diff(p)).max().unwrap_or(0);
         if b > MAX_REDUCED_BANDWIDTH {
@@ -254,23 +261,7 @@ impl ScaledForest {
                 band.set(v.max(p), v.min(p), self.coupling[v]);
             }
         }
-        for j in 0..n.saturating_sub(2) {
-            for k in (j + 2..=(j + b).min(n - 1)).rev() {
-                // Zero (k, j) against (k − 1, j), then chase the bulge at (k + b, k − 1).
-                let (mut row, mut col) = (k, j);
-                loop {
-                    band.rotate_away(row, col);
-                    let bulge = row + b;
-                    if bulge >= n || b < 2 {
-                        break;
-                    }
-                    (row, col) = (bulge, row - 1);
-                    if band.get(row, col) == 0.0 {
-                        break;
-                    }
-                }
-            }
-        }
+        band.reduce(lag);
         let d: Vec<f64> = (0..n).map(|i| band.get(i, i)).collect();
         let e2: Vec<f64> = (0..n).map(|i| if i + 1 < n { band.get(i + 1, i).powi(2) } else { 0.0 }).collect();
         d.iter().chain(&e2).all(|x| x.is_finite()).then_some((d, e2))
@@ -355,41 +346,104 @@ impl Band {
         self.entries[i * (self.b + 2) + (i - j)] = value;
     }
 
+    /// Rotates every entry below the subdiagonal away, chasing each bulge off the end
+    /// ([`ScaledForest::band_tridiagonal`]). A chase is one entry's sequence of rotations:
+    /// per column `j` the entries `(k, j)`, `k = j + b … j + 2`, each zeroed against `(k − 1, j)`
+    /// and then the bulge it leaves `b + 1` below the diagonal at `(k + b, k − 1)`, `b` rows
+    /// further down per step, until it falls off the end or is zero.
+    ///
+    /// Each rotation waits for the one before it in its chase (a square root and two
+    /// divisions on the critical path), so one chase at a time leaves the core idle most of
+    /// the time. With a `lag` of [`CHASE_LAG`] many chases are in flight, each `lag` steps
+    /// behind the one started before it, all advanced by one rotation per round, oldest
+    /// first: the rotations of a round are independent and overlap. That performs exactly the
+    /// operations of one chase after the other (`lag = usize::MAX`) on the same values (every
+    /// pair of operations it reorders touches disjoint entries), so the result is the same to
+    /// the bit (test `the_pipelined_band_reduction_is_the_sequential_one`). Measured on the
+    /// 1000-body comb (bandwidth 2, 250 000 rotations, builds run alternately): 2.85 ms one
+    /// chase at a time, 2.5 ms pipelined (4.5 ms before the rotation computed its indices
+    /// directly instead of through the symmetric band's accessors).
+    fn reduce(&mut self, lag: usize) {
+        let (n, b) = (self.n, self.b);
+        let mut starts =
+            (0..n.saturating_sub(2)).flat_map(move |j| (j + 2..=(j + b).min(n - 1)).rev().map(move |k| (k, j)));
+        // (row, column) of the entry each chase zeros next, oldest chase first.
+        let mut active: Vec<(usize, usize)> = Vec::new();
+        let mut since_start = lag;
+        loop {
+            if (since_start >= lag || active.is_empty())
+                && let Some(start) = starts.next()
+            {
+                active.push(start);
+                since_start = 0;
+            }
+            if active.is_empty() {
+                break;
+            }
+            let mut kept = 0;
+            for i in 0..active.len() {
+                let (row, col) = active[i];
+                self.rotate_away(row, col);
+                let bulge = row + b;
+                if bulge < n && self.get(bulge, row - 1) != 0.0 {
+                    active[kept] = (bulge, row - 1);
+                    kept += 1;
+                }
+            }
+            active.truncate(kept);
+            since_start = since_start.saturating_add(1);
+        }
+    }
+
     /// The similarity `G A Gᵀ` by the rotation in the plane `(r − 1, r)` that zeros `(r, c)`
-    /// against `(r − 1, c)`, `c < r − 1`.
+    /// against `(r − 1, c)`, `r − 1 − b ≤ c < r − 1`. It reaches the columns `t < r − 1` of the
+    /// two rows (`t ≥ r − 1 − b`: further left row `r − 1` holds only its bulge slot, zero
+    /// while no other chase is near) and the rows `t > r` of the two columns (`t ≤ r + b`:
+    /// below, column `r` holds only its zero bulge slot); the new bulge appears at
+    /// `(r + b, r − 1)`.
     fn rotate_away(&mut self, r: usize, c: usize) {
-        let (x, y) = (self.get(r - 1, c), self.get(r, c));
+        let (b, w) = (self.b, self.b + 2);
+        let (p, q) = (r - 1, r);
+        let e = &mut self.entries;
+        let (x, y) = (e[p * w + (p - c)], e[q * w + (q - c)]);
         if y == 0.0 {
             return;
         }
+        debug_assert!(e[p * w + b + 1] == 0.0, "a bulge beside the rotation at ({r}, {c})");
+        debug_assert!(q + b + 1 >= self.n || e[(q + b + 1) * w + b + 1] == 0.0, "a bulge below ({r}, {c})");
         let rho = crate::hypot(x, y);
         let (cs, sn) = (x / rho, y / rho);
-        let (p, q) = (r - 1, r);
-        // Every other index the two rows reach: the band around them and the bulge.
-        let reach = self.b + 1;
-        for t in p.saturating_sub(reach)..=(q + reach).min(self.n - 1) {
-            if t == p || t == q {
-                continue;
-            }
-            let (u, v) = (self.get(p, t), self.get(q, t));
-            if u == 0.0 && v == 0.0 {
-                continue;
-            }
-            self.set(p, t, cs * u + sn * v);
-            self.set(q, t, cs * v - sn * u);
+        // Columns t = p − o < p: (p, t) at offset o of row p, (q, t) at o + 1 of row q.
+        for o in 1..=b.min(p) {
+            let (u, v) = (e[p * w + o], e[q * w + o + 1]);
+            e[p * w + o] = cs * u + sn * v;
+            e[q * w + o + 1] = cs * v - sn * u;
         }
-        self.set(r - 1, c, rho);
-        self.set(r, c, 0.0);
-        let (app, aqq, aqp) = (self.get(p, p), self.get(q, q), self.get(q, p));
+        // Rows t = q + o > q: (t, p) at offset o + 1 and (t, q) at o, side by side in row t.
+        for o in 1..=b.min(self.n - 1 - q) {
+            let t = (q + o) * w;
+            let (u, v) = (e[t + o + 1], e[t + o]);
+            e[t + o + 1] = cs * u + sn * v;
+            e[t + o] = cs * v - sn * u;
+        }
+        e[p * w + (p - c)] = rho;
+        e[q * w + (q - c)] = 0.0;
+        let (app, aqq, aqp) = (e[p * w], e[q * w], e[q * w + 1]);
         // [[c, s], [−s, c]] · [[app, aqp], [aqp, aqq]] · [[c, −s], [s, c]]
-        let new_pp = cs * cs * app + 2.0 * cs * sn * aqp + sn * sn * aqq;
-        let new_qq = sn * sn * app - 2.0 * cs * sn * aqp + cs * cs * aqq;
-        let new_qp = (cs * cs - sn * sn) * aqp + cs * sn * (aqq - app);
-        self.set(p, p, new_pp);
-        self.set(q, q, new_qq);
-        self.set(q, p, new_qp);
+        e[p * w] = cs * cs * app + 2.0 * cs * sn * aqp + sn * sn * aqq;
+        e[q * w] = sn * sn * app - 2.0 * cs * sn * aqp + cs * cs * aqq;
+        e[q * w + 1] = (cs * cs - sn * sn) * aqp + cs * sn * (aqq - app);
     }
 }
+
+/// Steps a chase of [`Band::reduce`] runs ahead of the next one (derived, not tuned): a
+/// rotation at row `r` touches entries with one index in `{r − 1, r}` and the other in
+/// `[r − b − 2, r + b + 1]`, so two rotations at rows `r₁ < r₂` touch disjoint entries once
+/// `r₂ − r₁ ≥ b + 3`. A chase moves `b` rows per step and the next one starts at most `b − 1`
+/// rows further down, so the next one's step `t` and this one's steps `t + L + 1` and later
+/// are disjoint when `(L + 1) b − (b − 1) ≥ b + 3`, i.e. `L ≥ 1 + 2/b`: 2 for every `b ≥ 2`
+/// (a matrix of bandwidth 1 is tridiagonal and has no chases).
+const CHASE_LAG: usize = 2;
 
 /// Reduces the symmetric matrix `a` (full storage, column-major, overwritten) to tridiagonal
 /// form by Householder reflections, without keeping them. On return `d` is the diagonal and
@@ -1063,6 +1117,43 @@ mod tests {
             let worst = d.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             assert!(worst <= bound, "{name}: {worst:e} > {bound:e}");
         }
+    }
+
+    /// The pipelined chases of the band reduction give the sequential order's result to the
+    /// bit, for every bandwidth the reduction takes: random caterpillars whose side branches
+    /// (up to seven bodies) give bandwidths 2 … 8 numbered breadth first. A lag one step too
+    /// short (`CHASE_LAG = 1`) reorders dependent rotations, and the test fails (checked).
+    #[test]
+    fn the_pipelined_band_reduction_is_the_sequential_one() {
+        let mut widths = std::collections::BTreeSet::new();
+        for case in 0..40u64 {
+            let branch_max = 1 + (case % 7) as usize;
+            let mut edges = Vec::new();
+            let (mut spine, mut next) = (0, 1);
+            for segment in 0..(30 + 7 * case as usize) {
+                edges.push((next, spine));
+                spine = next;
+                next += 1;
+                let side = (super::splitmix64(case * 1000 + segment as u64).abs() * (branch_max + 1) as f64) as usize;
+                for s in 0..side.min(branch_max) {
+                    // Side bodies in series (a branch) or all on the spine (a fan).
+                    edges.push((next, if case % 2 == 0 && s > 0 { next - 1 } else { spine }));
+                    next += 1;
+                }
+            }
+            let tree = tree_matrix(next, &edges).relabelled(super::Numbering::BreadthFirst);
+            let b = tree.steps.iter().map(|&(v, p)| v.abs_diff(p)).max().unwrap();
+            let Some(sequential) = tree.band_tridiagonal_with_lag(usize::MAX) else {
+                assert!(b > super::MAX_REDUCED_BANDWIDTH, "case {case}: bandwidth {b} refused");
+                continue;
+            };
+            widths.insert(b);
+            let pipelined = tree.band_tridiagonal().unwrap();
+            let bits = |(d, e2): &(Vec<f64>, Vec<f64>)| d.iter().chain(e2).map(|x| x.to_bits()).collect::<Vec<_>>();
+            let differing = bits(&sequential).iter().zip(&bits(&pipelined)).filter(|(a, b)| a != b).count();
+            assert_eq!(differing, 0, "case {case}: bandwidth {b}, {next} bodies: entries differ");
+        }
+        assert_eq!(widths.len(), super::MAX_REDUCED_BANDWIDTH - 1, "bandwidths covered: {widths:?}");
     }
 
     /// A star is a wide band in any numbering: no reduction (bisection takes it).
