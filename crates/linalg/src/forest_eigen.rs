@@ -508,6 +508,15 @@ fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e2: &mut [f64], work: 
 /// On return `d` holds the eigenvalues in ascending order; `None` if an eigenvalue needs
 /// more than [`MAX_QL_ITERATIONS`].
 fn tql_rational(d: &mut [f64], e2: &mut [f64]) -> Option<()> {
+    /// The recurrence of a sweep's pivots is rescaled outside `[2⁻⁴⁰⁰, 2⁴⁰⁰]` (numerical
+    /// choice: a step multiplies it by one pivot `g`, so it leaves the range by at most that
+    /// factor, and 2⁶²² of headroom either way holds every pivot of a driveline in SI units —
+    /// between about `ε λ_min` and `‖A‖/ε` for `λ` from 1e-10 to 1e20; a power of two scales
+    /// exactly. A breakdown would show as a non-finite eigenvalue, which the caller refuses
+    /// for another route).
+    const P_SCALE_HIGH: f64 = f64::from_bits((1023 + 400) << 52);
+    /// See [`P_SCALE_HIGH`].
+    const P_SCALE_LOW: f64 = f64::from_bits((1023 - 400) << 52);
     let n = d.len();
     let (mut f, mut t, mut b, mut c) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     e2[n - 1] = 0.0;
@@ -541,26 +550,46 @@ fn tql_rational(d: &mut [f64], e2: &mut [f64]) -> Option<()> {
                     *di -= h;
                 }
                 f += h;
-                // Rational QL sweep from m − 1 up to l.
+                // Rational QL sweep from m − 1 up to l, in the form that keeps divisions off
+                // its critical path (tqlrat's own form, p = g h, r = p + e, h = g p / r, waits
+                // for one division per step): with the products `p` carried as w = 1/p,
+                // h = g τ and w ← (1 + e w)/g² for τ = 1/(1 + e w); the pivots g of the
+                // continued fraction g ← d − e/g as the ratios P/P' of its three-term
+                // recurrence P ← d P − e P'', whose steps are exact for relatively perturbed
+                // d and e as the fraction's are. Both divisions of a step then hang off the
+                // recurrences instead of lying on them.
                 let mut g = d[m];
                 if g == 0.0 {
                     g = b;
                 }
                 let mut h = g;
                 let mut s = 0.0;
+                // P of the step after this one and of this one (g = here/next), 1/here, 1/p.
+                let (mut next, mut here, mut inv_here) = (1.0, g, 1.0 / g);
+                let mut w = inv_here * inv_here;
                 for i in (l..m).rev() {
+                    let e = e2[i];
                     let p = g * h;
-                    let r = p + e2[i];
-                    let inv = 1.0 / r;
-                    e2[i + 1] = s * r;
-                    s = e2[i] * inv;
+                    let t = 1.0 + e * w;
+                    let tau = 1.0 / t;
+                    e2[i + 1] = s * (p + e);
+                    s = e * w * tau;
                     d[i + 1] = h + s * (h + d[i]);
-                    g = d[i] - e2[i] / g;
-                    if g == 0.0 {
-                        g = b;
+                    let mut pivot = d[i] * here - e * next;
+                    if pivot == 0.0 {
+                        pivot = b * here;
                     }
-                    // (g·p)·(1/r): the product overlaps the division on the critical path.
-                    h = (g * p) * inv;
+                    let inv_pivot = 1.0 / pivot;
+                    g = pivot * inv_here;
+                    let inv_g = here * inv_pivot;
+                    h = g * tau;
+                    w = t * inv_g * inv_g;
+                    (next, here, inv_here) = (here, pivot, inv_pivot);
+                    if !(P_SCALE_LOW..=P_SCALE_HIGH).contains(&here.abs()) {
+                        // Scale the recurrence by a power of two: its ratios are unchanged.
+                        let f = if here.abs() > P_SCALE_HIGH { P_SCALE_LOW } else { P_SCALE_HIGH };
+                        (next, here, inv_here) = (next * f, here * f, inv_here / f);
+                    }
                 }
                 e2[l] = s * g;
                 d[l] = h;
