@@ -191,7 +191,8 @@ impl SymmetricDefiniteEigen {
     }
 
     /// Solves `K φ = λ M φ` by the dense route only: reduction to a standard problem and
-    /// faer's symmetric eigensolver, whatever the sparsity. For cross-checks and benchmarks.
+    /// faer's symmetric eigensolver, whatever the sparsity. For matrices known to be dense
+    /// (no forest to look for), cross-checks and benchmarks.
     /// Its residuals are as small as the forest route's; its vectors are orthogonal to a few
     /// ε, the forest route's to a few 1e-14 (measured on the bundled drivelines).
     ///

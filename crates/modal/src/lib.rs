@@ -461,7 +461,9 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
             column.iter_mut().zip(cluster.col(c).iter()).zip(&position_weight).for_each(|((w, x), m)| *w = m * x);
         }
         let b = cluster.transpose() * &weighted;
-        let eig = SymmetricDefiniteEigen::new(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
+        // A dense Gram matrix: no forest to look for (that search cost the 1000-body comb's
+        // 120 clusters ~0.3 ms).
+        let eig = SymmetricDefiniteEigen::dense(b.as_ref(), Mat::<f64>::identity(size, size).as_ref())?;
         let block = cluster * eig.vectors();
         columns.copy_from(&block);
         // The signs while the columns are in cache.
