@@ -330,10 +330,12 @@ impl AcyclicCount {
     /// Makes the ascending approximations `values` (absolute error below `bound` each, e.g.
     /// QL's `O(n ε ‖A‖)`) accurate to relative [`Self::relative_accuracy`]: every value the
     /// counts confirm is kept, every other one is found again by the Newton/bisection search of
-    /// [`Self::eigenvalues`] from a bracket widened from `bound`. The exactly zero eigenvalues
-    /// (rigid-body modes: as many as the count finds below the smallest normal shift) are set
-    /// to 0. Returns `None` if the counts contradict themselves (non-finite input).
-    pub(crate) fn refine(&self, values: &mut [f64], bound: f64) -> Option<()> {
+    /// [`Self::eigenvalues`] from a bracket widened from `bound` — or, where `known` holds it
+    /// (the lowest eigenvalues, found beforehand by [`Self::eigenvalues`]), taken from there.
+    /// The exactly zero eigenvalues (rigid-body modes: as many as the count finds below the
+    /// smallest normal shift) are set to 0. Returns `None` if the counts contradict themselves
+    /// (non-finite input).
+    pub(crate) fn refine(&self, values: &mut [f64], known: &[f64], bound: f64) -> Option<()> {
         let n = values.len();
         debug_assert_eq!(n, self.n);
         let delta = self.relative_accuracy();
@@ -391,6 +393,15 @@ impl AcyclicCount {
             failing.sort_unstable();
         }
         let mut refined: Vec<f64> = rest.to_vec();
+        // A confirmed value is kept even where a known one exists: QL's are usually closer
+        // than the search's, which stops within the stated accuracy.
+        failing.retain(|&k| match known.get(rigid + k) {
+            Some(&value) => {
+                refined[k] = value;
+                false
+            }
+            None => true,
+        });
         // The values the counts do not confirm (the lowest modes of a long chain, whose
         // absolute error from QL is a large part of them): brackets [lo, hi] with
         // N(lo) ≤ j < N(hi), widened from the a-priori bound, every failing value in the same
@@ -868,7 +879,9 @@ mod tests {
     /// neighbour's interval (a group whose common stretch does not hold both eigenvalues,
     /// so its members are tried one by one), a value 1e-6 off (a Newton search from the
     /// bracket) and one 1e-3 off (brackets widened from the bound) come back to the stated
-    /// relative accuracy. Tolerance as above.
+    /// relative accuracy; lowest values found beforehand by [`AcyclicCount::eigenvalues`]
+    /// replace the approximations the counts do not confirm and leave the confirmed ones.
+    /// Tolerance as above.
     #[test]
     fn refine_confirms_groups_and_finds_the_values_it_cannot_confirm() {
         let (n, j, k) = (50, 2.0, 3e4);
@@ -885,17 +898,27 @@ mod tests {
         let tol = delta + 16.0 * f64::EPSILON;
         let bound = 1e-3 * exact[n - 1];
         let mut values = exact.clone();
-        count.refine(&mut values, bound).unwrap();
+        count.refine(&mut values, &[], bound).unwrap();
         assert_eq!(values, exact, "confirmed values are kept");
         let mut values = exact.clone();
         values[10] = values[9] * (1.0 + 0.5 * delta);
         values[0] *= 1.0 + 1e-6;
         values[30] *= 1.0 - 1e-3;
-        count.refine(&mut values, bound).unwrap();
+        count.refine(&mut values, &[], bound).unwrap();
         for (i, (v, e)) in values.iter().zip(&exact).enumerate() {
             assert!((v - e).abs() <= tol * e, "λ_{i}: {v} against {e}");
         }
         assert_eq!(values[9], exact[9], "the group's confirmed member is kept");
+        let known = count.eigenvalues(0, 5, 2.0 * exact[n - 1]).unwrap();
+        let mut values = exact.clone();
+        values[..3].iter_mut().for_each(|v| *v *= 1.0 + 1e-2);
+        values[30] *= 1.0 - 1e-3;
+        count.refine(&mut values, &known, bound).unwrap();
+        assert_eq!(values[..3], known[..3], "the unconfirmed values are the known ones");
+        assert_eq!(values[3..5], exact[3..5], "the confirmed ones are kept");
+        for (i, (v, e)) in values.iter().zip(&exact).enumerate() {
+            assert!((v - e).abs() <= tol * e, "λ_{i}: {v} against {e}");
+        }
     }
 
     /// The sweep's rows are the vertices alive at once, not all `m + n`: a chain of 200 bodies

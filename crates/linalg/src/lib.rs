@@ -297,7 +297,7 @@ impl SymmetricDefiniteEigen {
             let norm = scaled_norm(k.as_ref(), &scale);
             let mut values = rayleigh_quotients(inertias, springs, vectors.as_ref(), &ql);
             let bound = forest_eigen::QL_ERROR_FACTOR * n as f64 * f64::EPSILON * norm;
-            if count.refine(&mut values, bound).is_some() {
+            if count.refine(&mut values, &[], bound).is_some() {
                 let relative_accuracy = vec![count.relative_accuracy(); n];
                 let smallest = values.iter().copied().find(|&l| l > 0.0).unwrap_or(0.0);
                 if norm > GRADED_CONDITION * smallest
@@ -313,7 +313,7 @@ impl SymmetricDefiniteEigen {
         let mut method = EigenMethod::Dense;
         if let Some(count) = &count {
             // Acyclic but the fast vectors failed their check: dense vectors, accurate values.
-            if count.refine(&mut values, DENSE_ERROR_FACTOR * n as f64 * f64::EPSILON * norm).is_some() {
+            if count.refine(&mut values, &[], DENSE_ERROR_FACTOR * n as f64 * f64::EPSILON * norm).is_some() {
                 relative_accuracy = vec![count.relative_accuracy(); n];
                 method = EigenMethod::ForestAccurate;
             }
@@ -412,10 +412,21 @@ impl SymmetricDefiniteEigen {
             // depth first a chain is tridiagonal and needs no reduction; a branched tree
             // numbered breadth first is a narrow band, reduced by Givens rotations; a wide one
             // would fill in, and bisection is cheaper.)
+            // QL's absolute error is too large a part of the lowest values for the counts to
+            // confirm them all, and those they do not confirm must be searched: the lowest are
+            // searched by the counts from scratch on another core while QL runs (QL is one
+            // sequential chain of a few milliseconds on a 1000-body chain, on which everything
+            // after it waits), and refine takes them for the ones it does not confirm.
             let from_ql = (k == n)
                 .then(|| {
-                    let (mut values, norm) = forest_eigen::eigenvalues_of_springs(inertias, springs)?;
-                    count.refine(&mut values, forest_eigen::QL_ERROR_FACTOR * n as f64 * f64::EPSILON * norm)?;
+                    let low = count.count_below(LOW_SEARCH_FACTOR * bound / n as f64).min(n);
+                    let (ql, known) = rayon::join(
+                        || forest_eigen::eigenvalues_of_springs(inertias, springs),
+                        || count.eigenvalues(0, low, bound),
+                    );
+                    let ((mut values, norm), known) = (ql?, known?);
+                    let error = forest_eigen::QL_ERROR_FACTOR * n as f64 * f64::EPSILON * norm;
+                    count.refine(&mut values, &known, error)?;
                     Some(values)
                 })
                 .flatten();
@@ -566,6 +577,16 @@ fn rayleigh_quotients(
 /// Above this many bodies the dense eigen route is not tried when the tree route fails
 /// (`O(n³)`: ~10 s and 0.2 GB at 3000): an error says so instead.
 pub const DENSE_EIGEN_BODIES: usize = 3000;
+
+/// The whole spectrum of a large forest searches its values below
+/// `LOW_SEARCH_FACTOR · ‖A‖ / n` by the counts while QL runs (numerical choice: on the
+/// 1000-body chain and comb the counts do not confirm QL's values below about
+/// `2.4e-3 ‖A‖ / n`, their lowest 17–21, whose absolute errors are then a few hundredths of
+/// `ε‖A‖` against the counts' relative `RELATIVE_ACCURACY_FACTOR · n ε`; 0.01 searches about
+/// four times that range, ~50 values, done before QL is. A value the counts do not confirm
+/// above it is searched after QL, as before; one they confirm keeps QL's value, usually
+/// closer than the search's, which stops once within the stated accuracy).
+const LOW_SEARCH_FACTOR: f64 = 0.01;
 
 /// Models with more bodies than this take the band route for the whole spectrum too
 /// (numerical choice: measured crossover of the two routes on chains, ≈ 150–300 bodies).
