@@ -419,7 +419,7 @@ impl SymmetricDefiniteEigen {
             // after it waits), and refine takes them for the ones it does not confirm.
             let from_ql = (k == n)
                 .then(|| {
-                    let low = count.count_below(LOW_SEARCH_FACTOR * bound / n as f64).min(n);
+                    let low = count.count_below(LOW_SEARCH_FACTOR * bound / n as f64).min(n / LOW_SEARCH_SHARE);
                     let (ql, known) = rayon::join(
                         || forest_eigen::eigenvalues_of_springs(inertias, springs),
                         || count.eigenvalues(0, low, bound),
@@ -587,6 +587,12 @@ pub const DENSE_EIGEN_BODIES: usize = 3000;
 /// above it is searched after QL, as before; one they confirm keeps QL's value, usually
 /// closer than the search's, which stops once within the stated accuracy).
 const LOW_SEARCH_FACTOR: f64 = 0.01;
+
+/// At most `n / LOW_SEARCH_SHARE` values are searched beside QL (numerical choice: a graded
+/// model — one near-rigid coupling makes `‖A‖` huge — has most of its values below
+/// [`LOW_SEARCH_FACTOR`]'s threshold, and searching them all from scratch would cost more
+/// than QL; the chain's and the comb's ~50 are 5 % of them).
+const LOW_SEARCH_SHARE: usize = 16;
 
 /// Models with more bodies than this take the band route for the whole spectrum too
 /// (numerical choice: measured crossover of the two routes on chains, ≈ 150–300 bodies).
