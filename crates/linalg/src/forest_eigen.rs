@@ -353,8 +353,8 @@ impl Band {
     /// further down per step, until it falls off the end or is zero.
     ///
     /// Each rotation waits for the one before it in its chase (a square root and two
-    /// divisions on the critical path), so one chase at a time leaves the core idle most of
-    /// the time. With a `lag` of [`CHASE_LAG`] many chases are in flight, each `lag` steps
+    /// divisions on the critical path), so one chase at a time leaves part of the core
+    /// unused. With a `lag` of [`CHASE_LAG`] many chases are in flight, each `lag` steps
     /// behind the one started before it, all advanced by one rotation per round, oldest
     /// first: the rotations of a round are independent and overlap. That performs exactly the
     /// operations of one chase after the other (`lag = usize::MAX`) on the same values (every
