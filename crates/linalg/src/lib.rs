@@ -578,18 +578,18 @@ fn rayleigh_quotients(
 /// (`O(n³)`: ~10 s and 0.2 GB at 3000): an error says so instead.
 pub const DENSE_EIGEN_BODIES: usize = 3000;
 
-/// The whole spectrum of a large forest searches its values below
-/// `LOW_SEARCH_FACTOR · ‖A‖ / n` by the counts while QL runs (numerical choice: on the
-/// 1000-body chain and comb the counts do not confirm QL's values below about
-/// `2.4e-3 ‖A‖ / n`, their lowest 17–21, whose absolute errors are then a few hundredths of
-/// `ε‖A‖` against the counts' relative `RELATIVE_ACCURACY_FACTOR · n ε`; 0.01 searches about
-/// four times that range, ~50 values, done before QL is. A value the counts do not confirm
+/// The whole spectrum of a large forest searches its values below `LOW_SEARCH_FACTOR · B / n`
+/// by the counts while QL runs, `B` the spectrum's Gershgorin bound (`≥ λ_max`; numerical
+/// choice: on the 1000-body chain and comb the counts do not confirm QL's values below about
+/// `2.4e-3 λ_max / n`, their lowest 17–21, whose absolute errors are then a few hundredths of
+/// `ε λ_max` against the counts' relative `RELATIVE_ACCURACY_FACTOR · n ε`; 0.01 searches
+/// about four times that range, ~50 values, done before QL is. A value the counts do not confirm
 /// above it is searched after QL, as before; one they confirm keeps QL's value, usually
 /// closer than the search's, which stops once within the stated accuracy).
 const LOW_SEARCH_FACTOR: f64 = 0.01;
 
 /// At most `n / LOW_SEARCH_SHARE` values are searched beside QL (numerical choice: a graded
-/// model — one near-rigid coupling makes `‖A‖` huge — has most of its values below
+/// model — one near-rigid coupling makes `λ_max` huge — has most of its values below
 /// [`LOW_SEARCH_FACTOR`]'s threshold, and searching them all from scratch would cost more
 /// than QL; the chain's and the comb's ~50 are 5 % of them).
 const LOW_SEARCH_SHARE: usize = 16;
