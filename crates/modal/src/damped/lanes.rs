@@ -370,13 +370,19 @@ fn inverse_guarded(d: Cl, size: Lane, out_of_range: &mut [bool; LANES]) -> Cl {
 }
 
 /// Scales down the lanes of `r` whose entry `p` exceeds [`RESCALE_ABOVE`], of those `live`
-/// and not `out_of_range`. (The common case, no lane above, is one maximum and one compare:
-/// the per-lane masks, built on every step, were 3 % of `damped_19`.)
+/// and not `out_of_range`. (The common case, no lane above, is one compare per lane and one
+/// test: the per-lane masks, built on every step, were 3 % of `damped_19`, and a maximum over
+/// the lanes — NaN-aware, so a sequential chain per entry — cost its lanes' solves 5.5 µs
+/// against 4.4 with the compares.)
 #[inline(always)]
 fn rescale(r: &mut [Cl], p: usize, live: [bool; LANES], out_of_range: &[bool; LANES]) {
     let size = r[p].l1();
-    // `max` skips a NaN, which no lane's test would take either (`NaN > x` is false).
-    if size.iter().fold(0.0f64, |m, &x| m.max(x)) <= RESCALE_ABOVE {
+    // Or-ed compares, one vector compare (a NaN lane is not above: `NaN > x` is false).
+    let mut above = false;
+    for &x in &size {
+        above |= x > RESCALE_ABOVE;
+    }
+    if !above {
         return;
     }
     let mut over = [false; LANES];
