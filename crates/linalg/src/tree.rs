@@ -66,58 +66,60 @@ impl Forest {
             start[b + 1] += 1;
         }
         let adjacency = |v: usize| &neighbours[start[v]..start[v + 1]];
-        // Breadth-first search from `root` over the vertices whose `mark` is not `pass`,
-        // marking them and appending them to `queue`.
-        let bfs_from =
-            |root: usize, pass: usize, mark: &mut [usize], parent: &mut [Option<usize>], queue: &mut Vec<usize>| {
-                mark[root] = pass;
-                parent[root] = None;
-                let mut head = queue.len();
-                queue.push(root);
-                while head < queue.len() {
-                    let v = queue[head];
-                    head += 1;
-                    for &w in adjacency(v) {
-                        if mark[w] != pass {
-                            mark[w] = pass;
-                            parent[w] = Some(v);
-                            queue.push(w);
-                        }
+        // Root each component at its centre (the middle of a longest path), which minimises
+        // the tree's height: the eliminations along independent branches then overlap and the
+        // dependent chain of a solve is as short as it can be. The centre is what peeling
+        // leaves layer by layer (first-in, first-out, so layer after layer) removes last in
+        // its component: one pass, where finding a longest path takes two searches and a walk
+        // along it (measured: the three searches were 1.8 µs of the 19-body car's 20 µs of
+        // undamped modes, which build three forests). A vertex on a loop is never a leaf.
+        let mut degree: Vec<usize> = (0..n).map(|v| start[v + 1] - start[v]).collect();
+        let mut peeled = Vec::with_capacity(n);
+        peeled.extend((0..n).rev().filter(|&v| degree[v] <= 1));
+        let mut centres = Vec::new();
+        let mut head = 0;
+        while head < peeled.len() {
+            let v = peeled[head];
+            head += 1;
+            // `degree` counts the neighbours not yet peeled; the last of a component has none.
+            if degree[v] == 0 {
+                centres.push(v);
+            }
+            degree[v] = 0;
+            for &w in adjacency(v) {
+                if degree[w] > 0 {
+                    degree[w] -= 1;
+                    if degree[w] == 1 {
+                        peeled.push(w);
                     }
                 }
-            };
-        // Each search marks with its own pass number; the final one, which roots a
-        // component, with `DONE`. (The two searches that find a component's centre leave
-        // parents that the final one overwrites, and their queue is the tail of `bfs`.)
-        const DONE: usize = usize::MAX;
-        let mut mark = vec![0usize; n];
-        let mut parent = vec![None; n];
-        let mut bfs = Vec::with_capacity(n);
-        let mut components = 0;
-        for seed in (0..n).rev() {
-            if mark[seed] == DONE {
-                continue;
             }
-            // Root each component at its centre (the middle of a longest path), which
-            // minimises the tree's height: the eliminations along independent branches then
-            // overlap and the dependent chain of a solve is as short as it can be.
-            let base = bfs.len();
-            bfs_from(seed, 2 * components + 1, &mut mark, &mut parent, &mut bfs);
-            let far = *bfs.last().expect("component has its seed");
-            bfs.truncate(base);
-            bfs_from(far, 2 * components + 2, &mut mark, &mut parent, &mut bfs);
-            let end = *bfs.last().expect("component has a vertex");
-            bfs.truncate(base);
-            // The longest path runs from `end` back to `far`: its middle vertex.
-            let length = std::iter::successors(Some(end), |&v| parent[v]).count();
-            let centre = std::iter::successors(Some(end), |&v| parent[v]).nth(length / 2).expect("on the path");
-            bfs_from(centre, DONE, &mut mark, &mut parent, &mut bfs);
-            components += 1;
         }
         // Connected components of a graph without loops (or repeated edges) have one edge
-        // fewer than vertices each.
-        if links != n - components {
+        // fewer than vertices each, and every vertex is peeled.
+        if peeled.len() != n || links != n - centres.len() {
             return None;
+        }
+        // Breadth first from each centre: parents, and the reverse of an elimination order.
+        let mut parent = vec![None; n];
+        let mut seen = vec![false; n];
+        let mut bfs = peeled;
+        bfs.clear();
+        for &centre in &centres {
+            seen[centre] = true;
+            let mut head = bfs.len();
+            bfs.push(centre);
+            while head < bfs.len() {
+                let v = bfs[head];
+                head += 1;
+                for &w in adjacency(v) {
+                    if !seen[w] {
+                        seen[w] = true;
+                        parent[w] = Some(v);
+                        bfs.push(w);
+                    }
+                }
+            }
         }
         bfs.reverse();
         Some(Self { parent, order: bfs })
