@@ -15,7 +15,7 @@
 //! beyond SI drivelines; its mode is then handed back for the scalar iteration.
 
 use super::{
-    MAX_ITERATIONS, RESCALE_ABOVE, SAFE_SQUARE_HIGH, SAFE_SQUARE_LOW, Sizes, TreeQep, acceptable, modulus,
+    MAX_ITERATIONS, RESCALE_ABOVE, SAFE_SQUARE_HIGH, SAFE_SQUARE_LOW, SQRT_RANGE, Sizes, TreeQep, acceptable, modulus,
     nearest_root, step_outcome,
 };
 use linalg::c64;
@@ -261,11 +261,12 @@ fn iterate_many(
             *x = y.mul(phase);
         }
         let (m, c, k) = forms(q, &work.x);
+        let roots = nearest_roots(m, c, k, s);
         let mut wants_residual = [false; LANES];
         let mut try_residual = [false; LANES];
         for j in 0..LANES {
             let Some(run) = lanes[j].as_mut() else { continue };
-            let (sj, next) = (s.get(j), nearest_root(m.get(j), c.get(j), k.get(j), s.get(j)));
+            let (sj, next) = (s.get(j), roots.get(j));
             let (_, try_it) = step_outcome(sj, next, &mut run.previous_step, isolated[run.job]);
             s.set(j, next);
             run.steps += 1;
@@ -351,6 +352,50 @@ fn energy(list: &[super::Term], x: &[Cl]) -> Cl {
         acc = acc.add(strain.mul(strain).scale(k));
     }
     acc
+}
+
+/// [`nearest_root`] per lane: the same operations in the same order lane by lane, so the
+/// scalar function's result bit for bit, with its branches as selects. (One mode's root is a
+/// chain of two square roots and two divisions, ~40 ns; the lanes' eight chains overlap.) A
+/// lane outside the plain formulas' range — the modulus or the square root beyond
+/// [`linalg::HYPOT_RANGE`] or [`SQRT_RANGE`], or not finite — takes the scalar function.
+#[inline(always)]
+fn nearest_roots(m: Cl, c: Cl, k: Cl, near: Cl) -> Cl {
+    let mut out = Cl::default();
+    let mut plain = [true; LANES];
+    for j in 0..LANES {
+        let (cr, ci, mr, mi, kr, ki) = (c.re[j], c.im[j], m.re[j], m.im[j], k.re[j], k.im[j]);
+        // z = c c − (m k) 4, as `num_complex` multiplies and subtracts.
+        let (mkr, mki) = ((mr * kr - mi * ki) * 4.0, (mr * ki + mi * kr) * 4.0);
+        let (a, b) = (cr * cr - ci * ci - mkr, cr * ci + ci * cr - mki);
+        // `principal_sqrt(z)`, its modulus by `linalg::hypot`'s plain formula.
+        let larger = a.abs().max(b.abs());
+        let size = (a * a + b * b).sqrt();
+        plain[j] = larger > linalg::HYPOT_RANGE.0
+            && larger < linalg::HYPOT_RANGE.1
+            && size > SQRT_RANGE.0
+            && size < SQRT_RANGE.1;
+        let t = ((a.abs() + size) * 0.5).sqrt();
+        let (dr, di) = if a >= 0.0 { (t, b / (2.0 * t)) } else { (b.abs() / (2.0 * t), t.copysign(b)) };
+        // q = −(c ± disc)/2, the sign that avoids cancellation; the roots q/m and k/q.
+        let (qr, qi) = if cr * dr - (-ci) * di >= 0.0 {
+            (-(cr + dr) * 0.5, -(ci + di) * 0.5)
+        } else {
+            (-(cr - dr) * 0.5, -(ci - di) * 0.5)
+        };
+        let m2 = mr * mr + mi * mi;
+        let (r1r, r1i) = ((qr * mr + qi * mi) / m2, (qi * mr - qr * mi) / m2);
+        let q2 = qr * qr + qi * qi;
+        let (r2r, r2i) = ((kr * qr + ki * qi) / q2, (ki * qr - kr * qi) / q2);
+        let (nr, ni) = (near.re[j], near.im[j]);
+        let (e1r, e1i, e2r, e2i) = (r1r - nr, r1i - ni, r2r - nr, r2i - ni);
+        let first = e1r * e1r + e1i * e1i <= e2r * e2r + e2i * e2i;
+        (out.re[j], out.im[j]) = if first { (r1r, r1i) } else { (r2r, r2i) };
+    }
+    for j in (0..LANES).filter(|&j| !plain[j]) {
+        out.set(j, nearest_root(m.get(j), c.get(j), k.get(j), near.get(j)));
+    }
+    out
 }
 
 /// [`TreeQep::solve`]'s guarded reciprocal per lane, its common (safe-square) branch; marks
