@@ -405,6 +405,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     let mut deflators: Vec<Option<Deflator>> = Vec::with_capacity(n);
     let mut by_frequency = ByFrequency::default();
     let start = |mode: usize| start_of(&q, &starts, eigenvalues, shapes, mode);
+    let load = |mode: usize, x: &mut [c64]| start_into(&q, &starts, eigenvalues, shapes, mode, x);
     let isolated = |mode: usize| {
         let lambda = eigenvalues[mode];
         [mode.checked_sub(1), Some(mode + 1)].iter().all(|&other| {
@@ -418,7 +419,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     let jobs: Vec<usize> = (0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0).collect();
     let job_isolated: Vec<bool> = jobs.iter().map(|&m| isolated(m)).collect();
     let mut vectors = Vectors::new(n, eigenvalues.len());
-    let mut plain = q.iterate_many(&job_isolated, &|i| start(jobs[i]), &mut vectors.store).into_iter();
+    let mut plain = q.iterate_many(&job_isolated, &|i, x| load(jobs[i], x), &mut vectors.store).into_iter();
     // Each vector's sizes once, for the repeat check and the index.
     let with_sizes = |r: Option<(c64, Vec<c64>)>| {
         r.map(|(s, x)| {
@@ -486,8 +487,27 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
 /// Mode `mode`'s start: its cluster's Ritz pair, or for an isolated mode its undamped
 /// shape with the root of `φᵀQ(s)φ = 0` nearest `iω` (modal damping).
 fn start_of(q: &TreeQep, starts: &[Option<Start>], eigenvalues: &[f64], shapes: MatRef<'_, f64>, mode: usize) -> Start {
+    let mut x = vec![c64::new(0.0, 0.0); q.n];
+    let s = start_into(q, starts, eigenvalues, shapes, mode, &mut x);
+    (x, s)
+}
+
+/// [`start_of`] with the vector written to `x` (`n` entries), its eigenvalue returned: the
+/// lanes load every mode's start through one buffer (a vector allocated per start was 19 of
+/// the ~185 allocations of `damped_19`).
+fn start_into(
+    q: &TreeQep,
+    starts: &[Option<Start>],
+    eigenvalues: &[f64],
+    shapes: MatRef<'_, f64>,
+    mode: usize,
+    x: &mut [c64],
+) -> c64 {
     match &starts[mode] {
-        Some((x, s)) => (x.clone(), *s),
+        Some((start, s)) => {
+            x.copy_from_slice(start);
+            *s
+        }
         None => {
             let column = shapes.col(mode);
             let gathered: Vec<f64>;
@@ -499,9 +519,9 @@ fn start_of(q: &TreeQep, starts: &[Option<Start>], eigenvalues: &[f64], shapes: 
                 }
             };
             let (m, c, k) = q.forms_real(shape);
-            let x: Vec<c64> = shape.iter().map(|&p| c64::new(p, 0.0)).collect();
+            x.iter_mut().zip(shape).for_each(|(x, &p)| *x = c64::new(p, 0.0));
             let real = |v: f64| c64::new(v, 0.0);
-            (x, nearest_root(real(m), real(c), real(k), c64::new(0.0, eigenvalues[mode].sqrt())))
+            nearest_root(real(m), real(c), real(k), c64::new(0.0, eigenvalues[mode].sqrt()))
         }
     }
 }
@@ -1123,10 +1143,11 @@ mod tests {
             let starts = cluster_starts(&q, &eigenvalues, shapes.as_ref()).unwrap();
             let jobs: Vec<usize> = (0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0).collect();
             let start = |mode: usize| start_of(&q, &starts, &eigenvalues, shapes.as_ref(), mode);
+            let load = |mode: usize, x: &mut [c64]| start_into(&q, &starts, &eigenvalues, shapes.as_ref(), mode, x);
             // Alternate the flag so that both kinds of stopping rule run in the lanes.
             let isolated: Vec<bool> = (0..jobs.len()).map(|i| i % 3 != 0).collect();
             let mut store = vec![c64::new(0.0, 0.0); jobs.len() * q.n];
-            let many = q.iterate_many(&isolated, &|i| start(jobs[i]), &mut store);
+            let many = q.iterate_many(&isolated, &|i, x| load(jobs[i], x), &mut store);
             assert_eq!(many.len(), jobs.len());
             let mut scratch = Scratch::new(q.n);
             let mut converged = 0;

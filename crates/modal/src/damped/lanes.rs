@@ -133,7 +133,8 @@ struct Work {
 }
 
 impl TreeQep {
-    /// Runs `iterate(start(job), &[], isolated[job])` for every job, [`LANES`] at a time; the
+    /// Runs `iterate(start(job), &[], isolated[job])` for every job, [`LANES`] at a time
+    /// (`start(job, x)` writes the start vector to `x` and returns the start eigenvalue); the
     /// vector of job `i` goes to `store[i n .. (i + 1) n]`.
     ///
     /// Every job's iteration is the same whichever lane and thread runs it, so a large model's
@@ -141,7 +142,7 @@ impl TreeQep {
     pub(super) fn iterate_many(
         &self,
         isolated: &[bool],
-        start: &(dyn Fn(usize) -> (Vec<c64>, c64) + Sync),
+        start: &(dyn Fn(usize, &mut [c64]) -> c64 + Sync),
         store: &mut [c64],
     ) -> Vec<Outcome> {
         use rayon::prelude::*;
@@ -157,7 +158,7 @@ impl TreeQep {
             .flat_map_iter(|(run, store)| {
                 let first = run * per_run;
                 let isolated = &isolated[first..(first + per_run).min(jobs)];
-                let start = |i: usize| start(first + i);
+                let start = |i: usize, x: &mut [c64]| start(first + i, x);
                 pulp::Arch::new().dispatch(Many { q: self, isolated, start: &start, store })
             })
             .collect()
@@ -169,7 +170,7 @@ impl TreeQep {
 struct Many<'a> {
     q: &'a TreeQep,
     isolated: &'a [bool],
-    start: &'a dyn Fn(usize) -> (Vec<c64>, c64),
+    start: &'a dyn Fn(usize, &mut [c64]) -> c64,
     store: &'a mut [c64],
 }
 
@@ -186,7 +187,7 @@ impl pulp::WithSimd for Many<'_> {
 fn iterate_many(
     q: &TreeQep,
     isolated: &[bool],
-    start: &dyn Fn(usize) -> (Vec<c64>, c64),
+    start: &dyn Fn(usize, &mut [c64]) -> c64,
     store: &mut [c64],
 ) -> Vec<Outcome> {
     let n = q.n;
@@ -200,13 +201,15 @@ fn iterate_many(
         pivots: vec![Cl::default(); n],
     };
     let mut lanes: [Option<Running>; LANES] = [None; LANES];
+    // Each start is written here, then spread to its lane.
+    let mut loaded = vec![c64::new(0.0, 0.0); n];
     let mut s = Cl::default();
     let mut next_job = 0;
     loop {
         for j in 0..LANES {
             if lanes[j].is_none() && next_job < jobs {
-                let (x, s0) = start(next_job);
-                for (v, value) in x.iter().enumerate() {
+                let s0 = start(next_job, &mut loaded);
+                for (v, value) in loaded.iter().enumerate() {
                     work.x[v].set(j, *value);
                 }
                 s.set(j, s0);
