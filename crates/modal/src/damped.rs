@@ -488,13 +488,31 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
 /// shape with the root of `φᵀQ(s)φ = 0` nearest `iω` (modal damping).
 fn start_of(q: &TreeQep, starts: &[Option<Start>], eigenvalues: &[f64], shapes: MatRef<'_, f64>, mode: usize) -> Start {
     let mut x = vec![c64::new(0.0, 0.0); q.n];
-    let s = start_into(q, starts, eigenvalues, shapes, mode, &mut x);
+    let s = start_into(q, starts, eigenvalues, shapes, mode, &mut x).value();
     (x, s)
 }
 
-/// [`start_of`] with the vector written to `x` (`n` entries), its eigenvalue returned: the
-/// lanes load every mode's start through one buffer (a vector allocated per start was 19 of
-/// the ~185 allocations of `damped_19`).
+/// A start's eigenvalue: given (a cluster's Ritz value), or the root of `m s² + c s + k = 0`
+/// nearest `near` still to be taken — the lanes take the roots of the starts they load
+/// together ([`lanes`]'s `nearest_roots`, bit for bit [`nearest_root`]).
+#[derive(Clone, Copy)]
+enum StartValue {
+    Given(c64),
+    Nearest { m: c64, c: c64, k: c64, near: c64 },
+}
+
+impl StartValue {
+    fn value(self) -> c64 {
+        match self {
+            Self::Given(s) => s,
+            Self::Nearest { m, c, k, near } => nearest_root(m, c, k, near),
+        }
+    }
+}
+
+/// [`start_of`] with the vector written to `x` (`n` entries) and the eigenvalue as a
+/// [`StartValue`]: the lanes load every mode's start through one buffer (a vector allocated
+/// per start was 19 of the ~185 allocations of `damped_19`).
 fn start_into(
     q: &TreeQep,
     starts: &[Option<Start>],
@@ -502,11 +520,11 @@ fn start_into(
     shapes: MatRef<'_, f64>,
     mode: usize,
     x: &mut [c64],
-) -> c64 {
+) -> StartValue {
     match &starts[mode] {
         Some((start, s)) => {
             x.copy_from_slice(start);
-            *s
+            StartValue::Given(*s)
         }
         None => {
             let column = shapes.col(mode);
@@ -521,7 +539,7 @@ fn start_into(
             let (m, c, k) = q.forms_real(shape);
             x.iter_mut().zip(shape).for_each(|(x, &p)| *x = c64::new(p, 0.0));
             let real = |v: f64| c64::new(v, 0.0);
-            nearest_root(real(m), real(c), real(k), c64::new(0.0, eigenvalues[mode].sqrt()))
+            StartValue::Nearest { m: real(m), c: real(c), k: real(k), near: c64::new(0.0, eigenvalues[mode].sqrt()) }
         }
     }
 }

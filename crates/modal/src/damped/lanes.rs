@@ -15,8 +15,8 @@
 //! beyond SI drivelines; its mode is then handed back for the scalar iteration.
 
 use super::{
-    MAX_ITERATIONS, RESCALE_ABOVE, SAFE_SQUARE_HIGH, SAFE_SQUARE_LOW, SQRT_RANGE, Sizes, TreeQep, acceptable, modulus,
-    nearest_root, step_outcome,
+    MAX_ITERATIONS, RESCALE_ABOVE, SAFE_SQUARE_HIGH, SAFE_SQUARE_LOW, SQRT_RANGE, Sizes, StartValue, TreeQep,
+    acceptable, modulus, nearest_root, step_outcome,
 };
 use linalg::c64;
 
@@ -142,7 +142,7 @@ impl TreeQep {
     pub(super) fn iterate_many(
         &self,
         isolated: &[bool],
-        start: &(dyn Fn(usize, &mut [c64]) -> c64 + Sync),
+        start: &(dyn Fn(usize, &mut [c64]) -> StartValue + Sync),
         store: &mut [c64],
     ) -> Vec<Outcome> {
         use rayon::prelude::*;
@@ -170,7 +170,7 @@ impl TreeQep {
 struct Many<'a> {
     q: &'a TreeQep,
     isolated: &'a [bool],
-    start: &'a dyn Fn(usize, &mut [c64]) -> c64,
+    start: &'a dyn Fn(usize, &mut [c64]) -> StartValue,
     store: &'a mut [c64],
 }
 
@@ -187,7 +187,7 @@ impl pulp::WithSimd for Many<'_> {
 fn iterate_many(
     q: &TreeQep,
     isolated: &[bool],
-    start: &dyn Fn(usize, &mut [c64]) -> c64,
+    start: &dyn Fn(usize, &mut [c64]) -> StartValue,
     store: &mut [c64],
 ) -> Vec<Outcome> {
     let n = q.n;
@@ -206,15 +206,35 @@ fn iterate_many(
     let mut s = Cl::default();
     let mut next_job = 0;
     loop {
+        // The modal-damping roots `m s² + c s + k = 0` of the starts loaded now, taken together
+        // (the other lanes hold `s² + 1 = 0`: ordinary numbers, unread).
+        let one = c64::new(1.0, 0.0);
+        let (mut sm, mut sc, mut sk) = (Cl::splat(one), Cl::default(), Cl::splat(one));
+        let mut near = Cl::splat(c64::new(0.0, 1.0));
+        let mut pending = [false; LANES];
         for j in 0..LANES {
             if lanes[j].is_none() && next_job < jobs {
-                let s0 = start(next_job, &mut loaded);
+                match start(next_job, &mut loaded) {
+                    StartValue::Given(s0) => s.set(j, s0),
+                    StartValue::Nearest { m, c, k, near: at } => {
+                        pending[j] = true;
+                        sm.set(j, m);
+                        sc.set(j, c);
+                        sk.set(j, k);
+                        near.set(j, at);
+                    }
+                }
                 for (v, value) in loaded.iter().enumerate() {
                     work.x[v].set(j, *value);
                 }
-                s.set(j, s0);
                 lanes[j] = Some(Running { job: next_job, previous_step: f64::INFINITY, steps: 0 });
                 next_job += 1;
+            }
+        }
+        if pending.contains(&true) {
+            let taken = nearest_roots(sm, sc, sk, near);
+            for j in (0..LANES).filter(|&j| pending[j]) {
+                s.set(j, taken.get(j));
             }
         }
         let Some(first) = lanes.iter().position(Option::is_some) else { break };
