@@ -366,6 +366,51 @@ impl Modes {
     }
 }
 
+/// [`undamped`]'s rotation of a cluster for two modes (two identical wheels, the common
+/// case): the 2 × 2 Gram matrix `B = Φcᵀ (M W) Φc` from three dot products and its Jacobi
+/// rotation in closed form (Rutishauser's stable formulas: `t = tan φ` the smaller root of
+/// `t² + 2θt − 1 = 0`), eigenvectors in ascending order of their eigenvalues, the signs
+/// fixed. `false`, the columns untouched, where `B` is not finite (the general route reports
+/// it). The general route — two matrix products and a dense eigensolve — cost the 19-body
+/// 4WD car's one pair 1.5 µs of its 18.8 (`undamped_19`).
+fn rotate_pair(mut columns: linalg::MatMut<'_, f64>, weight: &[f64]) -> bool {
+    let (b11, b12, b22) = {
+        let view = columns.as_ref();
+        let (a, b) = (view.col(0), view.col(1));
+        weight.iter().enumerate().fold((0.0, 0.0, 0.0), |(p, q, r), (i, w)| {
+            let (x, y) = (a[i], b[i]);
+            (p + w * x * x, q + w * x * y, r + w * y * y)
+        })
+    };
+    if !(b11.is_finite() && b12.is_finite() && b22.is_finite()) {
+        return false;
+    }
+    // The rotation (c, s) with (c, −s) and (s, c) the eigenvectors of b11 − t b12, b22 + t b12.
+    let (c, s, low, high) = if b12 == 0.0 {
+        (1.0, 0.0, b11, b22)
+    } else {
+        let theta = (b22 - b11) / (2.0 * b12);
+        // Beyond `HYPOT_RANGE` θ² would be near overflow, and t = 1/(2θ) to working precision.
+        let t = if theta.abs() > linalg::HYPOT_RANGE.1 {
+            0.5 / theta
+        } else {
+            theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt())
+        };
+        let c = 1.0 / (t * t + 1.0).sqrt();
+        (c, t * c, b11 - t * b12, b22 + t * b12)
+    };
+    let (first, second) = if low <= high { ((c, -s), (s, c)) } else { ((s, c), (c, -s)) };
+    for r in 0..columns.nrows() {
+        let (x, y) = (columns[(r, 0)], columns[(r, 1)]);
+        columns[(r, 0)] = first.0 * x + first.1 * y;
+        columns[(r, 1)] = second.0 * x + second.1 * y;
+    }
+    for mut column in columns.col_iter_mut() {
+        fix_sign(column.as_mut().try_as_col_major_mut().expect("faer's columns are contiguous").as_slice_mut());
+    }
+    true
+}
+
 /// Damped modes reported as their undamped counterparts, with no damping ratio.
 fn undamped_copies(eigenvalues: &[f64]) -> Vec<DampedMode> {
     eigenvalues
@@ -453,6 +498,9 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
         // Two products of faer's: this runs on every cluster of a large model's spectrum
         // (up to 29 modes of 1000 on the 1000-body chain).
         let size = columns.ncols();
+        if size == 2 && rotate_pair(columns.as_mut(), &position_weight) {
+            return Ok(());
+        }
         let cluster = columns.as_ref();
         // `M W Φc` column by column (a `from_fn` indexing entry by entry cost twice as much).
         let mut weighted = Mat::zeros(rows, size);
