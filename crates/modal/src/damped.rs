@@ -473,7 +473,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
                 by_frequency.insert(s, mode, sizes);
                 out.push(Some(DampedMode {
                     frequency_hz: s.im / (2.0 * PI),
-                    damping_ratio: Some(-s.re / s.norm()),
+                    damping_ratio: Some(-s.re / modulus(s)),
                     eigenvalue: s,
                 }));
                 vectors.keep(mode, slot, x);
@@ -651,7 +651,7 @@ fn parallel(x: &[c64], y: &[c64], (xs, ys): (Sizes, Sizes), threshold: f64) -> b
     let (k, j) = (ys.peak, xs.peak);
     if y[k].norm_sqr() > 0.0 {
         let alpha = x[k] / y[k];
-        let miss = (x[j] - alpha * y[j]).norm();
+        let miss = modulus(x[j] - alpha * y[j]);
         // A relative margin of 1e-6 for the rounding of `α̂` and the miss.
         let rho = (xs.norm2 * (1.0 - threshold)).sqrt();
         if miss > 2.0 * rho * (1.0 + 1e-6) {
@@ -680,7 +680,7 @@ impl ByFrequency {
     ) -> Option<usize> {
         // |a − s| ≤ r |a| implies |a| ≤ |s| / (1 − r), so |Im a − Im s| ≤ r |s| / (1 − r).
         let r = SAME_EIGENVALUE_RELATIVE;
-        let window = r * s.norm() / (1.0 - r);
+        let window = r * modulus(s) / (1.0 - r);
         let from = self.0.partition_point(|&(im, _, _)| im < s.im - window);
         self.0[from..].iter().take_while(|&&(im, _, _)| im <= s.im + window).find_map(|&(_, i, sizes)| {
             out[i]
