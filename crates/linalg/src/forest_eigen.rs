@@ -63,39 +63,31 @@ pub(crate) fn solve(k: MatRef<'_, f64>, scale: &[f64]) -> Option<(Vec<f64>, Mat<
     Some((values, vectors))
 }
 
+/// [`solve`] for `K = Σ` the `springs` and `M = diag(inertias)` (all positive, every spring
+/// finite and between two different bodies or to ground), `A` built from the springs along
+/// their forest (no dense `K` to fill and scan: on the 19-body car that was ~1 µs of its
+/// modes); also returns `‖A‖∞`.
+pub(crate) fn solve_springs(inertias: &[f64], springs: &[SpringTerm]) -> Option<(Vec<f64>, Mat<f64>, f64)> {
+    if inertias.is_empty() {
+        return Some((Vec::new(), Mat::zeros(0, 0), 0.0));
+    }
+    let tree = ScaledForest::of_springs(inertias, springs)?;
+    let scale: Vec<f64> = inertias.iter().map(|j| 1.0 / j.sqrt()).collect();
+    let values = eigenvalues(&tree)?;
+    let vectors = eigenvectors(&tree, &values, &scale)?;
+    Some((values, vectors, tree.norm))
+}
+
 /// The eigenvalues only (QL, no vectors) of `K φ = λ M φ` for `K = Σ` the `springs` and
 /// `M = diag(inertias)` (all positive), and `‖A‖∞`; `None` for a loop or a tree wider than
 /// [`MAX_REDUCED_BANDWIDTH`] numbered breadth first (no dense reduction: the caller bisects).
 /// `O(n)` storage and `O(n²)` time for a chain (numbered along itself it is tridiagonal),
 /// `O(n b)` and `O(n² b)` for a band of width `b`.
 pub(crate) fn eigenvalues_of_springs(inertias: &[f64], springs: &[SpringTerm]) -> Option<(Vec<f64>, f64)> {
-    let n = inertias.len();
-    if n == 0 {
+    if inertias.is_empty() {
         return Some((Vec::new(), 0.0));
     }
-    let mut diagonal = vec![0.0; n];
-    let mut couplings: Vec<((usize, usize), f64)> = Vec::with_capacity(springs.len());
-    for s in springs {
-        let (i, a) = s.first;
-        diagonal[i] += s.stiffness * a * a / inertias[i];
-        if let Some((j, b)) = s.second {
-            diagonal[j] += s.stiffness * b * b / inertias[j];
-            couplings.push(((i.min(j), i.max(j)), s.stiffness * a * b / (inertias[i] * inertias[j]).sqrt()));
-        }
-    }
-    // Parallel springs on one pair of bodies add up to one coupling.
-    couplings.sort_unstable_by_key(|&(edge, _)| edge);
-    let mut edges: Vec<(usize, usize)> = Vec::with_capacity(couplings.len());
-    let mut weights: Vec<f64> = Vec::with_capacity(couplings.len());
-    for (edge, w) in couplings {
-        if edges.last() == Some(&edge) {
-            *weights.last_mut()? += w;
-        } else {
-            edges.push(edge);
-            weights.push(w);
-        }
-    }
-    let tree = ScaledForest::from_parts(diagonal, &edges, &weights)?;
+    let tree = ScaledForest::of_springs(inertias, springs)?;
     let chain = tree.relabelled(Numbering::DepthFirst);
     let (mut d, mut e2) = match chain.tridiagonal() {
         Some(tridiagonal) => tridiagonal,
@@ -197,6 +189,35 @@ impl ScaledForest {
             }
         }
         let weights: Vec<f64> = edges.iter().map(|&(i, j)| k[(i, j)] * scale[i] * scale[j]).collect();
+        Self::from_parts(diagonal, &edges, &weights)
+    }
+
+    /// `A = M^{-1/2} K M^{-1/2}` for `K = Σ` the `springs` and `M = diag(inertias)`, or `None`
+    /// if the springs between bodies have a loop.
+    fn of_springs(inertias: &[f64], springs: &[SpringTerm]) -> Option<Self> {
+        let n = inertias.len();
+        let mut diagonal = vec![0.0; n];
+        let mut couplings: Vec<((usize, usize), f64)> = Vec::with_capacity(springs.len());
+        for s in springs {
+            let (i, a) = s.first;
+            diagonal[i] += s.stiffness * a * a / inertias[i];
+            if let Some((j, b)) = s.second {
+                diagonal[j] += s.stiffness * b * b / inertias[j];
+                couplings.push(((i.min(j), i.max(j)), s.stiffness * a * b / (inertias[i] * inertias[j]).sqrt()));
+            }
+        }
+        // Parallel springs on one pair of bodies add up to one coupling.
+        couplings.sort_unstable_by_key(|&(edge, _)| edge);
+        let mut edges: Vec<(usize, usize)> = Vec::with_capacity(couplings.len());
+        let mut weights: Vec<f64> = Vec::with_capacity(couplings.len());
+        for (edge, w) in couplings {
+            if edges.last() == Some(&edge) {
+                *weights.last_mut()? += w;
+            } else {
+                edges.push(edge);
+                weights.push(w);
+            }
+        }
         Self::from_parts(diagonal, &edges, &weights)
     }
 

@@ -278,23 +278,25 @@ impl SymmetricDefiniteEigen {
                 return Err(Error::MassNotPositiveDefinite { index, value });
             }
         }
-        let mut k = Mat::zeros(n, n);
         for s in springs {
             let (i, _) = s.first;
             assert!(i < n && s.second.is_none_or(|(j, _)| j < n), "spring on a body out of range");
-            s.add_to(&mut k);
         }
-        check_finite(k.as_ref(), "K")?;
-        let scale: Vec<f64> = inertias.iter().map(|j| 1.0 / j.sqrt()).collect();
+        // The forest route builds `A` from the springs themselves; a spring that is not finite
+        // or joins a body to itself goes to the dense route, which reports or handles it.
+        let plain = springs.iter().all(|s| {
+            let finite = |c: f64| c.is_finite();
+            finite(s.stiffness) && finite(s.first.1) && s.second.is_none_or(|(j, b)| j != s.first.0 && finite(b))
+        });
         let count = acyclic::AcyclicCount::new(inertias, springs);
         if let Some(count) = &count
-            && let Some((ql, mut vectors)) = forest_eigen::solve(k.as_ref(), &scale)
+            && plain
+            && let Some((ql, mut vectors, norm)) = forest_eigen::solve_springs(inertias, springs)
         {
             // The Rayleigh quotient of each vector from the springs themselves is accurate to
             // the square of the vector's error; the counts then confirm it, or bisection and
             // Newton steps find the eigenvalue again (a graded model, whose vectors the scaled
             // route gets wrong).
-            let norm = scaled_norm(k.as_ref(), &scale);
             let mut values = rayleigh_quotients(inertias, springs, vectors.as_ref(), &ql);
             let bound = forest_eigen::QL_ERROR_FACTOR * n as f64 * f64::EPSILON * norm;
             if count.refine(&mut values, &[], bound).is_some() {
@@ -308,6 +310,10 @@ impl SymmetricDefiniteEigen {
                 return Ok(Self { values, vectors, method: EigenMethod::ForestAccurate, relative_accuracy });
             }
         }
+        let mut k = Mat::zeros(n, n);
+        springs.iter().for_each(|s| s.add_to(&mut k));
+        check_finite(k.as_ref(), "K")?;
+        let scale: Vec<f64> = inertias.iter().map(|j| 1.0 / j.sqrt()).collect();
         let (mut values, mut vectors, norm) = dense_diagonal(k.as_ref(), &scale)?;
         let mut relative_accuracy = norm_bounds(&values, DENSE_ERROR_FACTOR, norm);
         let mut method = EigenMethod::Dense;
