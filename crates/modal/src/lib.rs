@@ -338,13 +338,15 @@ impl Modes {
         self.strain(i).collect()
     }
 
-    /// The body holding most of mode `i`'s kinetic energy, with its share.
+    /// The body holding most of mode `i`'s kinetic energy, with its share (of bodies with equal
+    /// shares to [`DOMINANT_TIE_RELATIVE`], the first listed).
     pub fn dominant_body(&self, i: usize) -> (&str, f64) {
         dominant(&self.body_names, self.kinetic(i))
     }
 
     /// The spring holding most of mode `i`'s strain energy, with its share (`None` for a
-    /// rigid-body mode).
+    /// rigid-body mode; of springs with equal shares to [`DOMINANT_TIE_RELATIVE`], the first
+    /// listed).
     pub fn dominant_spring(&self, i: usize) -> Option<(&str, f64)> {
         (self.eigenvalues[i] > 0.0).then(|| dominant(&self.spring_names, self.strain(i)))
     }
@@ -423,10 +425,19 @@ fn undamped_copies(eigenvalues: &[f64]) -> Vec<DampedMode> {
         .collect()
 }
 
+/// Energy shares within this relative distance of the largest count as equal for
+/// [`Modes::dominant_body`] and [`Modes::dominant_spring`], and the first listed of them is
+/// reported (numerical choice: symmetric parts — two identical wheels — hold equal shares in
+/// exact arithmetic that differ by rounding, ~1e-15 relative, which would otherwise pick
+/// either by the last bits of the solve; far below any difference the printed whole
+/// percentages show).
+pub const DOMINANT_TIE_RELATIVE: f64 = 1e-9;
+
 fn dominant(names: &[String], shares: impl Iterator<Item = f64>) -> (&str, f64) {
-    let (idx, share) =
-        shares.enumerate().fold((0, f64::NEG_INFINITY), |best, (i, s)| if s > best.1 { (i, s) } else { best });
-    (names[idx].as_str(), share)
+    let shares: Vec<f64> = shares.collect();
+    let largest = shares.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let idx = shares.iter().position(|&s| s >= largest - DOMINANT_TIE_RELATIVE * largest.abs()).unwrap_or(0);
+    (names[idx].as_str(), shares.get(idx).copied().unwrap_or(f64::NEG_INFINITY))
 }
 
 /// Solves `K φ = λ M φ` from the springs (high relative accuracy on a forest), sets the
