@@ -285,8 +285,9 @@ impl SymmetricDefiniteEigen {
         // The forest route builds `A` from the springs themselves; a spring that is not finite
         // or joins a body to itself goes to the dense route, which reports or handles it.
         let plain = springs.iter().all(|s| {
-            let finite = |c: f64| c.is_finite();
-            finite(s.stiffness) && finite(s.first.1) && s.second.is_none_or(|(j, b)| j != s.first.0 && finite(b))
+            s.stiffness.is_finite()
+                && s.first.1.is_finite()
+                && s.second.is_none_or(|(j, b)| j != s.first.0 && b.is_finite())
         });
         let count = acyclic::AcyclicCount::new(inertias, springs);
         if let Some(count) = &count

@@ -134,7 +134,8 @@ struct Work {
 
 impl TreeQep {
     /// Runs `iterate(start(job), &[], isolated[job])` for every job, [`LANES`] at a time
-    /// (`start(job, x)` writes the start vector to `x` and returns the start eigenvalue); the
+    /// (`start(job, x)` writes the start vector to `x` and returns its eigenvalue, or the
+    /// quadratic whose root nearest a point it is, which the lanes take together); the
     /// vector of job `i` goes to `store[i n .. (i + 1) n]`.
     ///
     /// Every job's iteration is the same whichever lane and thread runs it, so a large model's
