@@ -6,7 +6,6 @@ mod example_log;
 mod presets;
 mod python;
 mod reproduce;
-mod test;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -42,15 +41,8 @@ enum Command {
     /// Write the README's model-updating example log `data/logs/a4-tdi-quattro-runup-43hz.csv`
     /// (a synthetic run-up with a known truth).
     ExampleLog,
-    /// Run every test of the project (installs headless Chromium for the report check where it
-    /// can, then `cargo test --workspace`, then the Python package's pytest suite in a fresh
-    /// venv, then `presets --check` and `reproduce --check`); further arguments go to `cargo test`.
-    Test {
-        /// Passed on to `cargo test` (e.g. `-- --nocapture`).
-        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-        args: Vec<String>,
-    },
-    /// Only the Python package's tests: build the wheel, install it into a fresh venv, pytest.
+    /// The Python package's tests: build the wheel, install it into a fresh venv, pytest
+    /// (`cargo test --workspace` runs this through `xtask/tests/python.rs`).
     PythonTest,
     /// Print the large-model modal benchmarks (`cargo bench -p wheelspeed-modal --bench large`,
     /// run first) as a table by size, with each benchmark's fitted growth exponent.
@@ -71,7 +63,6 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Presets { check } => presets::run(&workspace_root(), check),
         Command::Reproduce { only, check, threads } => reproduce::run(&workspace_root(), &only, check, threads),
-        Command::Test { args } => test::run(&workspace_root(), &args),
         Command::PythonTest => python::cli_binary(&workspace_root()).and_then(|b| python::test(&workspace_root(), &b)),
         Command::ExampleLog => example_log::run(&workspace_root()),
         Command::BenchScaling { criterion_dir } => bench_scaling::run(&workspace_root(), criterion_dir),

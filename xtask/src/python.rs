@@ -68,7 +68,7 @@ pub fn test(root: &Path, wheelspeed_bin: &Path) -> Result<()> {
     if wheels.exists() {
         std::fs::remove_dir_all(&wheels).with_context(|| format!("removing {}", wheels.display()))?;
     }
-    eprintln!("xtask test: building the Python wheel");
+    eprintln!("xtask python-test: building the Python wheel");
     run(
         Command::new(tools.join("maturin"))
             .current_dir(root)
@@ -80,7 +80,7 @@ pub fn test(root: &Path, wheelspeed_bin: &Path) -> Result<()> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .find(|p| p.extension().is_some_and(|x| x == "whl"))
         .context("maturin wrote no wheel")?;
-    eprintln!("xtask test: installing {} into a fresh venv", wheel.display());
+    eprintln!("xtask python-test: installing {} into a fresh venv", wheel.display());
     let bin = venv(&base.join("test-venv"), true, TEST_REQUIREMENTS)?;
     run(
         Command::new(bin.join("python"))

@@ -22,7 +22,7 @@ fn ci_runs_the_readme_test_command() {
     let block = first_block(quick_start);
     assert_eq!(block.len(), 2, "the Quick start's block holds the main job and the test command: {block:?}");
     let test = &block[1];
-    assert!(test.split_whitespace().any(|w| w == "test"), "the second command is the test command: {test:?}");
+    assert!(test.starts_with("cargo test"), "the second command is cargo's test command: {test:?}");
     let heading = &quick_start[quick_start.find("### Test command").expect("a Test command heading")..];
     assert_eq!(first_block(heading), std::slice::from_ref(test), "the Test command heading's block is the same line");
     let ci = std::fs::read_to_string(root().join(".ci/run")).unwrap();

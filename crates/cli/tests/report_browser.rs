@@ -1,7 +1,9 @@
 //! The HTML report as a reader gets it (issue 12): the A4 preset's page is under 1 MB, and in
 //! headless Chromium it loads with no console message, its script runs, every figure is
-//! there and the gear selector shows one gear. Without Chromium on the machine (`cargo xtask
-//! test` installs it where it can) the browser part is skipped with a message.
+//! there and the gear selector shows one gear. Where no Chromium is found and the tests run
+//! as root with `apt-get` (a fresh CI machine), the test installs Debian's `chromium` first —
+//! the test command installs what it needs; elsewhere the browser part is skipped with a
+//! message.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -9,14 +11,45 @@ use std::process::Command;
 /// The issue's size limit for the A4 preset's page.
 const MAX_REPORT_BYTES: usize = 1 << 20;
 
-fn chromium() -> Option<PathBuf> {
+/// `$WHEELSPEED_CHROMIUM`, else the first browser of these names on the PATH.
+fn find_chromium() -> Option<PathBuf> {
     if let Some(p) = std::env::var_os("WHEELSPEED_CHROMIUM") {
         return Some(PathBuf::from(p));
     }
+    on_path(&["chromium", "chromium-browser", "google-chrome"])
+}
+
+fn on_path(names: &[&str]) -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .flat_map(|dir| ["chromium", "chromium-browser", "google-chrome"].map(|n| dir.join(n)))
-        .find(|p| p.is_file())
+    std::env::split_paths(&path).flat_map(|dir| names.iter().map(move |n| dir.join(n))).find(|p| p.is_file())
+}
+
+fn is_root() -> bool {
+    Command::new("id").arg("-u").output().is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+}
+
+/// Installs Debian's `chromium` (updating the package lists if the first try fails: a fresh
+/// machine may have none); says why when it cannot.
+fn install_chromium() {
+    if on_path(&["apt-get"]).is_none() || !is_root() {
+        eprintln!("no Chromium, and no root apt-get to install it");
+        return;
+    }
+    eprintln!("installing chromium (Debian) for the report's browser check");
+    let apt = |args: &[&str]| {
+        Command::new("apt-get").args(args).env("DEBIAN_FRONTEND", "noninteractive").status().is_ok_and(|s| s.success())
+    };
+    let install = ["install", "-y", "-q", "--no-install-recommends", "chromium"];
+    if !(apt(&install) || (apt(&["update", "-q"]) && apt(&install))) {
+        eprintln!("installing chromium failed");
+    }
+}
+
+fn chromium() -> Option<PathBuf> {
+    find_chromium().or_else(|| {
+        install_chromium();
+        find_chromium()
+    })
 }
 
 fn report(dir: &Path) -> (PathBuf, String) {

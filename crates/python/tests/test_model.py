@@ -112,7 +112,7 @@ def test_errors_carry_the_rust_message(car):
 
 
 def test_to_pandas_long_format(car):
-    import pandas as pd  # installed by `cargo xtask test`
+    import pandas as pd  # installed by `cargo xtask python-test`
 
     frame = car.sweep([3, 4], [1500.0, 2500.0]).to_pandas()
     assert isinstance(frame, pd.DataFrame)

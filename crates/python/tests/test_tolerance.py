@@ -60,7 +60,7 @@ def test_summary_content(whole):
 
 
 def test_dask_local_cluster_equals_the_single_process_run(car, whole):
-    import distributed  # installed by `cargo xtask test` (xtask/src/python.rs)
+    import distributed  # installed by `cargo xtask python-test` (xtask/src/python.rs)
 
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with distributed.Client(cluster) as client:
