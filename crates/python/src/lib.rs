@@ -362,6 +362,9 @@ impl PyCar {
         d.set_item("kinetic_energy_shares", matrix(m, n, kinetic).into_pyarray(py))?;
         let strain = (0..m).flat_map(|i| modes.strain_energy_shares(i)).collect();
         d.set_item("strain_energy_shares", matrix(m, s, strain).into_pyarray(py))?;
+        // The modal crate's choice (ties to `DOMINANT_TIE_RELATIVE`: the first listed), as the CLI shows.
+        d.set_item("dominant_bodies", (0..m).map(|i| modes.dominant_body(i).0).collect::<Vec<_>>())?;
+        d.set_item("dominant_springs", (0..m).map(|i| modes.dominant_spring(i).map(|x| x.0)).collect::<Vec<_>>())?;
         Ok(d)
     }
 
@@ -744,6 +747,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_tolerance_merge, m)?)?;
     m.add("WheelspeedError", m.py().get_type::<WheelspeedError>())?;
     m.add("DEFAULT_MAX_ORDER", wheelspeed::DEFAULT_MAX_ORDER)?;
+    m.add("DOMINANT_TIE_RELATIVE", modal::DOMINANT_TIE_RELATIVE)?;
     m.add("DEFAULT_TYRE_BAND_HZ", wheelspeed::DEFAULT_TYRE_BAND_HZ)?;
     m.add("DEFAULT_THRESHOLD_RAD_S", wheelspeed::DEFAULT_THRESHOLD_RAD_S)?;
     m.add("DEFAULT_SENSOR", (spectral::DEFAULT_TEETH, spectral::DEFAULT_SAMPLE_RATE_HZ))?;

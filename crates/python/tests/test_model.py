@@ -122,6 +122,28 @@ def test_to_pandas_long_format(car):
     assert len(car.modes(4).to_pandas()) == 19
 
 
+def test_dominant_parts_are_the_first_listed_of_equal_shares():
+    # The symmetric wheels of the 4WD car hold equal shares to rounding; the frame names the
+    # first listed of them, as the CLI's table (modal::DOMINANT_TIE_RELATIVE), not whichever
+    # the solve's last bits favour.
+    m = ws.Car.preset("a4-tdi-quattro").modes(4)
+    frame = m.to_pandas()
+    ties = 0
+    for i in range(len(m)):
+        for names, shares, column in [
+            (m.body_names, m.kinetic_energy_shares[i], "dominant_body"),
+            (m.spring_names, m.strain_energy_shares[i], "dominant_spring"),
+        ]:
+            largest = shares.max()
+            if largest == 0.0:  # a rigid-body mode strains no spring
+                assert frame[column][i] is None
+                continue
+            equal = np.flatnonzero(shares >= largest - ws.DOMINANT_TIE_RELATIVE * largest)
+            ties += len(equal) > 1
+            assert frame[column][i] == names[equal[0]]
+    assert ties > 0, "the car has symmetric wheels: some mode's largest share is shared"
+
+
 def test_computations_release_the_gil(car):
     """While one thread simulates, another runs Python: the counter moves during the call
     (with the GIL held it could not)."""

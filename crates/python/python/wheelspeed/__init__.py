@@ -29,6 +29,7 @@ from ._core import (
     DEFAULT_SENSOR,
     DEFAULT_THRESHOLD_RAD_S,
     DEFAULT_TYRE_BAND_HZ,
+    DOMINANT_TIE_RELATIVE,
     Driveline,
     Engine,
     WheelspeedError,
@@ -53,6 +54,7 @@ __all__ = [
     "DEFAULT_SENSOR",
     "DEFAULT_THRESHOLD_RAD_S",
     "DEFAULT_TYRE_BAND_HZ",
+    "DOMINANT_TIE_RELATIVE",
 ]
 
 Gear = Optional[int]

@@ -5,6 +5,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 DEFAULT_MAX_ORDER: float
+DOMINANT_TIE_RELATIVE: float
 DEFAULT_TYRE_BAND_HZ: Tuple[float, float]
 DEFAULT_THRESHOLD_RAD_S: float
 DEFAULT_SENSOR: Tuple[int, float]

@@ -67,6 +67,11 @@ class Modes(_Result):
     spring_names: List[str]
     kinetic_energy_shares: np.ndarray  # [mode, body]
     strain_energy_shares: np.ndarray  # [mode, spring]
+    # [mode] the body / spring with the largest energy share; among shares equal to
+    # DOMINANT_TIE_RELATIVE (symmetric wheels) the first listed, as the CLI's table; no spring
+    # for a rigid-body mode (None).
+    dominant_bodies: List[str]
+    dominant_springs: List[Optional[str]]
 
     def __len__(self) -> int:
         return len(self.frequencies_hz)
@@ -80,10 +85,8 @@ class Modes(_Result):
                 "frequency_hz": self.frequencies_hz,
                 "damped_frequency_hz": self.damped_frequencies_hz,
                 "damping_ratio": self.damping_ratios,
-                "dominant_body": [self.body_names[i] for i in np.argmax(self.kinetic_energy_shares, axis=1)],
-                "dominant_spring": [self.spring_names[i] for i in np.argmax(self.strain_energy_shares, axis=1)]
-                if self.spring_names
-                else [None] * len(self),
+                "dominant_body": self.dominant_bodies,
+                "dominant_spring": self.dominant_springs,
             }
         )
 
