@@ -123,7 +123,10 @@ impl AcyclicCount {
             None => (s.first.0, usize::MAX),
             Some((j, _)) => (s.first.0.min(j), s.first.0.max(j)),
         };
-        let mut order: Vec<&SpringTerm> = springs.iter().filter(|s| s.stiffness > 0.0).collect();
+        // (Vectors filled from filtering iterators are sized first: grown push by push they
+        // were a fifth of the allocations of the 19-body car's damped modes.)
+        let mut order: Vec<&SpringTerm> = Vec::with_capacity(springs.len());
+        order.extend(springs.iter().filter(|s| s.stiffness > 0.0));
         order.sort_by_key(|s| key(s));
         let mut merged: Vec<SpringTerm> = Vec::with_capacity(order.len());
         for s in order {
@@ -143,11 +146,13 @@ impl AcyclicCount {
             }
         }
         let m = merged.len();
-        let edges: Vec<(usize, usize)> = merged
-            .iter()
-            .enumerate()
-            .flat_map(|(e, s)| std::iter::once(s.first).chain(s.second).map(move |(body, _)| (e, m + body)))
-            .collect();
+        let mut edges: Vec<(usize, usize)> = Vec::with_capacity(2 * m);
+        edges.extend(
+            merged
+                .iter()
+                .enumerate()
+                .flat_map(|(e, s)| std::iter::once(s.first).chain(s.second).map(move |(body, _)| (e, m + body))),
+        );
         let forest = Forest::from_edges(m + n, &edges)?;
         // The weight `k c² / J` of the edge between spring `e` and body `b`, `c` the spring's
         // coefficient there (every edge joins a spring vertex `< m` to a body vertex).
@@ -158,7 +163,7 @@ impl AcyclicCount {
         };
         // Compact rows: a vertex holds one from its first touch until it is eliminated.
         let mut row_of: Vec<Option<usize>> = vec![None; m + n];
-        let (mut free, mut slots) = (Vec::new(), 0);
+        let (mut free, mut slots) = (Vec::with_capacity(m + n), 0);
         // `v`'s row, and whether it is opened now.
         let mut open = |v: usize, free: &mut Vec<usize>| match row_of[v] {
             Some(r) => (r, false),
@@ -367,7 +372,7 @@ impl AcyclicCount {
                 })
                 .collect()
         };
-        let mut groups = Vec::new();
+        let mut groups = Vec::with_capacity(rest.len());
         let mut from = 0;
         while from < rest.len() {
             let mut to = from + 1;
@@ -378,7 +383,7 @@ impl AcyclicCount {
             from = to;
         }
         let confirmed = confirm(&groups, &mut work);
-        let mut failing = Vec::new();
+        let mut failing = Vec::with_capacity(rest.len());
         let mut retry = Vec::new();
         for (g, ok) in groups.into_iter().zip(confirmed) {
             match (ok, g.len()) {

@@ -381,6 +381,9 @@ impl SymmetricDefiniteEigen {
         let n = inertias.len();
         let truncate = |full: Self, k: usize| -> Self {
             let k = k.min(full.values.len());
+            if k == full.values.len() {
+                return full;
+            }
             Self {
                 values: full.values[..k].to_vec(),
                 vectors: full.vectors.subcols(0, k).to_owned(),

@@ -132,12 +132,12 @@ impl TreeQep {
             list.iter().map(|s| (s.coefficient, s.first, s.second.unwrap_or((s.first.0, 0.0)))).collect()
         };
         let (springs, dampers) = (terms(asm.springs()), terms(asm.dampers()));
-        let mut edges: Vec<(usize, usize)> = springs
-            .iter()
-            .chain(&dampers)
-            .filter(|t| t.2.1 != 0.0)
-            .map(|t| (t.1.0.min(t.2.0), t.1.0.max(t.2.0)))
-            .collect();
+        // Sized first, as every vector filled from a filter here: grown push by push they were
+        // a fifth of `damped_19`'s allocations.
+        let mut edges: Vec<(usize, usize)> = Vec::with_capacity(springs.len() + dampers.len());
+        edges.extend(
+            springs.iter().chain(&dampers).filter(|t| t.2.1 != 0.0).map(|t| (t.1.0.min(t.2.0), t.1.0.max(t.2.0))),
+        );
         edges.sort_unstable();
         edges.dedup();
         let forest = Forest::from_edges(n, &edges)?;
@@ -400,10 +400,12 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     let q = TreeQep::new(asm)?;
     let n = q.n;
     let mut out: Vec<Option<DampedMode>> = Vec::with_capacity(n);
-    let mut scratch = Scratch::new(n);
+    // For the scalar iterations (a rerun, or a pivot beyond the lanes' range), which most
+    // models never need: made at the first.
+    let mut scratch: Option<Scratch> = None;
     let starts = cluster_starts(&q, eigenvalues, shapes)?;
     let mut deflators: Vec<Option<Deflator>> = Vec::with_capacity(n);
-    let mut by_frequency = ByFrequency::default();
+    let mut by_frequency = ByFrequency(Vec::with_capacity(n));
     let start = |mode: usize| start_of(&q, &starts, eigenvalues, shapes, mode);
     let load = |mode: usize, x: &mut [c64]| start_into(&q, &starts, eigenvalues, shapes, mode, x);
     let isolated = |mode: usize| {
@@ -416,7 +418,8 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
     };
     // Every mode's plain iteration, many modes side by side (`lanes`); the deflated reruns
     // below stay one by one.
-    let jobs: Vec<usize> = (0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0).collect();
+    let mut jobs: Vec<usize> = Vec::with_capacity(eigenvalues.len());
+    jobs.extend((0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0));
     let job_isolated: Vec<bool> = jobs.iter().map(|&m| isolated(m)).collect();
     let mut vectors = Vectors::new(n, eigenvalues.len());
     let mut plain = q.iterate_many(&job_isolated, &|i, x| load(jobs[i], x), &mut vectors.store).into_iter();
@@ -445,7 +448,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             // A pivot beyond the lanes' fast reciprocal: the scalar iteration.
             None => {
                 let (x, s) = start(mode);
-                with_sizes(q.iterate(x, s, &[], isolated(mode), &mut scratch))
+                with_sizes(q.iterate(x, s, &[], isolated(mode), scratch.get_or_insert_with(|| Scratch::new(n))))
                     .map(|(s, x, sizes)| (s, Candidate::Owned(x), sizes))
             }
         };
@@ -464,7 +467,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
             });
             let accepted = q.accepted(&out, &vectors, &mut deflators, (cluster_first..mode).chain(near));
             let (x, s) = start(mode);
-            result = with_sizes(q.iterate(x, s, &accepted, false, &mut scratch))
+            result = with_sizes(q.iterate(x, s, &accepted, false, scratch.get_or_insert_with(|| Scratch::new(n))))
                 .filter(|(s2, x2, sizes)| by_frequency.duplicate_of(&out, &vectors, *s2, x2, *sizes).is_none())
                 .map(|(s, x, sizes)| (s, Candidate::Owned(x), sizes));
         }
@@ -614,7 +617,6 @@ impl Scratch {
 /// vector's norm and largest entry for [`parallel`]), so that a repeat is looked for among
 /// the few within [`SAME_EIGENVALUE_RELATIVE`] only (a scan over every earlier mode made the
 /// 1000-body chain's check `O(n²)`, 8% of its time).
-#[derive(Default)]
 struct ByFrequency(Vec<(f64, usize, Sizes)>);
 
 /// A vector's `‖x‖²` and the index of its (first) largest entry, for [`parallel`].

@@ -187,7 +187,11 @@ impl Modes {
         // counterpart is reported undamped, without a damping ratio.
         let dense_possible = !asm.inertias().contains(&0.0) && asm.len() <= DENSE_DAMPED_BODIES;
         let (damped, route) = match refined {
-            Some(d) if d.iter().all(Option::is_some) => (d.into_iter().flatten().collect(), DampedRoute::TreeRefined),
+            Some(d) if d.iter().all(Option::is_some) => {
+                let mut all = Vec::with_capacity(d.len());
+                all.extend(d.into_iter().flatten());
+                (all, DampedRoute::TreeRefined)
+            }
             Some(d) if !dense_possible => {
                 let copies = undamped_copies(&eigenvalues);
                 (d.into_iter().zip(copies).map(|(r, u)| r.unwrap_or(u)).collect(), DampedRoute::TreeRefinedPartly)

@@ -124,12 +124,12 @@ struct Running {
 /// eigenvalue, with its vector in the job's slot of the store — and the vector's [`Sizes`].
 pub(super) type Outcome = Option<Option<(c64, Sizes)>>;
 
-/// The work vectors, `n` entries each.
-struct Work {
-    x: Vec<Cl>,
-    y: Vec<Cl>,
-    z: Vec<Cl>,
-    pivots: Vec<Cl>,
+/// The work vectors, `n` entries each, parts of one allocation.
+struct Work<'a> {
+    x: &'a mut [Cl],
+    y: &'a mut [Cl],
+    z: &'a mut [Cl],
+    pivots: &'a mut [Cl],
 }
 
 impl TreeQep {
@@ -195,12 +195,11 @@ fn iterate_many(
     let jobs = isolated.len();
     assert!(store.len() >= jobs * n, "a slot of n entries per job");
     let mut out: Vec<Outcome> = vec![None; jobs];
-    let mut work = Work {
-        x: vec![Cl::default(); n],
-        y: vec![Cl::default(); n],
-        z: vec![Cl::default(); n],
-        pivots: vec![Cl::default(); n],
-    };
+    let mut buffer = vec![Cl::default(); 4 * n];
+    let (x, rest) = buffer.split_at_mut(n);
+    let (y, rest) = rest.split_at_mut(n);
+    let (z, pivots) = rest.split_at_mut(n);
+    let work = Work { x, y, z, pivots };
     let mut lanes: [Option<Running>; LANES] = [None; LANES];
     // Each start is written here, then spread to its lane.
     let mut loaded = vec![c64::new(0.0, 0.0); n];
@@ -253,12 +252,12 @@ fn iterate_many(
         for j in 0..LANES {
             alpha.set(j, s.get(j) * 2.0);
         }
-        apply(q, alpha, Cl::splat(c64::new(1.0, 0.0)), None, &work.x, &mut work.y);
-        let unsafe_pivot = solve(q, s, &mut work.y, &mut work.pivots, &mut work.z, live);
+        apply(q, alpha, Cl::splat(c64::new(1.0, 0.0)), None, work.x, work.y);
+        let unsafe_pivot = solve(q, s, work.y, work.pivots, work.z, live);
         // The norm and the entry of largest magnitude, per lane.
         let mut norm = [0.0; LANES];
         let (mut big, mut big_square) = (Cl::default(), [0.0; LANES]);
-        for y in &work.y {
+        for y in work.y.iter() {
             let size = y.l1();
             for j in 0..LANES {
                 norm[j] += size[j];
@@ -281,10 +280,10 @@ fn iterate_many(
                 phase.set(j, b.conj() / (modulus(b) * norm[j]));
             }
         }
-        for (x, y) in work.x.iter_mut().zip(&work.y) {
+        for (x, y) in work.x.iter_mut().zip(work.y.iter()) {
             *x = y.mul(phase);
         }
-        let (m, c, k) = forms(q, &work.x);
+        let (m, c, k) = forms(q, work.x);
         let roots = nearest_roots(m, c, k, s);
         let mut wants_residual = [false; LANES];
         let mut try_residual = [false; LANES];
@@ -301,9 +300,9 @@ fn iterate_many(
             continue;
         }
         // The residual Q(s) x for the lanes that ask for it (all computed, the rest unread).
-        apply(q, s.mul(s), s, Some(1.0), &work.x, &mut work.y);
+        apply(q, s.mul(s), s, Some(1.0), work.x, work.y);
         let (mut residual, mut x_norm) = ([0.0; LANES], [0.0; LANES]);
-        for (r, x) in work.y.iter().zip(&work.x) {
+        for (r, x) in work.y.iter().zip(work.x.iter()) {
             let (a, b) = (r.l1(), x.l1());
             for j in 0..LANES {
                 residual[j] += a[j];
@@ -320,7 +319,7 @@ fn iterate_many(
             if (try_residual[j] && small) || run.steps == MAX_ITERATIONS {
                 out[run.job] = Some((acceptable(sj) && small).then(|| {
                     let x = &mut store[run.job * n..(run.job + 1) * n];
-                    x.iter_mut().zip(&work.x).for_each(|(v, w)| *v = w.get(j));
+                    x.iter_mut().zip(work.x.iter()).for_each(|(v, w)| *v = w.get(j));
                     // While the vector is in cache (read again later, it is not).
                     (sj, Sizes::of(x))
                 }));
