@@ -194,19 +194,12 @@ impl TreeQep {
         (m, energy(&self.dampers), energy(&self.springs))
     }
 
-    /// [`Self::forms`] of a real vector (an undamped shape): the same sums in the same order,
-    /// so bit for bit the complex forms' real parts (their imaginary parts are zero), at a
-    /// quarter of the arithmetic. (Every isolated mode's start takes them: on the 1000-body
-    /// chain the complex forms of the starts were 5 % of its damped modes.)
-    fn forms_real(&self, x: &[f64]) -> (f64, f64, f64) {
-        let m = self.mass.iter().zip(x).fold(0.0, |acc, (&j, &xi)| acc + xi * xi * j);
-        let energy = |list: &[Term]| {
-            list.iter().fold(0.0, |acc, &(k, (i, a), (j, b))| {
-                let strain = x[i] * a + x[j] * b;
-                acc + strain * strain * k
-            })
-        };
-        (m, energy(&self.dampers), energy(&self.springs))
+    /// `xᵀ C x` of a real vector (an undamped shape), summed over the dampers.
+    fn damping_form(&self, x: &[f64]) -> f64 {
+        self.dampers.iter().fold(0.0, |acc, &(k, (i, a), (j, b))| {
+            let strain = x[i] * a + x[j] * b;
+            acc + strain * strain * k
+        })
     }
 
     /// The residual test: `‖Q(s) x‖₁ ≤ RESIDUAL_FACTOR · n ε (|s|²‖M‖ + |s|‖C‖ + ‖K‖) ‖x‖₁`
@@ -539,10 +532,14 @@ fn start_into(
                     &gathered
                 }
             };
-            let (m, c, k) = q.forms_real(shape);
+            // The shape is M-normalised and its eigenvalue is its Rayleigh quotient, more
+            // accurate than `φᵀKφ` summed again (a stiff spring's strain cancels): only the
+            // damping form is computed. (Each of the three forms was a chain of dependent
+            // additions, together a twentieth of `damped_19`.)
             x.iter_mut().zip(shape).for_each(|(x, &p)| *x = c64::new(p, 0.0));
             let real = |v: f64| c64::new(v, 0.0);
-            StartValue::Nearest { m: real(m), c: real(c), k: real(k), near: c64::new(0.0, eigenvalues[mode].sqrt()) }
+            let (lambda, c) = (eigenvalues[mode], q.damping_form(shape));
+            StartValue::Nearest { m: real(1.0), c: real(c), k: real(lambda), near: c64::new(0.0, lambda.sqrt()) }
         }
     }
 }
