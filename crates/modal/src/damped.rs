@@ -132,8 +132,8 @@ impl TreeQep {
             list.iter().map(|s| (s.coefficient, s.first, s.second.unwrap_or((s.first.0, 0.0)))).collect()
         };
         let (springs, dampers) = (terms(asm.springs()), terms(asm.dampers()));
-        // Sized first, as every vector filled from a filter here: grown push by push they were
-        // a fifth of `damped_19`'s allocations.
+        // Sized first: vectors filled from filters, grown push by push, were a fifth of
+        // `damped_19`'s allocations.
         let mut edges: Vec<(usize, usize)> = Vec::with_capacity(springs.len() + dampers.len());
         edges.extend(
             springs.iter().chain(&dampers).filter(|t| t.2.1 != 0.0).map(|t| (t.1.0.min(t.2.0), t.1.0.max(t.2.0))),
@@ -532,10 +532,10 @@ fn start_into(
                     &gathered
                 }
             };
-            // The shape is M-normalised and its eigenvalue is its Rayleigh quotient, more
-            // accurate than `φᵀKφ` summed again (a stiff spring's strain cancels): only the
-            // damping form is computed. (Each of the three forms was a chain of dependent
-            // additions, together a twentieth of `damped_19`.)
+            // The shape is M-normalised (`φᵀMφ = 1`) and `φᵀKφ` is its eigenvalue, which the
+            // undamped route has to high relative accuracy — better than summing the strains
+            // again, each a difference of nearly equal angles across a stiff spring: only the
+            // damping form is summed (three forms per start before).
             x.iter_mut().zip(shape).for_each(|(x, &p)| *x = c64::new(p, 0.0));
             let real = |v: f64| c64::new(v, 0.0);
             let (lambda, c) = (eigenvalues[mode], q.damping_form(shape));
