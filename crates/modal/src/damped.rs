@@ -488,20 +488,20 @@ fn start_of(q: &TreeQep, starts: &[Option<Start>], eigenvalues: &[f64], shapes: 
     (x, s)
 }
 
-/// A start's eigenvalue: given (a cluster's Ritz value), or the root of `m s² + c s + k = 0`
-/// nearest `near` still to be taken — the lanes take the roots of the starts they load
+/// A start's eigenvalue: given (a cluster's Ritz value), or the root of `s² + c s + k = 0`
+/// (an M-normalised shape's modal damping) nearest `near` still to be taken — the lanes take the roots of the starts they load
 /// together ([`lanes`]'s `nearest_roots`, bit for bit [`nearest_root`]).
 #[derive(Clone, Copy)]
 enum StartValue {
     Given(c64),
-    Nearest { m: c64, c: c64, k: c64, near: c64 },
+    Nearest { c: c64, k: c64, near: c64 },
 }
 
 impl StartValue {
     fn value(self) -> c64 {
         match self {
             Self::Given(s) => s,
-            Self::Nearest { m, c, k, near } => nearest_root(m, c, k, near),
+            Self::Nearest { c, k, near } => nearest_root(c64::new(1.0, 0.0), c, k, near),
         }
     }
 }
@@ -539,7 +539,7 @@ fn start_into(
             x.iter_mut().zip(shape).for_each(|(x, &p)| *x = c64::new(p, 0.0));
             let real = |v: f64| c64::new(v, 0.0);
             let (lambda, c) = (eigenvalues[mode], q.damping_form(shape));
-            StartValue::Nearest { m: real(1.0), c: real(c), k: real(lambda), near: c64::new(0.0, lambda.sqrt()) }
+            StartValue::Nearest { c: real(c), k: real(lambda), near: c64::new(0.0, lambda.sqrt()) }
         }
     }
 }

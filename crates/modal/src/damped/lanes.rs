@@ -206,19 +206,18 @@ fn iterate_many(
     let mut s = Cl::default();
     let mut next_job = 0;
     loop {
-        // The modal-damping roots `m s² + c s + k = 0` of the starts loaded now, taken together
-        // (the other lanes hold `s² + 1 = 0`: ordinary numbers, unread).
+        // The modal-damping roots `s² + c s + k = 0` of the starts loaded now, taken together
+        // (the other lanes hold `s² + 1 = 0`: ordinary numbers, unread; `m` is 1 in every lane).
         let one = c64::new(1.0, 0.0);
-        let (mut sm, mut sc, mut sk) = (Cl::splat(one), Cl::default(), Cl::splat(one));
+        let (sm, mut sc, mut sk) = (Cl::splat(one), Cl::default(), Cl::splat(one));
         let mut near = Cl::splat(c64::new(0.0, 1.0));
         let mut pending = [false; LANES];
         for j in 0..LANES {
             if lanes[j].is_none() && next_job < jobs {
                 match start(next_job, &mut loaded) {
                     StartValue::Given(s0) => s.set(j, s0),
-                    StartValue::Nearest { m, c, k, near: at } => {
+                    StartValue::Nearest { c, k, near: at } => {
                         pending[j] = true;
-                        sm.set(j, m);
                         sc.set(j, c);
                         sk.set(j, k);
                         near.set(j, at);

@@ -67,7 +67,7 @@ class Modes(_Result):
     spring_names: List[str]
     kinetic_energy_shares: np.ndarray  # [mode, body]
     strain_energy_shares: np.ndarray  # [mode, spring]
-    # [mode] the body / spring with the largest energy share; among shares equal to
+    # [mode] the body / spring with the largest energy share; among shares equal to within
     # DOMINANT_TIE_RELATIVE (symmetric wheels) the first listed, as the CLI's table; no spring
     # for a rigid-body mode (None).
     dominant_bodies: List[str]
