@@ -110,6 +110,25 @@ struct CountStep {
     open_parent: bool,
 }
 
+/// One block of [`AcyclicCount::sweep`] as a `pulp` operation (a closure would be called,
+/// not inlined, and run without the wider registers).
+struct SweepBlock<'a, const NEWTON: bool> {
+    count: &'a AcyclicCount,
+    lambdas: &'a [f64],
+    counts: &'a mut [usize],
+    newton: &'a mut [f64],
+    work: &'a mut Vec<f64>,
+}
+
+impl<const NEWTON: bool> pulp::WithSimd for SweepBlock<'_, NEWTON> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        self.count.sweep_block::<NEWTON>(self.lambdas, self.counts, self.newton, self.work);
+    }
+}
+
 impl AcyclicCount {
     /// The elimination for `inertias` (all positive) and `springs`, or `None` when the
     /// springs between bodies form a loop. Parallel springs whose strains are proportional
@@ -241,24 +260,47 @@ impl AcyclicCount {
             }
             return;
         }
+        pulp::Arch::new().dispatch(SweepBlock::<NEWTON> { count: self, lambdas, counts, newton, work });
+    }
+
+    /// One block of [`Self::sweep`], inlined into its vector-compiled dispatch (AVX2 runs four
+    /// shifts per instruction where the baseline's SSE2 runs two; the same operations in the
+    /// same order, so the same counts and steps on any CPU).
+    #[inline(always)]
+    fn sweep_block<const NEWTON: bool>(
+        &self,
+        lambdas: &[f64],
+        counts: &mut [usize],
+        newton: &mut [f64],
+        work: &mut Vec<f64>,
+    ) {
         let lanes = lambdas.len();
         if lanes == 0 {
             return;
         }
         let size = self.slots;
+        // Every work array in one (per-lane vectors allocated per sweep were 8 of the 90
+        // allocations of the 19-body car's damped modes): the rows, their slopes, and per lane
+        // σ, the nudge, the count of negative pivots (an `f64`, exact far beyond any count)
+        // and the log-derivative.
+        let rows_len = size * lanes * if NEWTON { 2 } else { 1 };
         work.clear();
-        work.resize(size * lanes * if NEWTON { 2 } else { 1 }, 0.0);
+        work.resize(rows_len + 4 * lanes, 0.0);
+        let (work, per_lane) = work.split_at_mut(rows_len);
         let (work, slopes) = work.split_at_mut(size * lanes);
-        let sigma: Vec<f64> = lambdas.iter().map(|l| l.max(0.0).sqrt()).collect();
+        let (sigma, per_lane) = per_lane.split_at_mut(lanes);
+        let (nudge, per_lane) = per_lane.split_at_mut(lanes);
+        let (negative, log_slope) = per_lane.split_at_mut(lanes);
+        let log_slope = if NEWTON { log_slope } else { &mut log_slope[..0] };
+        sigma.iter_mut().zip(lambdas).for_each(|(s, l)| *s = l.max(0.0).sqrt());
+        let sigma = &*sigma;
         // A row opened: pivots at `−σ`, their slopes `d/dσ` at `−1`.
         let open = |work: &mut [f64], slopes: &mut [f64], r: usize| {
-            work[r * lanes..(r + 1) * lanes].iter_mut().zip(&sigma).for_each(|(d, s)| *d = -s);
+            work[r * lanes..(r + 1) * lanes].iter_mut().zip(sigma).for_each(|(d, s)| *d = -s);
             if NEWTON {
                 slopes[r * lanes..(r + 1) * lanes].iter_mut().for_each(|d| *d = -1.0);
             }
         };
-        let mut negative = vec![0u64; lanes];
-        let mut log_slope = vec![0.0f64; if NEWTON { lanes } else { 0 }];
         // `rows(a)` is vertex `v`'s lanes and its parent's in `a` (`None` for a root).
         fn rows(a: &mut [f64], v: usize, p: usize, lanes: usize) -> (&mut [f64], Option<&mut [f64]>) {
             if v == p {
@@ -271,7 +313,8 @@ impl AcyclicCount {
         // An exactly zero pivot is moved off zero by a relative ε of its shift (Kahan's
         // device): the count is then that of a shift within rounding of the one asked for.
         // (Selected, not branched on, so that the lanes vectorise.)
-        let nudge: Vec<f64> = sigma.iter().map(|s| -f64::EPSILON * s.max(f64::MIN_POSITIVE)).collect();
+        nudge.iter_mut().zip(sigma).for_each(|(z, s)| *z = -f64::EPSILON * s.max(f64::MIN_POSITIVE));
+        let nudge = &*nudge;
         let off_zero = |d: f64, nudge: f64| if d == 0.0 { nudge } else { d };
         for step in &self.steps {
             let (v, p, w) = (step.row, step.parent, step.weight);
@@ -282,19 +325,19 @@ impl AcyclicCount {
                 open(work, slopes, p);
             }
             let (row, parent) = rows(work, v, p, lanes);
-            let lanes_of = row.iter_mut().zip(&nudge).zip(negative.iter_mut());
+            let lanes_of = row.iter_mut().zip(nudge).zip(negative.iter_mut());
             match (NEWTON, parent) {
                 (false, Some(parent)) => {
                     for (((d, &z), c), dp) in lanes_of.zip(parent.iter_mut()) {
                         *d = off_zero(*d, z);
-                        *c += u64::from(*d < 0.0);
+                        *c += f64::from(u8::from(*d < 0.0));
                         *dp -= w / *d;
                     }
                 }
                 (false, None) => {
                     for ((d, &z), c) in lanes_of {
                         *d = off_zero(*d, z);
-                        *c += u64::from(*d < 0.0);
+                        *c += f64::from(u8::from(*d < 0.0));
                     }
                 }
                 (true, parent) => {
@@ -305,7 +348,7 @@ impl AcyclicCount {
                             lanes_of.zip(parent.iter_mut().zip(parent_slope.iter_mut()))
                         {
                             *d = off_zero(*d, z);
-                            *c += u64::from(*d < 0.0);
+                            *c += f64::from(u8::from(*d < 0.0));
                             let r = 1.0 / *d;
                             let t = w * r;
                             *g += ds * r;
@@ -315,19 +358,19 @@ impl AcyclicCount {
                     } else {
                         for ((((d, &z), c), &ds), g) in lanes_of {
                             *d = off_zero(*d, z);
-                            *c += u64::from(*d < 0.0);
+                            *c += f64::from(u8::from(*d < 0.0));
                             *g += ds / *d;
                         }
                     }
                 }
             }
         }
-        for (c, neg) in counts.iter_mut().zip(negative) {
+        for (c, &neg) in counts.iter_mut().zip(&*negative) {
             *c = (neg as usize).saturating_sub(self.m);
         }
         if NEWTON {
             for (step, g) in newton.iter_mut().zip(log_slope) {
-                *step = -1.0 / g;
+                *step = -1.0 / *g;
             }
         }
     }

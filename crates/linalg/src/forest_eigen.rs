@@ -638,7 +638,34 @@ fn tql_rational(d: &mut [f64], e2: &mut [f64]) -> Option<()> {
 
 /// Eigenvectors by inverse iteration along the forest, all shifts at once: unit vectors `y`
 /// of `A`, returned scaled as `φ = S y` (column `j` for `values[j]`).
+///
+/// Compiled for the CPU's widest vectors (`pulp`'s dispatch; AVX2 runs four shifts per
+/// instruction where the baseline's SSE2 runs two). The operations are the same, in the
+/// same order and without contraction, so the vectors are the same to the bit on any CPU.
 fn eigenvectors(tree: &ScaledForest, values: &[f64], scale: &[f64]) -> Option<Mat<f64>> {
+    pulp::Arch::new().dispatch(Eigenvectors { tree, values, scale })
+}
+
+/// [`eigenvectors`] as a `pulp` operation (a closure would be called, not inlined, and run
+/// without the wider registers).
+struct Eigenvectors<'a> {
+    tree: &'a ScaledForest,
+    values: &'a [f64],
+    scale: &'a [f64],
+}
+
+impl pulp::WithSimd for Eigenvectors<'_> {
+    type Output = Option<Mat<f64>>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> Option<Mat<f64>> {
+        eigenvectors_inline(self.tree, self.values, self.scale)
+    }
+}
+
+/// The body of [`eigenvectors`], inlined into its vector-compiled dispatch.
+#[inline(always)]
+fn eigenvectors_inline(tree: &ScaledForest, values: &[f64], scale: &[f64]) -> Option<Mat<f64>> {
     let n = tree.n;
     // Node-major work arrays: row v holds vertex v for every shift (lane), so the
     // elimination's inner loops run over independent shifts. One allocation for all.
@@ -726,6 +753,7 @@ fn eigenvectors(tree: &ScaledForest, values: &[f64], scale: &[f64]) -> Option<Ma
 /// sequence's constant increments give two identical wheels equal differences.
 ///
 /// Writes the start vectors into `start`; `sigma` (same size) is scratch.
+#[inline(always)]
 fn start_vectors(
     tree: &ScaledForest,
     inverse_pivot: &[f64],
@@ -791,6 +819,7 @@ pub(crate) fn inverse_diagonal_peaks(
 /// vectors) in the inner product `Σ_v w_v x_v y_v` (`weight` `None`: all `w_v = 1`), then
 /// normalisation; a second pass if the first cancelled most of the vector ("twice is
 /// enough"). `None` if nothing is left.
+#[inline(always)]
 pub(crate) fn orthogonalize(x: &mut [f64], lanes: usize, from: usize, j: usize, weight: Option<&[f64]>) -> Option<()> {
     let w = |v: usize| weight.map_or(1.0, |w| w[v]);
     for _ in 0..2 {
@@ -837,6 +866,7 @@ pub(crate) fn scale_lanes(x: &mut [f64], lanes: usize, norms: &mut [f64], weight
 }
 
 /// Whether `‖A x_j − λ_j x_j‖₂ ≤ tolerance` for every lane `j` of the node-major `x`.
+#[inline(always)]
 fn residuals_within(
     tree: &ScaledForest,
     x: &[f64],
