@@ -38,33 +38,39 @@ impl Forest {
     /// If an edge names a vertex `≥ n`.
     #[track_caller]
     pub fn from_edges(n: usize, edges: &[(usize, usize)]) -> Option<Self> {
-        // Compressed adjacency, each vertex's neighbours in edge order: the neighbours of `v`
-        // end up at `neighbours[start[v]..start[v + 1]]` (counted two places up, summed, then
-        // filled by advancing each vertex's cursor `start[v + 1]` to its end).
-        let mut start = vec![0usize; n + 2];
+        // Counts first: a forest on n vertices has fewer than n edges.
         let mut links = 0;
         for &(a, b) in edges {
             assert!(a < n && b < n, "edge ({a}, {b}) out of range for {n} vertices");
-            if a != b {
-                start[a + 2] += 1;
-                start[b + 2] += 1;
-                links += 1;
-            }
+            links += usize::from(a != b);
         }
-        // A forest on n vertices has fewer than n edges.
         if links >= n.max(1) {
             return None;
+        }
+        // One scratch allocation for the compressed adjacency and the peeling (three vectors
+        // of `n` and the neighbour list; separate, they were 4 of the 7 allocations of each of
+        // the three forests a damped solve of the 19-body car builds).
+        let mut scratch = vec![0usize; (n + 2) + 2 * links + 2 * n];
+        let (start, rest) = scratch.split_at_mut(n + 2);
+        let (neighbours, rest) = rest.split_at_mut(2 * links);
+        let (degree, centres) = rest.split_at_mut(n);
+        // Compressed adjacency, each vertex's neighbours in edge order: the neighbours of `v`
+        // end up at `neighbours[start[v]..start[v + 1]]` (counted two places up, summed, then
+        // filled by advancing each vertex's cursor `start[v + 1]` to its end).
+        for &(a, b) in edges.iter().filter(|(a, b)| a != b) {
+            start[a + 2] += 1;
+            start[b + 2] += 1;
         }
         for v in 2..n + 2 {
             start[v] += start[v - 1];
         }
-        let mut neighbours = vec![0usize; 2 * links];
         for &(a, b) in edges.iter().filter(|(a, b)| a != b) {
             neighbours[start[a + 1]] = b;
             start[a + 1] += 1;
             neighbours[start[b + 1]] = a;
             start[b + 1] += 1;
         }
+        let (start, neighbours) = (&*start, &*neighbours);
         let adjacency = |v: usize| &neighbours[start[v]..start[v + 1]];
         // Root each component at its centre (the middle of a longest path), which minimises
         // the tree's height: the eliminations along independent branches then overlap and the
@@ -73,17 +79,20 @@ impl Forest {
         // its component: one pass, where finding a longest path takes two searches and a walk
         // along it (measured: the three searches were 1.8 µs of the 19-body car's 20 µs of
         // undamped modes, which build three forests). A vertex on a loop is never a leaf.
-        let mut degree: Vec<usize> = (0..n).map(|v| start[v + 1] - start[v]).collect();
+        for (v, d) in degree.iter_mut().enumerate() {
+            *d = start[v + 1] - start[v];
+        }
         let mut peeled = Vec::with_capacity(n);
         peeled.extend((0..n).rev().filter(|&v| degree[v] <= 1));
-        let mut centres = Vec::new();
+        let mut components = 0;
         let mut head = 0;
         while head < peeled.len() {
             let v = peeled[head];
             head += 1;
             // `degree` counts the neighbours not yet peeled; the last of a component has none.
             if degree[v] == 0 {
-                centres.push(v);
+                centres[components] = v;
+                components += 1;
             }
             degree[v] = 0;
             for &w in adjacency(v) {
@@ -97,24 +106,25 @@ impl Forest {
         }
         // Connected components of a graph without loops (or repeated edges) have one edge
         // fewer than vertices each, and every vertex is peeled.
-        if peeled.len() != n || links != n - centres.len() {
+        if peeled.len() != n || links != n - components {
             return None;
         }
         // Breadth first from each centre: parents, and the reverse of an elimination order.
+        // (`degree` is all zeros now: it marks the vertices seen.)
         let mut parent = vec![None; n];
-        let mut seen = vec![false; n];
+        let seen = degree;
         let mut bfs = peeled;
         bfs.clear();
-        for &centre in &centres {
-            seen[centre] = true;
+        for &centre in &centres[..components] {
+            seen[centre] = 1;
             let mut head = bfs.len();
             bfs.push(centre);
             while head < bfs.len() {
                 let v = bfs[head];
                 head += 1;
                 for &w in adjacency(v) {
-                    if !seen[w] {
-                        seen[w] = true;
+                    if seen[w] == 0 {
+                        seen[w] = 1;
                         parent[w] = Some(v);
                         bfs.push(w);
                     }
