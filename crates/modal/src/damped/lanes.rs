@@ -8,6 +8,11 @@
 //! the CPU has it. A lane whose mode has finished takes the next mode at once, so a slow mode
 //! holds up no other.
 //!
+//! A mode that asks for the residual test leaves its lane at once (its vector parked in its
+//! slot of the store) and the tests run [`LANES`] at a time: one product `Q(s) x` for a batch
+//! instead of one for every step in which any lane asks (on the 19-body car 3 instead of 5).
+//! A mode that fails its test resumes from its parked vector, in whatever lane is free next.
+//!
 //! The operations are `num_complex`'s, written out per lane in the same order and without
 //! contraction, so every mode's result is the one [`TreeQep::iterate`] computes without
 //! deflation, bit for bit, on every CPU (a test compares them). A lane meets a pivot that
@@ -119,6 +124,15 @@ struct Running {
     steps: usize,
 }
 
+/// A mode waiting for its residual test, its vector in its slot of the store: its iteration,
+/// its eigenvalue, and whether the test may accept it before [`MAX_ITERATIONS`] (`try_it`).
+#[derive(Clone, Copy)]
+struct Parked {
+    run: Running,
+    s: c64,
+    try_it: bool,
+}
+
 /// What the lanes computed for one mode: `None` where the scalar iteration must run it (a
 /// pivot beyond the fast reciprocal's range), else [`TreeQep::iterate`]'s result — its
 /// eigenvalue, with its vector in the job's slot of the store — and the vector's [`Sizes`].
@@ -199,12 +213,15 @@ fn iterate_many(
     let (x, rest) = buffer.split_at_mut(n);
     let (y, rest) = rest.split_at_mut(n);
     let (z, pivots) = rest.split_at_mut(n);
-    let work = Work { x, y, z, pivots };
+    let mut work = Work { x, y, z, pivots };
     let mut lanes: [Option<Running>; LANES] = [None; LANES];
     // Each start is written here, then spread to its lane.
     let mut loaded = vec![c64::new(0.0, 0.0); n];
     let mut s = Cl::default();
     let mut next_job = 0;
+    // Modes waiting for their residual test, and modes that failed it, to resume.
+    let mut waiting: Vec<Parked> = Vec::with_capacity(2 * LANES);
+    let mut resume: Vec<Parked> = Vec::new();
     loop {
         // The modal-damping roots `s² + c s + k = 0` of the starts loaded now, taken together
         // (the other lanes hold `s² + 1 = 0`: ordinary numbers, unread; `m` is 1 in every lane).
@@ -213,7 +230,17 @@ fn iterate_many(
         let mut near = Cl::splat(c64::new(0.0, 1.0));
         let mut pending = [false; LANES];
         for j in 0..LANES {
-            if lanes[j].is_none() && next_job < jobs {
+            if lanes[j].is_some() {
+                continue;
+            }
+            if let Some(parked) = resume.pop() {
+                let x = &store[parked.run.job * n..(parked.run.job + 1) * n];
+                for (v, value) in x.iter().enumerate() {
+                    work.x[v].set(j, *value);
+                }
+                s.set(j, parked.s);
+                lanes[j] = Some(parked.run);
+            } else if next_job < jobs {
                 match start(next_job, &mut loaded) {
                     StartValue::Given(s0) => s.set(j, s0),
                     StartValue::Nearest { c, k, near: at } => {
@@ -236,7 +263,15 @@ fn iterate_many(
                 s.set(j, taken.get(j));
             }
         }
-        let Some(first) = lanes.iter().position(Option::is_some) else { break };
+        let Some(first) = lanes.iter().position(Option::is_some) else {
+            // Nothing left to step: the waiting tests decide, and a failed one resumes.
+            if waiting.is_empty() {
+                break;
+            }
+            let batch = waiting.len().min(LANES);
+            residual_tests(q, waiting.drain(..batch), &mut work, store, &mut out, &mut resume);
+            continue;
+        };
         // An idle lane repeats a running one, so that its arithmetic stays ordinary.
         for j in (0..LANES).filter(|&j| lanes[j].is_none()) {
             for v in 0..n {
@@ -284,49 +319,81 @@ fn iterate_many(
         }
         let (m, c, k) = forms(q, work.x);
         let roots = nearest_roots(m, c, k, s);
-        let mut wants_residual = [false; LANES];
-        let mut try_residual = [false; LANES];
         for j in 0..LANES {
             let Some(run) = lanes[j].as_mut() else { continue };
             let (sj, next) = (s.get(j), roots.get(j));
             let (_, try_it) = step_outcome(sj, next, &mut run.previous_step, isolated[run.job]);
             s.set(j, next);
             run.steps += 1;
-            try_residual[j] = try_it;
-            wants_residual[j] = try_it || run.steps == MAX_ITERATIONS;
-        }
-        if !wants_residual.contains(&true) {
-            continue;
-        }
-        // The residual Q(s) x for the lanes that ask for it (all computed, the rest unread).
-        apply(q, s.mul(s), s, Some(1.0), work.x, work.y);
-        let (mut residual, mut x_norm) = ([0.0; LANES], [0.0; LANES]);
-        for (r, x) in work.y.iter().zip(work.x.iter()) {
-            let (a, b) = (r.l1(), x.l1());
-            for j in 0..LANES {
-                residual[j] += a[j];
-                x_norm[j] += b[j];
-            }
-        }
-        for j in 0..LANES {
-            let Some(run) = lanes[j] else { continue };
-            if !wants_residual[j] {
-                continue;
-            }
-            let sj = s.get(j);
-            let small = q.residual_passes(sj, residual[j], x_norm[j]);
-            if (try_residual[j] && small) || run.steps == MAX_ITERATIONS {
-                out[run.job] = Some((acceptable(sj) && small).then(|| {
-                    let x = &mut store[run.job * n..(run.job + 1) * n];
-                    x.iter_mut().zip(work.x.iter()).for_each(|(v, w)| *v = w.get(j));
-                    // While the vector is in cache (read again later, it is not).
-                    (sj, Sizes::of(x))
-                }));
+            if try_it || run.steps == MAX_ITERATIONS {
+                // Parked for the residual test: the vector to its slot, the lane freed.
+                let x = &mut store[run.job * n..(run.job + 1) * n];
+                x.iter_mut().zip(work.x.iter()).for_each(|(v, w)| *v = w.get(j));
+                waiting.push(Parked { run: *run, s: next, try_it });
                 lanes[j] = None;
             }
         }
+        // A full batch of tests at once (the rest wait for more, or for the end).
+        while waiting.len() >= LANES {
+            residual_tests(q, waiting.drain(..LANES), &mut work, store, &mut out, &mut resume);
+        }
     }
     out
+}
+
+/// The residual tests of up to [`LANES`] parked modes together, as [`TreeQep::iterate`]
+/// decides them: a mode whose test may accept it and passes, or that has run
+/// [`MAX_ITERATIONS`], gets its result in `out` (its vector stays in its slot); any other goes
+/// to `resume`. `work.z` and `work.pivots` hold the vectors and the residuals.
+#[inline(always)]
+fn residual_tests(
+    q: &TreeQep,
+    batch: impl Iterator<Item = Parked>,
+    work: &mut Work<'_>,
+    store: &mut [c64],
+    out: &mut [Outcome],
+    resume: &mut Vec<Parked>,
+) {
+    let n = q.n;
+    let mut parked: [Option<Parked>; LANES] = [None; LANES];
+    let mut s = Cl::default();
+    for (j, p) in batch.enumerate() {
+        let x = &store[p.run.job * n..(p.run.job + 1) * n];
+        for (v, value) in x.iter().enumerate() {
+            work.z[v].set(j, *value);
+        }
+        s.set(j, p.s);
+        parked[j] = Some(p);
+    }
+    // An unused lane repeats the first, so that its arithmetic stays ordinary.
+    for j in 1..LANES {
+        if parked[j].is_none() {
+            for v in 0..n {
+                let value = work.z[v].get(0);
+                work.z[v].set(j, value);
+            }
+            s.set(j, s.get(0));
+        }
+    }
+    apply(q, s.mul(s), s, Some(1.0), work.z, work.pivots);
+    let (mut residual, mut x_norm) = ([0.0; LANES], [0.0; LANES]);
+    for (r, x) in work.pivots.iter().zip(work.z.iter()) {
+        let (a, b) = (r.l1(), x.l1());
+        for j in 0..LANES {
+            residual[j] += a[j];
+            x_norm[j] += b[j];
+        }
+    }
+    for (j, p) in parked.iter().enumerate() {
+        let Some(p) = *p else { continue };
+        let small = q.residual_passes(p.s, residual[j], x_norm[j]);
+        if (p.try_it && small) || p.run.steps == MAX_ITERATIONS {
+            let x = &store[p.run.job * n..(p.run.job + 1) * n];
+            out[p.run.job] = Some((acceptable(p.s) && small).then(|| (p.s, Sizes::of(x))));
+        } else {
+            resume.push(p);
+        }
+    }
 }
 
 /// `y = (α M + β C + γ K) x` per lane, as [`TreeQep::apply`] (`γ` `None`: no springs).
