@@ -384,12 +384,19 @@ impl AcyclicCount {
     /// smallest normal shift) are set to 0. Returns `None` if the counts contradict themselves
     /// (non-finite input).
     pub(crate) fn refine(&self, values: &mut [f64], known: &[f64], bound: f64) -> Option<()> {
+        let mut work = crate::scratch::take(&crate::scratch::WORK);
+        let refined = self.refine_with(values, known, bound, &mut work);
+        crate::scratch::keep(&crate::scratch::WORK, work);
+        refined
+    }
+
+    /// [`Self::refine`] with the sweeps' work array `work`.
+    fn refine_with(&self, values: &mut [f64], known: &[f64], bound: f64, work: &mut Vec<f64>) -> Option<()> {
         let n = values.len();
         debug_assert_eq!(n, self.n);
         let delta = self.relative_accuracy();
-        let mut work = Vec::new();
         let mut zero = [0usize];
-        self.counts_below(&[f64::MIN_POSITIVE.sqrt()], &mut zero, &mut work);
+        self.counts_below(&[f64::MIN_POSITIVE.sqrt()], &mut zero, work);
         let rigid = zero[0].min(n);
         values[..rigid].iter_mut().for_each(|v| *v = 0.0);
         // Confirm all at once: N(λ(1 − δ)) ≤ j < N(λ(1 + δ)) for the value j, or for a group
@@ -425,7 +432,7 @@ impl AcyclicCount {
             groups.push(from..to);
             from = to;
         }
-        let confirmed = confirm(&groups, &mut work);
+        let confirmed = confirm(&groups, work);
         let mut failing = Vec::with_capacity(rest.len());
         let mut retry = Vec::new();
         for (g, ok) in groups.into_iter().zip(confirmed) {
@@ -436,7 +443,7 @@ impl AcyclicCount {
             }
         }
         if !retry.is_empty() {
-            let confirmed = confirm(&retry, &mut work);
+            let confirmed = confirm(&retry, work);
             failing.extend(retry.into_iter().zip(confirmed).filter(|(_, ok)| !ok).map(|(k, _)| k.start));
             failing.sort_unstable();
         }
@@ -475,7 +482,7 @@ impl AcyclicCount {
                 }
                 bracket_counts.clear();
                 bracket_counts.resize(ends.len(), 0);
-                self.counts_below(&ends, &mut bracket_counts, &mut work);
+                self.counts_below(&ends, &mut bracket_counts, work);
                 let mut still = Vec::new();
                 for (a, &i) in open.iter().enumerate() {
                     let (below, above) = (bracket_counts[2 * a], bracket_counts[2 * a + 1]);
@@ -503,7 +510,7 @@ impl AcyclicCount {
                     lane.phase = lane.next_search(x, delta);
                 }
             }
-            for (&k, value) in failing.iter().zip(self.search(lanes, &mut work)) {
+            for (&k, value) in failing.iter().zip(self.search(lanes, work)) {
                 refined[k] = value;
             }
         }

@@ -308,12 +308,15 @@ fn eigenvalues(tree: &ScaledForest) -> Option<Vec<f64>> {
     let n = tree.n;
     // A chain numbered along itself is tridiagonal already: no dense copy, no reduction.
     let (mut d, mut e2) = tree.tridiagonal().unwrap_or_else(|| {
-        // One allocation for the dense copy of A and two work vectors.
-        let mut work = vec![0.0; n * n + 2 * n];
+        // The dense copy of A and two work vectors in this thread's kept work array.
+        let mut work = crate::scratch::take(&crate::scratch::WORK);
+        work.clear();
+        work.resize(n * n + 2 * n, 0.0);
         let (a, v_w) = work.split_at_mut(n * n);
         tree.fill_dense(a);
         let (mut d, mut e2) = (vec![0.0; n], vec![0.0; n]);
         tridiagonalize(a, n, &mut d, &mut e2, v_w);
+        crate::scratch::keep(&crate::scratch::WORK, work);
         (d, e2)
     });
     ql_ascending(&mut d, &mut e2)?;
@@ -643,7 +646,10 @@ fn tql_rational(d: &mut [f64], e2: &mut [f64]) -> Option<()> {
 /// instruction where the baseline's SSE2 runs two). The operations are the same, in the
 /// same order and without contraction, so the vectors are the same to the bit on any CPU.
 fn eigenvectors(tree: &ScaledForest, values: &[f64], scale: &[f64]) -> Option<Mat<f64>> {
-    pulp::Arch::new().dispatch(Eigenvectors { tree, values, scale })
+    let mut work = crate::scratch::take(&crate::scratch::WORK);
+    let vectors = pulp::Arch::new().dispatch(Eigenvectors { tree, values, scale, work: &mut work });
+    crate::scratch::keep(&crate::scratch::WORK, work);
+    vectors
 }
 
 /// [`eigenvectors`] as a `pulp` operation (a closure would be called, not inlined, and run
@@ -652,6 +658,7 @@ struct Eigenvectors<'a> {
     tree: &'a ScaledForest,
     values: &'a [f64],
     scale: &'a [f64],
+    work: &'a mut Vec<f64>,
 }
 
 impl pulp::WithSimd for Eigenvectors<'_> {
@@ -659,18 +666,19 @@ impl pulp::WithSimd for Eigenvectors<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) -> Option<Mat<f64>> {
-        eigenvectors_inline(self.tree, self.values, self.scale)
+        eigenvectors_inline(self.tree, self.values, self.scale, self.work)
     }
 }
 
 /// The body of [`eigenvectors`], inlined into its vector-compiled dispatch.
 #[inline(always)]
-fn eigenvectors_inline(tree: &ScaledForest, values: &[f64], scale: &[f64]) -> Option<Mat<f64>> {
+fn eigenvectors_inline(tree: &ScaledForest, values: &[f64], scale: &[f64], work: &mut Vec<f64>) -> Option<Mat<f64>> {
     let n = tree.n;
     // Node-major work arrays: row v holds vertex v for every shift (lane), so the
     // elimination's inner loops run over independent shifts. One allocation for all.
     let lanes = n;
-    let mut work = vec![0.0; 4 * n * lanes + lanes];
+    work.clear();
+    work.resize(4 * n * lanes + lanes, 0.0);
     let (inverse_pivot, rest) = work.split_at_mut(n * lanes);
     let (multiplier, rest) = rest.split_at_mut(n * lanes);
     let (rhs, rest) = rest.split_at_mut(n * lanes);

@@ -44,6 +44,7 @@ mod acyclic;
 mod band;
 mod forest_eigen;
 pub mod random;
+pub mod scratch;
 pub mod tree;
 pub use acyclic::{RELATIVE_ACCURACY_FACTOR, SpringTerm};
 pub use faer::{Mat, MatMut, MatRef, c64};

@@ -556,6 +556,18 @@ struct Vectors {
     slot: Vec<Option<usize>>,
 }
 
+impl Drop for Vectors {
+    /// Keeps a small store for the thread's next solve.
+    fn drop(&mut self) {
+        linalg::scratch::keep(&KEPT_STORE, std::mem::take(&mut self.store));
+    }
+}
+
+thread_local! {
+    /// The refined vectors' store, kept for the thread's next solve (`linalg::scratch`).
+    static KEPT_STORE: std::cell::Cell<Vec<c64>> = const { std::cell::Cell::new(Vec::new()) };
+}
+
 /// A refined vector before it is accepted: in its slot of the store (the lanes'), or owned (a
 /// scalar run or a deflated rerun).
 enum Candidate {
@@ -564,8 +576,12 @@ enum Candidate {
 }
 
 impl Vectors {
+    /// The store in this thread's kept one, if any (`linalg::scratch`).
     fn new(n: usize, modes: usize) -> Self {
-        Self { n, store: vec![c64::new(0.0, 0.0); n * modes], slot: Vec::with_capacity(modes) }
+        let mut store = linalg::scratch::take(&KEPT_STORE);
+        store.clear();
+        store.resize(n * modes, c64::new(0.0, 0.0));
+        Self { n, store, slot: Vec::with_capacity(modes) }
     }
 
     /// The accepted vector of `mode`, if it has one.
@@ -1130,6 +1146,32 @@ mod tests {
         assert_eq!(solve(1), solve(2));
     }
 
+    /// The work arrays kept between solves on a thread (`linalg::scratch`) carry nothing from
+    /// one solve to the next: a solve after another of a different model gives what a first
+    /// solve on a fresh thread gives, bit for bit (undamped shapes and damped eigenvalues).
+    #[test]
+    fn kept_work_arrays_do_not_change_a_solve() {
+        use driveline::{Driveline, samples};
+        let car =
+            Driveline::new(samples::rabeih_4wd(0.28, samples::InertiaRule::Table)).unwrap().assemble(None).unwrap();
+        let other = Driveline::new(samples::rabeih_2wd()).unwrap().assemble(None).unwrap();
+        let result = |m: &crate::Modes| {
+            let shapes: Vec<f64> =
+                (0..m.len()).flat_map(|c| m.shapes().col(c).iter().copied().collect::<Vec<_>>()).collect();
+            let damped: Vec<_> = (0..m.len()).map(|i| m.damped(i).eigenvalue).collect();
+            (shapes, damped)
+        };
+        let fresh = std::thread::spawn({
+            let car = car.clone();
+            move || result(&crate::Modes::new(&car).unwrap())
+        })
+        .join()
+        .unwrap();
+        crate::Modes::new(&other).unwrap();
+        crate::Modes::new(&car).unwrap();
+        assert_eq!(result(&crate::Modes::new(&car).unwrap()), fresh);
+    }
+
     /// The lanes run each mode's plain iteration exactly as the scalar one: the same
     /// eigenvalue and vector bit for bit (`assert_eq!`, no tolerance), on the 2WD car, the A4
     /// with and without its tyre model (repeated wheel modes), on a chain and a comb of 150
@@ -1155,7 +1197,7 @@ mod tests {
             let name = topology.name.clone();
             let line = Driveline::new(topology).unwrap();
             let asm = line.assemble((line.gear_count() > 0).then_some(3)).unwrap();
-            let (eigenvalues, shapes, _) = crate::undamped(&asm, crate::ModeSelection::All).unwrap();
+            let (eigenvalues, shapes, _, _) = crate::undamped(&asm, crate::ModeSelection::All).unwrap();
             let q = TreeQep::new(&asm).unwrap();
             let starts = cluster_starts(&q, &eigenvalues, shapes.as_ref()).unwrap();
             let jobs: Vec<usize> = (0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0).collect();

@@ -179,7 +179,7 @@ impl Modes {
 
     /// As [`Modes::new`], for a [`ModeSelection`] of the modes (ascending from the lowest).
     pub fn selected(asm: &Assembly, selection: ModeSelection) -> Result<Self> {
-        let (eigenvalues, shapes, accuracy) = undamped(asm, selection)?;
+        let (eigenvalues, shapes, accuracy, springs) = undamped(asm, selection)?;
         // The tree refinement of the undamped modes, checked; else the dense first-order form.
         let refined = damped::refine(asm, &eigenvalues, shapes.as_ref());
         // The first-order form needs M⁻¹ (no massless junction) and is O(n³) (not for models
@@ -199,7 +199,7 @@ impl Modes {
             None if !dense_possible => (undamped_copies(&eigenvalues), DampedRoute::None),
             _ => (damped_modes(asm, &eigenvalues, shapes.as_ref())?, DampedRoute::FirstOrder),
         };
-        let mut modes = Self::with_damped(asm, eigenvalues, shapes, damped, accuracy);
+        let mut modes = Self::with_damped(asm, (eigenvalues, shapes, accuracy, springs), damped);
         modes.damped_route = route;
         Ok(modes)
     }
@@ -209,13 +209,14 @@ impl Modes {
     /// benchmarks. [`Modes::new`] refines the undamped modes on the quadratic problem along
     /// the tree instead, checked, and falls back to this route.
     pub fn new_first_order(asm: &Assembly) -> Result<Self> {
-        let (eigenvalues, shapes, accuracy) = undamped(asm, ModeSelection::All)?;
+        let (eigenvalues, shapes, accuracy, springs) = undamped(asm, ModeSelection::All)?;
         if asm.inertias().contains(&0.0) {
             // No M⁻¹ for the first-order form: reported undamped.
-            return Ok(Self::with_damped(asm, eigenvalues.clone(), shapes, undamped_copies(&eigenvalues), accuracy));
+            let copies = undamped_copies(&eigenvalues);
+            return Ok(Self::with_damped(asm, (eigenvalues, shapes, accuracy, springs), copies));
         }
         let damped = damped_modes(asm, &eigenvalues, shapes.as_ref())?;
-        let mut modes = Self::with_damped(asm, eigenvalues, shapes, damped, accuracy);
+        let mut modes = Self::with_damped(asm, (eigenvalues, shapes, accuracy, springs), damped);
         modes.damped_route = DampedRoute::FirstOrder;
         Ok(modes)
     }
@@ -228,17 +229,15 @@ impl Modes {
 
     /// As [`Modes::undamped`], for a [`ModeSelection`] of the modes.
     pub fn undamped_selected(asm: &Assembly, selection: ModeSelection) -> Result<Self> {
-        let (eigenvalues, shapes, accuracy) = undamped(asm, selection)?;
-        let damped = undamped_copies(&eigenvalues);
-        Ok(Self::with_damped(asm, eigenvalues, shapes, damped, accuracy))
+        let undamped = undamped(asm, selection)?;
+        let damped = undamped_copies(&undamped.0);
+        Ok(Self::with_damped(asm, undamped, damped))
     }
 
     fn with_damped(
         asm: &Assembly,
-        eigenvalues: Vec<f64>,
-        shapes: Mat<f64>,
+        (eigenvalues, shapes, relative_accuracy, springs): Undamped,
         damped: Vec<DampedMode>,
-        relative_accuracy: Vec<f64>,
     ) -> Self {
         Self {
             eigenvalues,
@@ -247,7 +246,7 @@ impl Modes {
             damped,
             damped_route: DampedRoute::None,
             inertias: asm.inertias().into(),
-            springs: asm.springs().iter().map(driveline::Spring::term).collect(),
+            springs: springs.into(),
             body_names: asm.shared_body_names(),
             spring_names: asm.shared_spring_names(),
         }
@@ -444,10 +443,13 @@ fn dominant(names: &[String], shares: impl Iterator<Item = f64>) -> (&str, f64) 
     (names[idx].as_str(), shares.get(idx).copied().unwrap_or(f64::NEG_INFINITY))
 }
 
+/// What [`undamped`] returns: the eigenvalues, the shapes, each value's relative accuracy
+/// bound, and the springs it solved from (kept by [`Modes`] for the energy shares).
+type Undamped = (Vec<f64>, Mat<f64>, Vec<f64>, Vec<linalg::SpringTerm>);
+
 /// Solves `K φ = λ M φ` from the springs (high relative accuracy on a forest), sets the
-/// rigid-body eigenvalues to 0, localises repeated ones and fixes signs. Returns the values,
-/// the shapes and each value's relative accuracy bound.
-fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f64>, Vec<f64>)> {
+/// rigid-body eigenvalues to 0, localises repeated ones and fixes signs.
+fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<Undamped> {
     let springs: Vec<linalg::SpringTerm> = asm.springs().iter().map(driveline::Spring::term).collect();
     let (accuracy, mut values, mut vectors) = if asm.inertias().contains(&0.0) {
         // Massless junctions: the modes of the condensed driveline, shapes expanded to
@@ -561,7 +563,7 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<(Vec<f64>, Mat<f
     for c in (0..n).filter(|&c| !rotated[c]) {
         fix_sign(vectors.col_as_slice_mut(c));
     }
-    Ok((values, vectors, accuracy))
+    Ok((values, vectors, accuracy, springs))
 }
 
 /// Makes the largest entry of `column` positive; among entries within [`SIGN_TIE_RELATIVE`]

@@ -209,7 +209,10 @@ fn iterate_many(
     let jobs = isolated.len();
     assert!(store.len() >= jobs * n, "a slot of n entries per job");
     let mut out: Vec<Outcome> = vec![None; jobs];
-    let mut buffer = vec![Cl::default(); 4 * n];
+    // The work vectors of the last solve on this thread, if small (`linalg::scratch`).
+    let mut buffer = linalg::scratch::take(&KEPT_WORK);
+    buffer.clear();
+    buffer.resize(4 * n, Cl::default());
     let (x, rest) = buffer.split_at_mut(n);
     let (y, rest) = rest.split_at_mut(n);
     let (z, pivots) = rest.split_at_mut(n);
@@ -338,7 +341,13 @@ fn iterate_many(
             residual_tests(q, waiting.drain(..LANES), &mut work, store, &mut out, &mut resume);
         }
     }
+    linalg::scratch::keep(&KEPT_WORK, buffer);
     out
+}
+
+thread_local! {
+    /// The lanes' work buffer, kept for the thread's next solve (`linalg::scratch`).
+    static KEPT_WORK: std::cell::Cell<Vec<Cl>> = const { std::cell::Cell::new(Vec::new()) };
 }
 
 /// The residual tests of up to [`LANES`] parked modes together, as [`TreeQep::iterate`]
