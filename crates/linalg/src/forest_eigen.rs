@@ -67,15 +67,16 @@ pub(crate) fn solve(k: MatRef<'_, f64>, scale: &[f64]) -> Option<(Vec<f64>, Mat<
 /// finite and between two different bodies or to ground), `A` built from the springs along
 /// their forest (no dense `K` to fill and scan: on the 19-body car that was ~1 µs of its
 /// modes); also returns `‖A‖∞`.
-pub(crate) fn solve_springs(inertias: &[f64], springs: &[SpringTerm]) -> Option<(Vec<f64>, Mat<f64>, f64)> {
+/// The forest itself is returned too (its edges are the springs' pairs, sorted, each once).
+pub(crate) fn solve_springs(inertias: &[f64], springs: &[SpringTerm]) -> Option<(Vec<f64>, Mat<f64>, f64, Forest)> {
     if inertias.is_empty() {
-        return Some((Vec::new(), Mat::zeros(0, 0), 0.0));
+        return Some((Vec::new(), Mat::zeros(0, 0), 0.0, Forest::from_edges(0, &[])?));
     }
-    let tree = ScaledForest::of_springs(inertias, springs)?;
+    let (tree, forest) = ScaledForest::of_springs(inertias, springs)?;
     let scale: Vec<f64> = inertias.iter().map(|j| 1.0 / j.sqrt()).collect();
     let values = eigenvalues(&tree)?;
     let vectors = eigenvectors(&tree, &values, &scale)?;
-    Some((values, vectors, tree.norm))
+    Some((values, vectors, tree.norm, forest))
 }
 
 /// The eigenvalues only (QL, no vectors) of `K φ = λ M φ` for `K = Σ` the `springs` and
@@ -87,7 +88,7 @@ pub(crate) fn eigenvalues_of_springs(inertias: &[f64], springs: &[SpringTerm]) -
     if inertias.is_empty() {
         return Some((Vec::new(), 0.0));
     }
-    let tree = ScaledForest::of_springs(inertias, springs)?;
+    let (tree, _) = ScaledForest::of_springs(inertias, springs)?;
     let chain = tree.relabelled(Numbering::DepthFirst);
     let (mut d, mut e2) = match chain.tridiagonal() {
         Some(tridiagonal) => tridiagonal,
@@ -189,12 +190,13 @@ impl ScaledForest {
             }
         }
         let weights: Vec<f64> = edges.iter().map(|&(i, j)| k[(i, j)] * scale[i] * scale[j]).collect();
-        Self::from_parts(diagonal, &edges, &weights)
+        Self::from_parts(diagonal, &edges, &weights).map(|(tree, _)| tree)
     }
 
-    /// `A = M^{-1/2} K M^{-1/2}` for `K = Σ` the `springs` and `M = diag(inertias)`, or `None`
-    /// if the springs between bodies have a loop.
-    fn of_springs(inertias: &[f64], springs: &[SpringTerm]) -> Option<Self> {
+    /// `A = M^{-1/2} K M^{-1/2}` for `K = Σ` the `springs` and `M = diag(inertias)`, and the
+    /// forest of the springs' pairs (sorted, each once), or `None` if the springs between
+    /// bodies have a loop.
+    fn of_springs(inertias: &[f64], springs: &[SpringTerm]) -> Option<(Self, Forest)> {
         let n = inertias.len();
         let mut diagonal = vec![0.0; n];
         let mut couplings: Vec<((usize, usize), f64)> = Vec::with_capacity(springs.len());
@@ -222,8 +224,8 @@ impl ScaledForest {
     }
 
     /// `A` from its diagonal and its couplings `weights[e]` on `edges[e]` (each pair once),
-    /// or `None` if the edges have a loop.
-    fn from_parts(diagonal: Vec<f64>, edges: &[(usize, usize)], weights: &[f64]) -> Option<Self> {
+    /// and the forest of the edges, or `None` if the edges have a loop.
+    fn from_parts(diagonal: Vec<f64>, edges: &[(usize, usize)], weights: &[f64]) -> Option<(Self, Forest)> {
         let n = diagonal.len();
         let forest = Forest::from_edges(n, edges)?;
         let mut coupling = vec![0.0; n];
@@ -236,7 +238,7 @@ impl ScaledForest {
         }
         let steps = forest.order().iter().map(|&v| (v, forest.parent(v).unwrap_or(v))).collect();
         let norm = row_sums.iter().copied().fold(0.0, f64::max);
-        Some(Self { n, diagonal, steps, coupling, norm })
+        Some((Self { n, diagonal, steps, coupling, norm }, forest))
     }
 
     /// The diagonal and squared couplings `e2[i]` (of `i` and `i + 1`) when every coupling
@@ -1165,7 +1167,7 @@ mod tests {
             diagonal[i] -= w;
             diagonal[j] -= w;
         }
-        super::ScaledForest::from_parts(diagonal, edges, &weights).unwrap()
+        super::ScaledForest::from_parts(diagonal, edges, &weights).unwrap().0
     }
 
     /// The Givens band reduction keeps every eigenvalue of a branched tree to the a-priori

@@ -141,6 +141,8 @@ pub struct SymmetricDefiniteEigen {
     vectors: Mat<f64>,
     method: EigenMethod,
     relative_accuracy: Vec<f64>,
+    /// The forest [`Self::of_springs`] solved along ([`Self::forest`]).
+    forest: Option<tree::Forest>,
 }
 
 /// Which algorithm produced a [`SymmetricDefiniteEigen`].
@@ -221,11 +223,11 @@ impl SymmetricDefiniteEigen {
             }
             if structured && let Some((values, vectors)) = forest_eigen::solve(k, &scale) {
                 let relative_accuracy = norm_bounds(&values, forest_eigen::QL_ERROR_FACTOR, scaled_norm(k, &scale));
-                return Ok(Self { values, vectors, method: EigenMethod::Forest, relative_accuracy });
+                return Ok(Self { values, vectors, method: EigenMethod::Forest, relative_accuracy, forest: None });
             }
             let (values, vectors, norm) = dense_diagonal(k, &scale)?;
             let relative_accuracy = norm_bounds(&values, DENSE_ERROR_FACTOR, norm);
-            Ok(Self { values, vectors, method: EigenMethod::Dense, relative_accuracy })
+            Ok(Self { values, vectors, method: EigenMethod::Dense, relative_accuracy, forest: None })
         } else {
             let llt = m.llt(Side::Lower).map_err(|e| match e {
                 faer::linalg::solvers::LltError::NonPositivePivot { index } => {
@@ -246,7 +248,7 @@ impl SymmetricDefiniteEigen {
                 faer::Par::Seq,
             );
             let relative_accuracy = norm_bounds(&values, DENSE_ERROR_FACTOR, a.norm_max() * n as f64);
-            Ok(Self { values, vectors, method: EigenMethod::Dense, relative_accuracy })
+            Ok(Self { values, vectors, method: EigenMethod::Dense, relative_accuracy, forest: None })
         }
     }
 
@@ -293,7 +295,7 @@ impl SymmetricDefiniteEigen {
         let count = acyclic::AcyclicCount::new(inertias, springs);
         if let Some(count) = &count
             && plain
-            && let Some((ql, mut vectors, norm)) = forest_eigen::solve_springs(inertias, springs)
+            && let Some((ql, mut vectors, norm, forest)) = forest_eigen::solve_springs(inertias, springs)
         {
             // The Rayleigh quotient of each vector from the springs themselves is accurate to
             // the square of the vector's error; the counts then confirm it, or bisection and
@@ -309,7 +311,8 @@ impl SymmetricDefiniteEigen {
                 {
                     polish_vectors(&series, inertias, &values, &mut vectors);
                 }
-                return Ok(Self { values, vectors, method: EigenMethod::ForestAccurate, relative_accuracy });
+                let forest = Some(forest);
+                return Ok(Self { values, vectors, method: EigenMethod::ForestAccurate, relative_accuracy, forest });
             }
         }
         let mut k = Mat::zeros(n, n);
@@ -350,7 +353,7 @@ impl SymmetricDefiniteEigen {
                 (values, relative_accuracy, vectors) = (v, r, phi);
             }
         }
-        Ok(Self { values, vectors, method, relative_accuracy })
+        Ok(Self { values, vectors, method, relative_accuracy, forest: None })
     }
 
     /// Eigenvalues `λ = ω²`, nondecreasing.
@@ -390,6 +393,7 @@ impl SymmetricDefiniteEigen {
                 vectors: full.vectors.subcols(0, k).to_owned(),
                 method: full.method,
                 relative_accuracy: full.relative_accuracy[..k].to_vec(),
+                forest: full.forest,
             }
         };
         let wanted = |values: &[f64]| match selection {
@@ -451,6 +455,7 @@ impl SymmetricDefiniteEigen {
                 vectors,
                 method: EigenMethod::ForestBand,
                 relative_accuracy: vec![count.relative_accuracy(); k],
+                forest: None,
             })
         })();
         match fast {
@@ -467,6 +472,14 @@ impl SymmetricDefiniteEigen {
     /// The algorithm that produced this solution.
     pub fn method(&self) -> EigenMethod {
         self.method
+    }
+
+    /// The forest of the springs between bodies that [`Self::of_springs`] eliminated along
+    /// (its edges the springs' pairs, each once, in ascending order, as [`tree::Forest::from_edges`]
+    /// builds it), for a caller that solves along the same tree; `None` where no forest route
+    /// produced the solution.
+    pub fn forest(&self) -> Option<&tree::Forest> {
+        self.forest.as_ref()
     }
 
     /// A bound on the relative error of each eigenvalue, `|λ̂ − λ| / λ` (in the order of

@@ -126,21 +126,42 @@ struct TreeQep {
 }
 
 impl TreeQep {
-    fn new(asm: &Assembly) -> Option<Self> {
+    /// `along`: the forest of the springs' pairs that the undamped route eliminated along
+    /// ([`linalg::SymmetricDefiniteEigen::forest`]), if any.
+    fn new(asm: &Assembly, along: Option<&Forest>) -> Option<Self> {
         let n = asm.len();
         let terms = |list: &[driveline::Spring]| -> Vec<Term> {
             list.iter().map(|s| (s.coefficient, s.first, s.second.unwrap_or((s.first.0, 0.0)))).collect()
         };
         let (springs, dampers) = (terms(asm.springs()), terms(asm.dampers()));
-        // Sized first: vectors filled from filters, grown push by push, were a fifth of
-        // `damped_19`'s allocations.
-        let mut edges: Vec<(usize, usize)> = Vec::with_capacity(springs.len() + dampers.len());
-        edges.extend(
-            springs.iter().chain(&dampers).filter(|t| t.2.1 != 0.0).map(|t| (t.1.0.min(t.2.0), t.1.0.max(t.2.0))),
-        );
-        edges.sort_unstable();
-        edges.dedup();
-        let forest = Forest::from_edges(n, &edges)?;
+        // The undamped route's forest serves when every damper joins a pair of bodies it
+        // already joins: the pairs of springs and dampers are then the springs' own, and that
+        // forest is the one `from_edges` builds from them (ascending, each once), so the
+        // elimination is the same; building it again was 2 % of `damped_19` (its edge list,
+        // sort and `from_edges`: 7.8k of 337k instructions).
+        let joined = |f: &Forest, (i, j): (usize, usize)| f.parent(i) == Some(j) || f.parent(j) == Some(i);
+        let shared = along
+            .filter(|f| f.len() == n && dampers.iter().filter(|t| t.2.1 != 0.0).all(|t| joined(f, (t.1.0, t.2.0))));
+        let built;
+        let forest = match shared {
+            Some(forest) => forest,
+            None => {
+                // Sized first: vectors filled from filters, grown push by push, were a fifth
+                // of `damped_19`'s allocations.
+                let mut edges: Vec<(usize, usize)> = Vec::with_capacity(springs.len() + dampers.len());
+                edges.extend(
+                    springs
+                        .iter()
+                        .chain(&dampers)
+                        .filter(|t| t.2.1 != 0.0)
+                        .map(|t| (t.1.0.min(t.2.0), t.1.0.max(t.2.0))),
+                );
+                edges.sort_unstable();
+                edges.dedup();
+                built = Forest::from_edges(n, &edges)?;
+                &built
+            }
+        };
         let steps: Vec<(usize, usize)> = forest.order().iter().map(|&v| (v, forest.parent(v).unwrap_or(v))).collect();
         let mut ground = vec![(0.0, 0.0); n];
         // (k, c, a, b) per child vertex; the coefficients are fixed by the first term seen.
@@ -374,7 +395,13 @@ const SQRT_RANGE: (f64, f64) = (1e-300, 1e300);
 
 /// Damped modes refined from the undamped `(eigenvalues, shapes)`, one per mode (`None` for a
 /// mode that failed its checks), or `None` altogether when the pattern is not a forest.
-pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> Option<Vec<Option<DampedMode>>> {
+/// `forest`: the undamped route's forest of the springs, if it has one (see [`TreeQep::new`]).
+pub(crate) fn refine(
+    asm: &Assembly,
+    eigenvalues: &[f64],
+    shapes: MatRef<'_, f64>,
+    forest: Option<&Forest>,
+) -> Option<Vec<Option<DampedMode>>> {
     if asm.dampers().is_empty() {
         // No damping at all: every damped mode is its undamped one, ζ = 0, exactly.
         return Some(
@@ -390,7 +417,7 @@ pub(crate) fn refine(asm: &Assembly, eigenvalues: &[f64], shapes: MatRef<'_, f64
                 .collect(),
         );
     }
-    let q = TreeQep::new(asm)?;
+    let q = TreeQep::new(asm, forest)?;
     let n = q.n;
     let mut out: Vec<Option<DampedMode>> = Vec::with_capacity(n);
     // For the scalar iterations (a rerun, or a pivot beyond the lanes' range), which most
@@ -1172,6 +1199,52 @@ mod tests {
         assert_eq!(result(&crate::Modes::new(&car).unwrap()), fresh);
     }
 
+    /// The undamped route's forest, handed to the refinement, is the one the refinement builds
+    /// from the springs and dampers itself: the same elimination order, so the same damped
+    /// modes to the bit, on the bundled cars (every damper on a sprung pair); a damper on a
+    /// pair no spring joins (a new edge) makes the refinement build its own forest.
+    #[test]
+    fn the_undamped_forest_is_the_one_the_refinement_builds() {
+        use driveline::{Driveline, samples};
+        let mut extra = samples::rabeih_2wd();
+        // A damper between J1 and J3, which no spring joins directly: a loop with k1 and k2.
+        extra.elements.push(driveline::Element {
+            name: "c1_3".into(),
+            from: "J1".into(),
+            to: "J3".into(),
+            stiffness_nm_per_rad: 0.0,
+            damping_nm_s_per_rad: 1.0,
+            ratio: None,
+            note: String::new(),
+            assumed: true,
+        });
+        for topology in [
+            samples::rabeih_2wd(),
+            samples::rabeih_4wd(0.28, samples::InertiaRule::Table),
+            samples::a4_tdi_quattro(),
+            extra,
+        ] {
+            let name = topology.name.clone();
+            let line = Driveline::new(topology).unwrap();
+            let asm = line.assemble((line.gear_count() > 0).then_some(3)).unwrap();
+            let undamped = crate::undamped(&asm, crate::ModeSelection::All).unwrap();
+            let forest = undamped.forest.as_ref().expect("the forest route");
+            let dampers_on_springs = asm.dampers().iter().all(|d| {
+                d.second.is_none_or(|(j, _)| forest.parent(d.first.0) == Some(j) || forest.parent(j) == Some(d.first.0))
+            });
+            let (values, shapes) = (&undamped.values, undamped.shapes.as_ref());
+            let shared = TreeQep::new(&asm, Some(forest));
+            let own = TreeQep::new(&asm, None);
+            if dampers_on_springs {
+                assert_eq!(shared.as_ref().map(|q| &q.steps), own.as_ref().map(|q| &q.steps), "{name}");
+                assert_eq!(refine(&asm, values, shapes, Some(forest)), refine(&asm, values, shapes, None), "{name}");
+            } else {
+                // The loop through the extra damper: no forest, whichever is offered.
+                assert!(shared.is_none() && own.is_none(), "{name}");
+            }
+        }
+    }
+
     /// The lanes run each mode's plain iteration exactly as the scalar one: the same
     /// eigenvalue and vector bit for bit (`assert_eq!`, no tolerance), on the 2WD car, the A4
     /// with and without its tyre model (repeated wheel modes), on a chain and a comb of 150
@@ -1197,8 +1270,9 @@ mod tests {
             let name = topology.name.clone();
             let line = Driveline::new(topology).unwrap();
             let asm = line.assemble((line.gear_count() > 0).then_some(3)).unwrap();
-            let (eigenvalues, shapes, _, _) = crate::undamped(&asm, crate::ModeSelection::All).unwrap();
-            let q = TreeQep::new(&asm).unwrap();
+            let crate::Undamped { values: eigenvalues, shapes, .. } =
+                crate::undamped(&asm, crate::ModeSelection::All).unwrap();
+            let q = TreeQep::new(&asm, None).unwrap();
             let starts = cluster_starts(&q, &eigenvalues, shapes.as_ref()).unwrap();
             let jobs: Vec<usize> = (0..eigenvalues.len()).filter(|&m| eigenvalues[m] != 0.0).collect();
             let start = |mode: usize| start_of(&q, &starts, &eigenvalues, shapes.as_ref(), mode);
@@ -1235,7 +1309,7 @@ mod tests {
             let mut t = driveline::samples::rabeih_2wd();
             t.elements.iter_mut().find(|e| e.name == "k7").unwrap().stiffness_nm_per_rad = k7;
             let asm = driveline::Driveline::new(t).unwrap().assemble(None).unwrap();
-            let q = TreeQep::new(&asm).unwrap();
+            let q = TreeQep::new(&asm, None).unwrap();
             let n = q.n;
             let s = c64::new(-3.0, 25.0);
             let mut y: Vec<c64> = (0..n).map(|i| c64::new(1.0 + i as f64, 0.5 * i as f64)).collect();

@@ -179,9 +179,10 @@ impl Modes {
 
     /// As [`Modes::new`], for a [`ModeSelection`] of the modes (ascending from the lowest).
     pub fn selected(asm: &Assembly, selection: ModeSelection) -> Result<Self> {
-        let (eigenvalues, shapes, accuracy, springs) = undamped(asm, selection)?;
+        let undamped = undamped(asm, selection)?;
+        let (eigenvalues, shapes) = (&undamped.values, undamped.shapes.as_ref());
         // The tree refinement of the undamped modes, checked; else the dense first-order form.
-        let refined = damped::refine(asm, &eigenvalues, shapes.as_ref());
+        let refined = damped::refine(asm, eigenvalues, shapes, undamped.forest.as_ref());
         // The first-order form needs M⁻¹ (no massless junction) and is O(n³) (not for models
         // of thousands of bodies): where it cannot run, a mode without a refined damped
         // counterpart is reported undamped, without a damping ratio.
@@ -193,13 +194,13 @@ impl Modes {
                 (all, DampedRoute::TreeRefined)
             }
             Some(d) if !dense_possible => {
-                let copies = undamped_copies(&eigenvalues);
+                let copies = undamped_copies(eigenvalues);
                 (d.into_iter().zip(copies).map(|(r, u)| r.unwrap_or(u)).collect(), DampedRoute::TreeRefinedPartly)
             }
-            None if !dense_possible => (undamped_copies(&eigenvalues), DampedRoute::None),
-            _ => (damped_modes(asm, &eigenvalues, shapes.as_ref())?, DampedRoute::FirstOrder),
+            None if !dense_possible => (undamped_copies(eigenvalues), DampedRoute::None),
+            _ => (damped_modes(asm, eigenvalues, shapes)?, DampedRoute::FirstOrder),
         };
-        let mut modes = Self::with_damped(asm, (eigenvalues, shapes, accuracy, springs), damped);
+        let mut modes = Self::with_damped(asm, undamped, damped);
         modes.damped_route = route;
         Ok(modes)
     }
@@ -209,14 +210,14 @@ impl Modes {
     /// benchmarks. [`Modes::new`] refines the undamped modes on the quadratic problem along
     /// the tree instead, checked, and falls back to this route.
     pub fn new_first_order(asm: &Assembly) -> Result<Self> {
-        let (eigenvalues, shapes, accuracy, springs) = undamped(asm, ModeSelection::All)?;
+        let undamped = undamped(asm, ModeSelection::All)?;
         if asm.inertias().contains(&0.0) {
             // No M⁻¹ for the first-order form: reported undamped.
-            let copies = undamped_copies(&eigenvalues);
-            return Ok(Self::with_damped(asm, (eigenvalues, shapes, accuracy, springs), copies));
+            let copies = undamped_copies(&undamped.values);
+            return Ok(Self::with_damped(asm, undamped, copies));
         }
-        let damped = damped_modes(asm, &eigenvalues, shapes.as_ref())?;
-        let mut modes = Self::with_damped(asm, (eigenvalues, shapes, accuracy, springs), damped);
+        let damped = damped_modes(asm, &undamped.values, undamped.shapes.as_ref())?;
+        let mut modes = Self::with_damped(asm, undamped, damped);
         modes.damped_route = DampedRoute::FirstOrder;
         Ok(modes)
     }
@@ -230,13 +231,13 @@ impl Modes {
     /// As [`Modes::undamped`], for a [`ModeSelection`] of the modes.
     pub fn undamped_selected(asm: &Assembly, selection: ModeSelection) -> Result<Self> {
         let undamped = undamped(asm, selection)?;
-        let damped = undamped_copies(&undamped.0);
+        let damped = undamped_copies(&undamped.values);
         Ok(Self::with_damped(asm, undamped, damped))
     }
 
     fn with_damped(
         asm: &Assembly,
-        (eigenvalues, shapes, relative_accuracy, springs): Undamped,
+        Undamped { values: eigenvalues, shapes, accuracy: relative_accuracy, springs, .. }: Undamped,
         damped: Vec<DampedMode>,
     ) -> Self {
         Self {
@@ -443,14 +444,25 @@ fn dominant(names: &[String], shares: impl Iterator<Item = f64>) -> (&str, f64) 
     (names[idx].as_str(), shares.get(idx).copied().unwrap_or(f64::NEG_INFINITY))
 }
 
-/// What [`undamped`] returns: the eigenvalues, the shapes, each value's relative accuracy
-/// bound, and the springs it solved from (kept by [`Modes`] for the energy shares).
-type Undamped = (Vec<f64>, Mat<f64>, Vec<f64>, Vec<linalg::SpringTerm>);
+/// What [`undamped`] returns.
+struct Undamped {
+    /// Ascending eigenvalues (a rigid-body mode's exactly 0).
+    values: Vec<f64>,
+    /// `M`-normalised shapes, a column per value.
+    shapes: Mat<f64>,
+    /// Each value's relative accuracy bound.
+    accuracy: Vec<f64>,
+    /// The springs it solved from (kept by [`Modes`] for the energy shares).
+    springs: Vec<linalg::SpringTerm>,
+    /// The forest it solved along, if any (for the damped refinement).
+    forest: Option<linalg::tree::Forest>,
+}
 
 /// Solves `K φ = λ M φ` from the springs (high relative accuracy on a forest), sets the
 /// rigid-body eigenvalues to 0, localises repeated ones and fixes signs.
 fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<Undamped> {
     let springs: Vec<linalg::SpringTerm> = asm.springs().iter().map(driveline::Spring::term).collect();
+    let mut forest = None;
     let (accuracy, mut values, mut vectors) = if asm.inertias().contains(&0.0) {
         // Massless junctions: the modes of the condensed driveline, shapes expanded to
         // every body by static equilibrium (one mode per body with inertia).
@@ -462,6 +474,7 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<Undamped> {
     } else {
         let eig = SymmetricDefiniteEigen::of_springs_selected(asm.inertias(), &springs, selection.eigen())?;
         let accuracy = eig.relative_accuracy().to_vec();
+        forest = eig.forest().cloned();
         let (values, vectors) = eig.into_parts();
         (accuracy, values, vectors)
     };
@@ -563,7 +576,7 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<Undamped> {
     for c in (0..n).filter(|&c| !rotated[c]) {
         fix_sign(vectors.col_as_slice_mut(c));
     }
-    Ok((values, vectors, accuracy, springs))
+    Ok(Undamped { values, shapes: vectors, accuracy, springs, forest })
 }
 
 /// Makes the largest entry of `column` positive; among entries within [`SIGN_TIE_RELATIVE`]
