@@ -121,8 +121,43 @@ struct TreeQep {
     edge: Vec<(f64, f64, f64, f64)>,
     norms: (f64, f64, f64),
     /// The springs and dampers themselves, for products and quadratic forms.
-    springs: Vec<Term>,
-    dampers: Vec<Term>,
+    springs: Terms,
+    dampers: Terms,
+}
+
+/// Springs or dampers as [`Term`]s, those to ground (`b = 0`) first: their strain is `a xᵢ`
+/// alone, without a product by zero in every form and product of every step (17 of the
+/// 19-body car's 19 dampers and 4 of its 22 springs).
+struct Terms {
+    list: Vec<Term>,
+    ground: usize,
+}
+
+impl Terms {
+    /// The terms of `list`, those to ground first, each group in its own order.
+    fn of(list: &[driveline::Spring]) -> Self {
+        let term = |s: &driveline::Spring| -> Term { (s.coefficient, s.first, s.second.unwrap_or((s.first.0, 0.0))) };
+        let mut terms: Vec<Term> = Vec::with_capacity(list.len());
+        terms.extend(list.iter().map(term).filter(|t| t.2.1 == 0.0));
+        let ground = terms.len();
+        terms.extend(list.iter().map(term).filter(|t| t.2.1 != 0.0));
+        Self { list: terms, ground }
+    }
+
+    /// Every term.
+    fn all(&self) -> &[Term] {
+        &self.list
+    }
+
+    /// The terms to ground: strain `a xᵢ`.
+    fn ground(&self) -> &[Term] {
+        &self.list[..self.ground]
+    }
+
+    /// The terms between two bodies: strain `a xᵢ + b xⱼ`, `b ≠ 0`.
+    fn pairs(&self) -> &[Term] {
+        &self.list[self.ground..]
+    }
 }
 
 impl TreeQep {
@@ -130,31 +165,23 @@ impl TreeQep {
     /// ([`linalg::SymmetricDefiniteEigen::forest`]), if any.
     fn new(asm: &Assembly, along: Option<&Forest>) -> Option<Self> {
         let n = asm.len();
-        let terms = |list: &[driveline::Spring]| -> Vec<Term> {
-            list.iter().map(|s| (s.coefficient, s.first, s.second.unwrap_or((s.first.0, 0.0)))).collect()
-        };
-        let (springs, dampers) = (terms(asm.springs()), terms(asm.dampers()));
+        let (springs, dampers) = (Terms::of(asm.springs()), Terms::of(asm.dampers()));
         // The undamped route's forest serves when every damper joins a pair of bodies it
         // already joins: the pairs of springs and dampers are then the springs' own, and that
         // forest is the one `from_edges` builds from them (ascending, each once), so the
         // elimination is the same; building it again was 2 % of `damped_19` (its edge list,
         // sort and `from_edges`: 7.8k of 337k instructions).
         let joined = |f: &Forest, (i, j): (usize, usize)| f.parent(i) == Some(j) || f.parent(j) == Some(i);
-        let shared = along
-            .filter(|f| f.len() == n && dampers.iter().filter(|t| t.2.1 != 0.0).all(|t| joined(f, (t.1.0, t.2.0))));
+        let shared = along.filter(|f| f.len() == n && dampers.pairs().iter().all(|t| joined(f, (t.1.0, t.2.0))));
         let built;
         let forest = match shared {
             Some(forest) => forest,
             None => {
                 // Sized first: vectors filled from filters, grown push by push, were a fifth
                 // of `damped_19`'s allocations.
-                let mut edges: Vec<(usize, usize)> = Vec::with_capacity(springs.len() + dampers.len());
+                let mut edges: Vec<(usize, usize)> = Vec::with_capacity(springs.all().len() + dampers.all().len());
                 edges.extend(
-                    springs
-                        .iter()
-                        .chain(&dampers)
-                        .filter(|t| t.2.1 != 0.0)
-                        .map(|t| (t.1.0.min(t.2.0), t.1.0.max(t.2.0))),
+                    springs.pairs().iter().chain(dampers.pairs()).map(|t| (t.1.0.min(t.2.0), t.1.0.max(t.2.0))),
                 );
                 edges.sort_unstable();
                 edges.dedup();
@@ -167,7 +194,7 @@ impl TreeQep {
         // (k, c, a, b) per child vertex; the coefficients are fixed by the first term seen.
         let mut edge: Vec<Option<(f64, f64, f64, f64)>> = vec![None; n];
         for (is_damper, list) in [(false, &springs), (true, &dampers)] {
-            for &(value, (i, a), (j, b)) in list.iter() {
+            for &(value, (i, a), (j, b)) in list.all() {
                 if b == 0.0 {
                     let g = &mut ground[i];
                     if is_damper {
@@ -195,7 +222,7 @@ impl TreeQep {
             mass: asm.inertias().to_vec(),
             ground,
             edge: edge.into_iter().map(|e| e.unwrap_or((0.0, 0.0, 1.0, 0.0))).collect(),
-            norms: (asm.inertias().iter().copied().fold(0.0, f64::max), norm1(&dampers), norm1(&springs)),
+            norms: (asm.inertias().iter().copied().fold(0.0, f64::max), norm1(dampers.all()), norm1(springs.all())),
             springs,
             dampers,
         })
@@ -206,8 +233,12 @@ impl TreeQep {
     fn forms(&self, x: &[c64]) -> (c64, c64, c64) {
         let zero = c64::new(0.0, 0.0);
         let m = self.mass.iter().zip(x).fold(zero, |acc, (&j, &xi)| acc + xi * xi * j);
-        let energy = |list: &[Term]| {
-            list.iter().fold(zero, |acc, &(k, (i, a), (j, b))| {
+        let energy = |terms: &Terms| {
+            let ground = terms.ground().iter().fold(zero, |acc, &(k, (i, a), _)| {
+                let strain = x[i] * a;
+                acc + strain * strain * k
+            });
+            terms.pairs().iter().fold(ground, |acc, &(k, (i, a), (j, b))| {
                 let strain = x[i] * a + x[j] * b;
                 acc + strain * strain * k
             })
@@ -217,7 +248,11 @@ impl TreeQep {
 
     /// `xᵀ C x` of a real vector (an undamped shape), summed over the dampers.
     fn damping_form(&self, x: &[f64]) -> f64 {
-        self.dampers.iter().fold(0.0, |acc, &(k, (i, a), (j, b))| {
+        let ground = self.dampers.ground().iter().fold(0.0, |acc, &(k, (i, a), _)| {
+            let strain = x[i] * a;
+            acc + strain * strain * k
+        });
+        self.dampers.pairs().iter().fold(ground, |acc, &(k, (i, a), (j, b))| {
             let strain = x[i] * a + x[j] * b;
             acc + strain * strain * k
         })
@@ -242,10 +277,12 @@ impl TreeQep {
     fn cross(&self, u: &[c64], v: &[c64]) -> (c64, c64) {
         let zero = c64::new(0.0, 0.0);
         let m = self.mass.iter().zip(u.iter().zip(v)).fold(zero, |acc, (&j, (&a, &b))| acc + a * b * j);
+        let ground = self.dampers.ground().iter().fold(zero, |acc, &(d, (i, a), _)| acc + (u[i] * a) * (v[i] * a) * d);
         let c = self
             .dampers
+            .pairs()
             .iter()
-            .fold(zero, |acc, &(d, (i, a), (j, b))| acc + (u[i] * a + u[j] * b) * (v[i] * a + v[j] * b) * d);
+            .fold(ground, |acc, &(d, (i, a), (j, b))| acc + (u[i] * a + u[j] * b) * (v[i] * a + v[j] * b) * d);
         (m, c)
     }
 
@@ -286,16 +323,18 @@ impl TreeQep {
         for v in 0..self.n {
             y[v] = x[v] * alpha * self.mass[v];
         }
-        for (factor, list) in [(beta, &self.dampers), (c64::new(gamma, 0.0), &self.springs)] {
+        for (factor, terms) in [(beta, &self.dampers), (c64::new(gamma, 0.0), &self.springs)] {
             if factor == c64::new(0.0, 0.0) {
                 continue;
             }
-            for &(k, (i, a), (j, b)) in list.iter() {
+            for &(k, (i, a), _) in terms.ground() {
+                let force = (x[i] * a) * factor * k;
+                y[i] += force * a;
+            }
+            for &(k, (i, a), (j, b)) in terms.pairs() {
                 let force = (x[i] * a + x[j] * b) * factor * k;
                 y[i] += force * a;
-                if b != 0.0 {
-                    y[j] += force * b;
-                }
+                y[j] += force * b;
             }
         }
     }
@@ -895,7 +934,7 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
                 let dg = linalg::Mat::from_fn(terms.len(), c, |d, p| terms[d].0 * g[(d, p)]);
                 g.transpose() * &dg
             };
-            let cc = projected(&q.dampers);
+            let cc = projected(q.dampers.all());
             // `VᵀKV = diag λ` for eigenvectors, but not for a group of near-equal eigenvalues
             // that the undamped modes rotated to a localised basis (distinct values within
             // `REPEATED_RELATIVE_GAP`: the 1000-body chain's 28 modes at 566 Hz within 1.4e-9,
@@ -905,7 +944,7 @@ fn cluster_starts(q: &TreeQep, eigenvalues: &[f64], shapes: MatRef<'_, f64>) -> 
             // that chain's damped time).
             let rotated =
                 eigenvalues[start..end].windows(2).any(|w| w[1] != w[0] && w[1] / w[0] - 1.0 <= REPEATED_RELATIVE_GAP);
-            let kk = rotated.then(|| projected(&q.springs));
+            let kk = rotated.then(|| projected(q.springs.all()));
             // The projected stiffness, `VᵀKV`.
             let stiffness = |i: usize, j: usize| match &kk {
                 Some(kk) => kk[(i, j)],

@@ -419,15 +419,17 @@ fn apply(q: &TreeQep, alpha: Cl, beta: Cl, gamma: Option<f64>, x: &[Cl], y: &mut
     }
 }
 
-/// `y += factor · Σ k g gᵀ x` over the terms `list`.
+/// `y += factor · Σ k g gᵀ x` over `terms`.
 #[inline(always)]
-fn add_terms(list: &[super::Term], factor: Cl, x: &[Cl], y: &mut [Cl]) {
-    for &(k, (i, a), (j, b)) in list {
+fn add_terms(terms: &super::Terms, factor: Cl, x: &[Cl], y: &mut [Cl]) {
+    for &(k, (i, a), _) in terms.ground() {
+        let force = x[i].scale(a).mul(factor).scale(k);
+        y[i] = y[i].add(force.scale(a));
+    }
+    for &(k, (i, a), (j, b)) in terms.pairs() {
         let force = x[i].scale(a).add(x[j].scale(b)).mul(factor).scale(k);
         y[i] = y[i].add(force.scale(a));
-        if b != 0.0 {
-            y[j] = y[j].add(force.scale(b));
-        }
+        y[j] = y[j].add(force.scale(b));
     }
 }
 
@@ -441,11 +443,15 @@ fn forms(q: &TreeQep, x: &[Cl]) -> (Cl, Cl, Cl) {
     (m, energy(&q.dampers, x), energy(&q.springs, x))
 }
 
-/// `Σ k (gᵀx)²` over the terms `list`, bilinear.
+/// `Σ k (gᵀx)²` over `terms`, bilinear.
 #[inline(always)]
-fn energy(list: &[super::Term], x: &[Cl]) -> Cl {
+fn energy(terms: &super::Terms, x: &[Cl]) -> Cl {
     let mut acc = Cl::default();
-    for &(k, (i, a), (j, b)) in list {
+    for &(k, (i, a), _) in terms.ground() {
+        let strain = x[i].scale(a);
+        acc = acc.add(strain.mul(strain).scale(k));
+    }
+    for &(k, (i, a), (j, b)) in terms.pairs() {
         let strain = x[i].scale(a).add(x[j].scale(b));
         acc = acc.add(strain.mul(strain).scale(k));
     }
