@@ -482,6 +482,11 @@ impl SymmetricDefiniteEigen {
         self.forest.as_ref()
     }
 
+    /// [`Self::forest`], moved out (no copy; [`Self::forest`] is `None` afterwards).
+    pub fn take_forest(&mut self) -> Option<tree::Forest> {
+        self.forest.take()
+    }
+
     /// A bound on the relative error of each eigenvalue, `|λ̂ − λ| / λ` (in the order of
     /// [`Self::values`]; infinite for a zero eigenvalue the dense route could not resolve,
     /// 0 for an exact rigid-body one of the accurate route).

@@ -472,9 +472,9 @@ fn undamped(asm: &Assembly, selection: ModeSelection) -> Result<Undamped> {
         let (values, reduced) = eig.into_parts();
         (accuracy, values, condensed.expand(reduced.as_ref()))
     } else {
-        let eig = SymmetricDefiniteEigen::of_springs_selected(asm.inertias(), &springs, selection.eigen())?;
+        let mut eig = SymmetricDefiniteEigen::of_springs_selected(asm.inertias(), &springs, selection.eigen())?;
         let accuracy = eig.relative_accuracy().to_vec();
-        forest = eig.forest().cloned();
+        forest = eig.take_forest();
         let (values, vectors) = eig.into_parts();
         (accuracy, values, vectors)
     };
