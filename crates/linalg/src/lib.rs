@@ -886,6 +886,40 @@ pub fn solve_positive_definite(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result
 
 #[cfg(test)]
 mod tests {
+
+    /// The kept work array (`scratch`) carries nothing from one solve to the next: filled
+    /// with NaN in between, the forest route gives the same values and vectors to the bit. (A
+    /// chain numbered along itself needs no Householder copy, so the inverse iteration is the
+    /// first to take the poisoned array.)
+    #[test]
+    fn kept_work_array_does_not_change_a_solve() {
+        let inertias = [0.3, 0.02, 0.5, 0.01, 1.2, 0.04, 0.7];
+        let spring = |stiffness: f64, i: usize, j: Option<usize>| SpringTerm {
+            stiffness,
+            first: (i, 1.0),
+            second: j.map(|j| (j, -1.0)),
+        };
+        let springs = [
+            spring(3e4, 0, Some(1)),
+            spring(1e5, 1, Some(2)),
+            spring(2e3, 2, Some(3)),
+            spring(5e4, 3, Some(4)),
+            spring(8e4, 4, Some(5)),
+            spring(1e4, 5, Some(6)),
+            spring(4e5, 6, None),
+        ];
+        let solve = || {
+            let eig = SymmetricDefiniteEigen::of_springs(&inertias, &springs).unwrap();
+            assert_eq!(eig.method(), EigenMethod::ForestAccurate);
+            (
+                eig.values().to_vec(),
+                (0..7).flat_map(|c| eig.vectors().col(c).iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>(),
+            )
+        };
+        let first = solve();
+        scratch::keep(&scratch::WORK, vec![f64::NAN; 4096]);
+        assert_eq!(solve(), first);
+    }
     use super::*;
 
     /// [`hypot`] is `f64::hypot` to a couple of ulp inside its fast range (`√(x² + y²)` rounds

@@ -1,8 +1,8 @@
 //! Work arrays kept between solves on each thread.
 //!
 //! A modal solve of a 19-body driveline takes ~30 µs; the `malloc` and `free` of its few work
-//! arrays above glibc's per-thread cache (1 KiB) were about a twentieth of that (measured:
-//! keeping four of them, `damped_19` 30.0 → 29.0 µs), and a tolerance study makes thousands
+//! arrays above glibc's per-thread cache (1 KiB) were about a thirtieth of that (measured:
+//! keeping the five of them, `damped_19` 30.0 → 29.0 µs), and a tolerance study makes thousands
 //! of such solves in a row on each thread. A kept vector lives in a thread-local
 //! `Cell<Vec<T>>`: [`take`] hands it out (empty if there is none, or if it is in use further up
 //! the stack), [`keep`] gives it back unless it is larger than [`KEPT_BYTES`], so a large

@@ -1213,8 +1213,10 @@ mod tests {
     }
 
     /// The work arrays kept between solves on a thread (`linalg::scratch`) carry nothing from
-    /// one solve to the next: a solve after another of a different model gives what a first
-    /// solve on a fresh thread gives, bit for bit (undamped shapes and damped eigenvalues).
+    /// one solve to the next: a solve after another of a different model, and one after the
+    /// modal crate's kept arrays were filled with NaN, give what a first solve on a fresh thread
+    /// gives, bit for bit (undamped shapes and damped eigenvalues). (linalg's own array:
+    /// `linalg`'s test `kept_work_array_does_not_change_a_solve`.)
     #[test]
     fn kept_work_arrays_do_not_change_a_solve() {
         use driveline::{Driveline, samples};
@@ -1236,6 +1238,10 @@ mod tests {
         crate::Modes::new(&other).unwrap();
         crate::Modes::new(&car).unwrap();
         assert_eq!(result(&crate::Modes::new(&car).unwrap()), fresh);
+        let n = car.len();
+        lanes::poison_kept_work(4 * n + 3);
+        linalg::scratch::keep(&KEPT_STORE, vec![c64::new(f64::NAN, f64::NAN); n * n + 3]);
+        assert_eq!(result(&crate::Modes::new(&car).unwrap()), fresh, "after NaN in the kept arrays");
     }
 
     /// The undamped route's forest, handed to the refinement, is the one the refinement builds

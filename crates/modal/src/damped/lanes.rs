@@ -350,6 +350,14 @@ thread_local! {
     static KEPT_WORK: std::cell::Cell<Vec<Cl>> = const { std::cell::Cell::new(Vec::new()) };
 }
 
+/// Fills this thread's kept work buffer with `len` NaN entries (tests: nothing of it may reach
+/// a result).
+#[cfg(test)]
+pub(super) fn poison_kept_work(len: usize) {
+    let nan = Cl { re: [f64::NAN; LANES], im: [f64::NAN; LANES] };
+    linalg::scratch::keep(&KEPT_WORK, vec![nan; len]);
+}
+
 /// The residual tests of up to [`LANES`] parked modes together, as [`TreeQep::iterate`]
 /// decides them: a mode whose test may accept it and passes, or that has run
 /// [`MAX_ITERATIONS`], gets its result in `out` (its vector stays in its slot); any other goes
