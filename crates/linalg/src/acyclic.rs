@@ -395,10 +395,8 @@ impl AcyclicCount {
         let n = values.len();
         debug_assert_eq!(n, self.n);
         let delta = self.relative_accuracy();
-        let mut zero = [0usize];
-        self.counts_below(&[f64::MIN_POSITIVE.sqrt()], &mut zero, work);
-        let rigid = zero[0].min(n);
-        values[..rigid].iter_mut().for_each(|v| *v = 0.0);
+        let low = |l: f64| l.max(0.0) * (1.0 - delta);
+        let high = |l: f64| l.max(0.0) * (1.0 + delta);
         // Confirm all at once: N(λ(1 − δ)) ≤ j < N(λ(1 + δ)) for the value j, or for a group
         // of consecutive values j … j + c − 1 whose intervals [λ(1 − δ), λ(1 + δ)] share the
         // stretch [lo, hi] = [λ_{j+c−1}(1 − δ), λ_j(1 + δ)] (a tight cluster: the localised
@@ -407,13 +405,29 @@ impl AcyclicCount {
         // interval. Two counts per group instead of two per value (the 1000-body chain's
         // 1000 values form 382 groups); the members of a group the counts do not confirm are
         // tried one by one.
-        let rest = &values[rigid..];
-        let low = |l: f64| l.max(0.0) * (1.0 - delta);
-        let high = |l: f64| l.max(0.0) * (1.0 + delta);
-        let confirm = |groups: &[std::ops::Range<usize>], work: &mut Vec<f64>| -> Vec<bool> {
-            let shifts: Vec<f64> = groups.iter().flat_map(|g| [low(rest[g.end - 1]), high(rest[g.start])]).collect();
-            let mut counts = vec![0usize; shifts.len()];
+        // The count of rigid-body modes (below the smallest normal shift) rides along with the
+        // first confirming sweep, whose groups assume the values within `bound` of zero are
+        // those modes; if the count says otherwise the groups are formed and counted again.
+        // (A sweep of its own for one shift is a chain of dependent divisions along the whole
+        // forest: ~1 % of the 19-body car's damped modes.)
+        let guess = values.iter().take_while(|&&v| v <= bound).count();
+        let mut groups = consecutive_groups(&values[guess..], low, high);
+        let mut shifts = vec![f64::MIN_POSITIVE.sqrt()];
+        shifts.extend(group_shifts(&values[guess..], &groups, low, high));
+        let mut counts = vec![0usize; shifts.len()];
+        self.counts_below(&shifts, &mut counts, work);
+        let rigid = counts[0].min(n);
+        if rigid != guess {
+            groups = consecutive_groups(&values[rigid..], low, high);
+            shifts = group_shifts(&values[rigid..], &groups, low, high);
+            counts = vec![0; shifts.len()];
             self.counts_below(&shifts, &mut counts, work);
+        } else {
+            counts.remove(0);
+        }
+        values[..rigid].iter_mut().for_each(|v| *v = 0.0);
+        let rest = &values[rigid..];
+        let confirmed_by = |groups: &[std::ops::Range<usize>], counts: &[usize]| -> Vec<bool> {
             groups
                 .iter()
                 .enumerate()
@@ -422,17 +436,13 @@ impl AcyclicCount {
                 })
                 .collect()
         };
-        let mut groups = Vec::with_capacity(rest.len());
-        let mut from = 0;
-        while from < rest.len() {
-            let mut to = from + 1;
-            while to < rest.len() && low(rest[to]) < high(rest[from]) {
-                to += 1;
-            }
-            groups.push(from..to);
-            from = to;
-        }
-        let confirmed = confirm(&groups, work);
+        let confirm = |groups: &[std::ops::Range<usize>], work: &mut Vec<f64>| -> Vec<bool> {
+            let shifts = group_shifts(rest, groups, low, high);
+            let mut counts = vec![0usize; shifts.len()];
+            self.counts_below(&shifts, &mut counts, work);
+            confirmed_by(groups, &counts)
+        };
+        let confirmed = confirmed_by(&groups, &counts);
         let mut failing = Vec::with_capacity(rest.len());
         let mut retry = Vec::new();
         for (g, ok) in groups.into_iter().zip(confirmed) {
@@ -525,6 +535,37 @@ impl AcyclicCount {
     pub(crate) fn relative_accuracy(&self) -> f64 {
         RELATIVE_ACCURACY_FACTOR * self.n.max(1) as f64 * f64::EPSILON
     }
+}
+
+/// [`AcyclicCount::refine`]'s groups of the ascending `values`: runs of consecutive values
+/// whose intervals `[low(λ), high(λ)]` overlap the first one's.
+fn consecutive_groups(
+    values: &[f64],
+    low: impl Fn(f64) -> f64,
+    high: impl Fn(f64) -> f64,
+) -> Vec<std::ops::Range<usize>> {
+    let mut groups = Vec::with_capacity(values.len());
+    let mut from = 0;
+    while from < values.len() {
+        let mut to = from + 1;
+        while to < values.len() && low(values[to]) < high(values[from]) {
+            to += 1;
+        }
+        groups.push(from..to);
+        from = to;
+    }
+    groups
+}
+
+/// The two shifts that confirm each group of [`consecutive_groups`]: the low end of its last
+/// member's interval and the high end of its first's.
+fn group_shifts(
+    values: &[f64],
+    groups: &[std::ops::Range<usize>],
+    low: impl Fn(f64) -> f64,
+    high: impl Fn(f64) -> f64,
+) -> Vec<f64> {
+    groups.iter().flat_map(|g| [low(values[g.end - 1]), high(values[g.start])]).collect()
 }
 
 /// Entries above this are scaled down during a series solve (far below overflow).
