@@ -679,7 +679,10 @@ fn eigenvectors_inline(tree: &ScaledForest, values: &[f64], scale: &[f64], work:
     // Node-major work arrays: row v holds vertex v for every shift (lane), so the
     // elimination's inner loops run over independent shifts. One allocation for all.
     let lanes = n;
-    work.clear();
+    // Not cleared: every entry read below is written first (the roots' multipliers are never
+    // read), so a kept array's old contents never reach a result (test
+    // `kept_work_array_does_not_change_a_solve` fills it with NaN) and ~12 KB of zeros a solve
+    // of the 19-body car are not written for nothing.
     work.resize(4 * n * lanes + lanes, 0.0);
     let (inverse_pivot, rest) = work.split_at_mut(n * lanes);
     let (multiplier, rest) = rest.split_at_mut(n * lanes);
@@ -736,13 +739,7 @@ fn eigenvectors_inline(tree: &ScaledForest, values: &[f64], scale: &[f64], work:
             }
         }
         if residuals_within(tree, x, values, scratch, norms, tolerance) {
-            let mut vectors = Mat::zeros(n, n);
-            for j in 0..n {
-                for (v, (phi, s)) in vectors.col_as_slice_mut(j).iter_mut().zip(scale).enumerate() {
-                    *phi = s * x[v * lanes + j];
-                }
-            }
-            return Some(vectors);
+            return Some(Mat::from_fn(n, n, |v, j| scale[v] * x[v * lanes + j]));
         }
     }
     None

@@ -6,7 +6,9 @@
 //! of such solves in a row on each thread. A kept vector lives in a thread-local
 //! `Cell<Vec<T>>`: [`take`] hands it out (empty if there is none, or if it is in use further up
 //! the stack), [`keep`] gives it back unless it is larger than [`KEPT_BYTES`], so a large
-//! model's arrays are freed as before.
+//! model's arrays are freed as before. A taken vector holds what its last user left: the taker
+//! clears it, or writes every entry it reads before reading it (and a test then fills the kept
+//! vector with NaN between two solves to show it).
 //!
 //! ```
 //! use std::cell::Cell;

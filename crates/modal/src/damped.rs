@@ -645,7 +645,8 @@ impl Vectors {
     /// The store in this thread's kept one, if any (`linalg::scratch`).
     fn new(n: usize, modes: usize) -> Self {
         let mut store = linalg::scratch::take(&KEPT_STORE);
-        store.clear();
+        // Not cleared: a slot is read only for a vector the lanes or `keep` wrote to it, so old
+        // contents never reach a result (test `kept_work_arrays_do_not_change_a_solve`).
         store.resize(n * modes, c64::new(0.0, 0.0));
         Self { n, store, slot: Vec::with_capacity(modes) }
     }

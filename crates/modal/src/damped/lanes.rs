@@ -211,7 +211,9 @@ fn iterate_many(
     let mut out: Vec<Outcome> = vec![None; jobs];
     // The work vectors of the last solve on this thread, if small (`linalg::scratch`).
     let mut buffer = linalg::scratch::take(&KEPT_WORK);
-    buffer.clear();
+    // Not cleared: each of the four vectors is written in full before it is read (the loaded
+    // or repeated lanes of `x`, `apply`'s `y`, `solve`'s `z` and `pivots`, the tests' `z`), so
+    // old contents never reach a result (test `kept_work_arrays_do_not_change_a_solve`).
     buffer.resize(4 * n, Cl::default());
     let (x, rest) = buffer.split_at_mut(n);
     let (y, rest) = rest.split_at_mut(n);
