@@ -648,9 +648,9 @@ fn tql_rational(d: &mut [f64], e2: &mut [f64]) -> Option<()> {
 /// instruction where the baseline's SSE2 runs two). The operations are the same, in the
 /// same order and without contraction, so the vectors are the same to the bit on any CPU.
 fn eigenvectors(tree: &ScaledForest, values: &[f64], scale: &[f64]) -> Option<Mat<f64>> {
-    let mut work = crate::scratch::take(&crate::scratch::WORK);
+    let mut work = crate::scratch::take(&crate::scratch::VECTORS_WORK);
     let vectors = pulp::Arch::new().dispatch(Eigenvectors { tree, values, scale, work: &mut work });
-    crate::scratch::keep(&crate::scratch::WORK, work);
+    crate::scratch::keep(&crate::scratch::VECTORS_WORK, work);
     vectors
 }
 

@@ -887,10 +887,11 @@ pub fn solve_positive_definite(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result
 #[cfg(test)]
 mod tests {
 
-    /// The kept work array (`scratch`) carries nothing from one solve to the next: filled
-    /// with NaN in between, the forest route gives the same values and vectors to the bit. (A
-    /// chain numbered along itself needs no Householder copy, so the inverse iteration is the
-    /// first to take the poisoned array.)
+    /// The kept work arrays (`scratch::WORK`, `scratch::VECTORS_WORK`) carry nothing from one
+    /// solve to the next: filled with NaN in between, the forest route gives the same values
+    /// and vectors to the bit. (The inverse iteration does not clear its array; on a chain
+    /// numbered along itself there is no Householder copy either, so neither clears `WORK`
+    /// before the counts.)
     #[test]
     fn kept_work_array_does_not_change_a_solve() {
         let inertias = [0.3, 0.02, 0.5, 0.01, 1.2, 0.04, 0.7];
@@ -918,6 +919,7 @@ mod tests {
         };
         let first = solve();
         scratch::keep(&scratch::WORK, vec![f64::NAN; 4096]);
+        scratch::keep(&scratch::VECTORS_WORK, vec![f64::NAN; 4096]);
         assert_eq!(solve(), first);
     }
     use super::*;

@@ -2,7 +2,7 @@
 //!
 //! A modal solve of a 19-body driveline takes ~30 µs; the `malloc` and `free` of its few work
 //! arrays above glibc's per-thread cache (1 KiB) were about a thirtieth of that (measured:
-//! keeping the five of them, `damped_19` 30.0 → 29.0 µs), and a tolerance study makes thousands
+//! keeping five of them, `damped_19` 30.0 → 29.0 µs), and a tolerance study makes thousands
 //! of such solves in a row on each thread. A kept vector lives in a thread-local
 //! `Cell<Vec<T>>`: [`take`] hands it out (empty if there is none, or if it is in use further up
 //! the stack), [`keep`] gives it back unless it is larger than [`KEPT_BYTES`], so a large
@@ -44,9 +44,13 @@ pub fn keep<T: 'static>(key: &'static LocalKey<Cell<Vec<T>>>, work: Vec<T>) {
 }
 
 thread_local! {
-    /// The `f64` work array of this crate's forest solves (inverse iteration, the Householder
-    /// copy, the counts' sweeps; one at a time).
+    /// The `f64` work array of this crate's forest solves (the Householder copy, the counts'
+    /// sweeps; one at a time).
     pub(crate) static WORK: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
+    /// The inverse iteration's, apart: the largest, which it need not clear, so that it keeps
+    /// its length from one solve to the next instead of growing again from the others' (8 KB
+    /// of zeros on every 19-body solve).
+    pub(crate) static VECTORS_WORK: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
 }
 
 #[cfg(test)]
