@@ -90,8 +90,9 @@ pub(crate) struct AcyclicCount {
     /// Rows of pivots alive at once during the elimination: a vertex's row is opened when it
     /// is first touched (as a leaf or as a parent) and reused once it is eliminated, so the
     /// sweep's memory is `slots × lanes` instead of `(m + n) × lanes` — three rows for a
-    /// chain, four for the comb, the springs of a level for a wider tree (a star's every
-    /// spring); test `the_count_rows_are_the_vertices_alive_at_once`.
+    /// chain, four for the comb and three for a star (rooted at its hub), one per branch
+    /// waiting for its junction in a wider tree; test
+    /// `the_count_rows_are_the_vertices_alive_at_once`.
     slots: usize,
 }
 
@@ -135,22 +136,46 @@ impl AcyclicCount {
     /// (two ground springs on one body, two elements with the same ratio) are merged first,
     /// `k₁ g gᵀ + k₂ (c g)(c g)ᵀ = (k₁ + c² k₂) g gᵀ`: they add no loop to the physics.
     pub(crate) fn new(inertias: &[f64], springs: &[SpringTerm]) -> Option<Self> {
+        let mut pairs: Vec<(usize, usize)> = Vec::with_capacity(springs.len());
+        pairs.extend(
+            springs
+                .iter()
+                .filter(|s| s.stiffness > 0.0)
+                .filter_map(|s| s.second.map(|(j, _)| (s.first.0.min(j), s.first.0.max(j)))),
+        );
+        pairs.sort_unstable();
+        pairs.dedup();
+        Self::along(inertias, springs, &Forest::from_edges(inertias.len(), &pairs)?)
+    }
+
+    /// [`Self::new`] along `forest`, a forest of the bodies whose edges include every pair a
+    /// spring joins (it may have more: the undamped route's, whose edges are every element's
+    /// pair); `None` if a spring's pair is not an edge of it.
+    ///
+    /// The bipartite forest of `G` is `forest` with each sprung edge split by its (merged)
+    /// spring's vertex and each body's (merged) ground springs hanging from it as a leaf, so
+    /// its elimination follows `forest`'s order: per body, its ground spring, the body, then
+    /// the spring to its parent (a body whose edge to its parent has no spring is a root). That
+    /// is `O(n + m)`, where building the bipartite forest from its edges (a forest of `n + m`
+    /// vertices, rooted at its centres) was ~6 % of the 19-body car's damped modes.
+    pub(crate) fn along(inertias: &[f64], springs: &[SpringTerm], forest: &Forest) -> Option<Self> {
         let n = inertias.len();
-        // Springs on the same pair of bodies (or on the same body to ground) are neighbours
-        // once sorted by that pair (stably: the first one seen leads its group).
-        let key = |s: &SpringTerm| match s.second {
-            None => (s.first.0, usize::MAX),
-            Some((j, _)) => (s.first.0.min(j), s.first.0.max(j)),
-        };
-        // (Vectors filled from filtering iterators are sized first: grown push by push they
-        // were a fifth of the allocations of the 19-body car's damped modes.)
-        let mut order: Vec<&SpringTerm> = Vec::with_capacity(springs.len());
-        order.extend(springs.iter().filter(|s| s.stiffness > 0.0));
-        order.sort_by_key(|s| key(s));
-        let mut merged: Vec<SpringTerm> = Vec::with_capacity(order.len());
-        for s in order {
-            match merged.last_mut() {
-                Some(t) if key(t) == key(s) => {
+        debug_assert_eq!(forest.len(), n);
+        // Per body, the merged spring to ground and the merged spring to its parent (indices
+        // into `merged`; the first spring seen leads its group).
+        let (mut ground, mut up) = (vec![None; n], vec![None; n]);
+        let mut merged: Vec<SpringTerm> = Vec::with_capacity(springs.len());
+        for s in springs.iter().filter(|s| s.stiffness > 0.0) {
+            let i = s.first.0;
+            let slot = match s.second {
+                None => &mut ground[i],
+                Some((j, _)) if forest.parent(i) == Some(j) => &mut up[i],
+                Some((j, _)) if j != i && forest.parent(j) == Some(i) => &mut up[j],
+                Some(_) => return None,
+            };
+            match *slot {
+                Some(e) => {
+                    let t: &mut SpringTerm = &mut merged[e];
                     // The coefficients of `s` at `t`'s first and second body.
                     let c = s.coefficient_at(t.first.0) / t.first.1;
                     if let Some((j, b)) = t.second {
@@ -161,52 +186,58 @@ impl AcyclicCount {
                     }
                     t.stiffness += c * c * s.stiffness;
                 }
-                _ => merged.push(*s),
+                None => {
+                    *slot = Some(merged.len());
+                    merged.push(*s);
+                }
             }
         }
         let m = merged.len();
-        let mut edges: Vec<(usize, usize)> = Vec::with_capacity(2 * m);
-        edges.extend(
-            merged
-                .iter()
-                .enumerate()
-                .flat_map(|(e, s)| std::iter::once(s.first).chain(s.second).map(move |(body, _)| (e, m + body))),
-        );
-        let forest = Forest::from_edges(m + n, &edges)?;
         // The weight `k c² / J` of the edge between spring `e` and body `b`, `c` the spring's
-        // coefficient there (every edge joins a spring vertex `< m` to a body vertex).
-        let weight = |v: usize, p: usize| {
-            let (e, body) = if v < m { (v, p - m) } else { (p, v - m) };
+        // coefficient there.
+        let weight = |e: usize, body: usize| {
             let c = merged[e].coefficient_at(body);
             merged[e].stiffness * c * c / inertias[body]
         };
-        // Compact rows: a vertex holds one from its first touch until it is eliminated.
+        // Compact rows: a vertex (springs `0..m`, bodies `m..m + n`) holds one from its first
+        // touch until it is eliminated.
         let mut row_of: Vec<Option<usize>> = vec![None; m + n];
         let (mut free, mut slots) = (Vec::with_capacity(m + n), 0);
-        // `v`'s row, and whether it is opened now.
-        let mut open = |v: usize, free: &mut Vec<usize>| match row_of[v] {
-            Some(r) => (r, false),
-            None => {
-                let r = free.pop().unwrap_or_else(|| {
-                    slots += 1;
-                    slots - 1
-                });
-                row_of[v] = Some(r);
-                (r, true)
-            }
-        };
         let mut steps = Vec::with_capacity(m + n);
-        for &v in forest.order() {
-            let (row, open_row) = open(v, &mut free);
-            let (parent, open_parent, weight) = match forest.parent(v) {
-                None => (row, false, 0.0),
-                Some(p) => {
-                    let (parent, opened) = open(p, &mut free);
-                    (parent, opened, weight(v, p))
+        // Eliminates vertex `v` into `parent` (`None`: a root), the edge's weight `w`.
+        let mut eliminate = |v: usize, parent: Option<usize>, w: f64| {
+            let mut open = |v: usize, free: &mut Vec<usize>| match row_of[v] {
+                Some(r) => (r, false),
+                None => {
+                    let r = free.pop().unwrap_or_else(|| {
+                        slots += 1;
+                        slots - 1
+                    });
+                    row_of[v] = Some(r);
+                    (r, true)
                 }
             };
-            steps.push(CountStep { row, parent, weight, open_row, open_parent });
+            let (row, open_row) = open(v, &mut free);
+            let (parent, open_parent) = match parent {
+                None => (row, false),
+                Some(p) => open(p, &mut free),
+            };
+            steps.push(CountStep { row, parent, weight: w, open_row, open_parent });
             free.push(row);
+        };
+        for &b in forest.order() {
+            let body = m + b;
+            if let Some(g) = ground[b] {
+                eliminate(g, Some(body), weight(g, b));
+            }
+            match up[b] {
+                Some(e) => {
+                    eliminate(body, Some(e), weight(e, b));
+                    let p = forest.parent(b).expect("a spring to the parent");
+                    eliminate(e, Some(m + p), weight(e, p));
+                }
+                None => eliminate(body, None, 0.0),
+            }
         }
         Some(Self { n, m, steps, slots })
     }
@@ -1019,8 +1050,10 @@ mod tests {
 
     /// The sweep's rows are the vertices alive at once, not all `m + n`: a chain of 200 bodies
     /// (its 200 springs the other vertices) needs three, a comb (every fourth body hanging
-    /// off the body two before) four, and a star, whose springs all wait for the hub, one
-    /// per spring and one for the hub.
+    /// off the body two before) four, and a star three: rooted at its hub, each pendant and
+    /// then its spring are eliminated into the hub's row before the next pendant opens one.
+    /// (The bipartite forest's own breadth-first order, which this replaced, eliminated every
+    /// pendant before any spring: one row per spring.)
     #[test]
     fn the_count_rows_are_the_vertices_alive_at_once() {
         let n = 200;
@@ -1030,7 +1063,7 @@ mod tests {
         let slots = |springs: Vec<SpringTerm>| AcyclicCount::new(&vec![1.0; n], &springs).unwrap().slots;
         assert_eq!(slots(tree(&|i| i - 1)), 3);
         assert_eq!(slots(tree(&|i| if i % 4 == 3 { i - 2 } else { i - 1 })), 4);
-        assert_eq!(slots(tree(&|_| 0)), n + 1);
+        assert_eq!(slots(tree(&|_| 0)), 3);
     }
 
     /// A grounded hub carrying `g` identical pendants: `k/J` is an eigenvalue `g − 1` times

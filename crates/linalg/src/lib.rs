@@ -292,10 +292,14 @@ impl SymmetricDefiniteEigen {
                 && s.first.1.is_finite()
                 && s.second.is_none_or(|(j, b)| j != s.first.0 && b.is_finite())
         });
-        let count = acyclic::AcyclicCount::new(inertias, springs);
+        let fast = if plain { forest_eigen::solve_springs(inertias, springs) } else { None };
+        // The counts along the fast route's forest when there is one (no second forest built).
+        let count = match &fast {
+            Some((.., forest)) => acyclic::AcyclicCount::along(inertias, springs, forest),
+            None => acyclic::AcyclicCount::new(inertias, springs),
+        };
         if let Some(count) = &count
-            && plain
-            && let Some((ql, mut vectors, norm, forest)) = forest_eigen::solve_springs(inertias, springs)
+            && let Some((ql, mut vectors, norm, forest)) = fast
         {
             // The Rayleigh quotient of each vector from the springs themselves is accurate to
             // the square of the vector's error; the counts then confirm it, or bisection and
