@@ -1066,6 +1066,47 @@ mod tests {
         assert_eq!(slots(tree(&|_| 0)), 3);
     }
 
+    /// The count along a forest with more edges than the springs have (the undamped route's,
+    /// whose edges include every element's pair) is the count along the springs' own forest:
+    /// a body whose edge to its parent carries no spring is a root of the elimination. Shifts
+    /// at and between the eigenvalues (from the dense route) give equal counts. A spring
+    /// whose pair is not an edge of the forest is refused.
+    #[test]
+    fn the_count_along_a_wider_forest_is_the_springs_own() {
+        let inertias = [0.4, 0.02, 1.5, 0.3, 0.07, 2.0];
+        // Two components by the springs (0–1–2 grounded at 0, 3–4–5 grounded at 5); the
+        // forest also joins 2 and 3, with no spring there.
+        let springs = [
+            spring(3e4, 0, None),
+            spring(8e3, 1, Some(0)),
+            spring(2e5, 1, Some(2)),
+            spring(5e2, 3, Some(4)),
+            spring(9e4, 4, Some(5)),
+            spring(1e3, 5, None),
+            spring(4e3, 5, None),
+        ];
+        let wider = Forest::from_edges(6, &[(0, 1), (1, 2), (2, 3), (3, 4), (4, 5)]).unwrap();
+        let own = AcyclicCount::new(&inertias, &springs).unwrap();
+        let along = AcyclicCount::along(&inertias, &springs, &wider).unwrap();
+        let mut k = faer::Mat::zeros(6, 6);
+        springs.iter().for_each(|s| s.add_to(&mut k));
+        let scale: Vec<f64> = inertias.iter().map(|j| 1.0 / j.sqrt()).collect();
+        let (values, _, _) = crate::dense_diagonal(k.as_ref(), &scale).unwrap();
+        let mut shifts = vec![0.0, 1e-3];
+        for w in values.windows(2) {
+            shifts.extend([w[0] * (1.0 - 1e-9), w[0] * (1.0 + 1e-9), (w[0] * w[1]).sqrt()]);
+        }
+        shifts.push(2.0 * values[5]);
+        let (mut a, mut b) = (vec![0; shifts.len()], vec![0; shifts.len()]);
+        own.counts_below(&shifts, &mut a, &mut Vec::new());
+        along.counts_below(&shifts, &mut b, &mut Vec::new());
+        assert_eq!(a, b);
+        assert_eq!(*b.last().unwrap(), 6);
+        // k(1, 2) is not an edge of this forest.
+        let other = Forest::from_edges(6, &[(0, 1), (0, 2), (2, 3), (3, 4), (4, 5)]).unwrap();
+        assert!(AcyclicCount::along(&inertias, &springs, &other).is_none());
+    }
+
     /// A grounded hub carrying `g` identical pendants: `k/J` is an eigenvalue `g − 1` times
     /// exactly (the pendants moving against each other, the hub still), found as one group by
     /// the Newton steps `g` times the simple one, and certified. The other two are the roots of

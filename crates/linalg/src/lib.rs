@@ -894,8 +894,8 @@ mod tests {
     /// The kept work arrays (`scratch::WORK`, `scratch::VECTORS_WORK`) carry nothing from one
     /// solve to the next: filled with NaN in between, the forest route gives the same values
     /// and vectors to the bit. (The inverse iteration does not clear its array; on a chain
-    /// numbered along itself there is no Householder copy either, so neither clears `WORK`
-    /// before the counts.)
+    /// numbered along itself there is no Householder copy either, so the counts are the first
+    /// to take `WORK`.)
     #[test]
     fn kept_work_array_does_not_change_a_solve() {
         let inertias = [0.3, 0.02, 0.5, 0.01, 1.2, 0.04, 0.7];
